@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.20)
+project(jampack VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 test-compiles its C API
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# -march=native: CI and users build from source on the machine that runs the binary.
+option(JAMPACK_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(JAMPACK_NATIVE)
+  add_compile_options($<$<CONFIG:Release>:-march=native>)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(GSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Boost REQUIRED COMPONENTS unit_test_framework)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp REQUIRED)
+
+# ---- core: box, particles, q-vector sets, binning, file formats ----
+add_library(jampack_core STATIC
+  core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
+  core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
+  core/io/h5md.cpp core/io/snapshot_io.cpp)
+target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
+target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES})
+
+# ---- reference: the definitions (direct sums, all pairs) ----
+add_library(jampack_reference STATIC reference/structure_factor.cpp)
+target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
+
+# ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
+add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp)
+target_compile_options(jampack_fast PRIVATE -fno-math-errno)  # lets sqrt vectorise; IEEE results unchanged
+target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_OMP_LIBRARY}
+  GSL::gsl OpenMP::OpenMP_CXX)
+
+# ---- compare: the gate between the twins ----
+add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp compare/test_configurations.cpp
+  compare/error_sweep.cpp)
+target_link_libraries(jampack_compare PUBLIC jampack_reference jampack_fast)
+
+# ---- app: the jampack command line ----
+add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
+  app/output.cpp)
+target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
+target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
+
+
+# ---- tests (Boost.Test, one executable per suite, registered in CTest) ----
+enable_testing()
+find_program(SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+function(jampack_test name)
+  add_executable(${name} tests/${name}.cpp)
+  target_link_libraries(${name} PRIVATE jampack_compare Boost::unit_test_framework)
+  target_compile_definitions(${name} PRIVATE
+    BOOST_TEST_DYN_LINK
+    JAMPACK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    JAMPACK_BINARY="$<TARGET_FILE:jampack>"
+    JAMPACK_PYTHON="${SYSTEM_PYTHON}")
+  add_test(NAME ${name} COMMAND ${name} --log_level=message)
+  set_tests_properties(${name} PROPERTIES LABELS "${ARGN}")
+endfunction()
+jampack_test(test_box unit)
+jampack_test(test_io unit)
+jampack_test(test_structure_factor unit)
+jampack_test(test_compare_sq compare)
+jampack_test(test_cli unit)
+add_dependencies(test_cli jampack)
+add_dependencies(test_io jampack)
+
+# ---- benchmarks (not tests: they time, they do not assert) ----
+add_executable(make_sq_input compare/bench/make_sq_input.cpp)
+target_link_libraries(make_sq_input PRIVATE jampack_compare)

@@ -1,0 +1,138 @@
+// jampack compare sq: the gate between the reference (direct sum) and fast (NUFFT) S(q).
+#include <cmath>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <memory>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "app/exit_codes.hpp"
+#include "app/output.hpp"
+#include "compare/error_sweep.hpp"
+#include "compare/sq_compare.hpp"
+#include "compare/sq_suite.hpp"
+#include "core/errors.hpp"
+#include "core/io/snapshot_io.hpp"
+
+namespace jampack::app {
+namespace {
+
+struct CompareSqArgs {
+  std::string input, sweep, plot, sizes = "1e4,1e5,1e6";
+  std::vector<double> tols{1e-3, 1e-6, 1e-9};
+  double q_max = 0, upsampling = 2.0;
+  std::size_t subset = 0;
+  long frame = -1;
+  int repeats = 3;
+};
+
+std::vector<std::size_t> parse_sizes(const std::string& s) {
+  std::vector<std::size_t> out;
+  std::stringstream ss(s);
+  std::string tok;
+  while (std::getline(ss, tok, ',')) {
+    try {
+      const double v = std::stod(tok);
+      if (!(v >= 1)) throw std::invalid_argument("");
+      out.push_back(static_cast<std::size_t>(std::llround(v)));
+    } catch (const std::logic_error&) {
+      throw InputError(fmt::format("--sizes '{}': expected comma-separated particle counts", s));
+    }
+  }
+  return out;
+}
+
+void run_gate(const CompareSqArgs& a) {
+  std::vector<compare::SqCase> cases;
+  if (a.input.empty()) {
+    cases = compare::standard_sq_cases();
+  } else {
+    io::ReadOptions ro;
+    ro.frame = a.frame;
+    const Snapshot s = io::read_snapshot(a.input, ro);
+    const double q_max = a.q_max > 0 ? a.q_max : 2 * 3.14159265358979 * 1.25;
+    cases.push_back({a.input, fractional_points(s.box, s.particles),
+                     half_space_vectors(s.box, q_max)});
+  }
+  int failures = 0;
+  for (const auto& c : cases)
+    for (const double tol : a.tols) {
+      fast::SqOptions o;
+      o.tol = tol;
+      o.upsampling = a.upsampling;
+      const auto r = compare::compare_sq(
+          c.name, c.points, c.set, o,
+          a.subset > 0 ? std::optional<std::size_t>(a.subset) : std::nullopt);
+      fmt::print("{}\n", compare::format_comparison(r));
+      failures += !r.passed();
+    }
+  if (failures)
+    throw CheckFailed(fmt::format("{} comparison(s) exceeded their tolerance", failures));
+  fmt::print("all comparisons within tolerance: max |S_fast - S_reference| <= tol\n");
+}
+
+void run_sweep(const CompareSqArgs& a) {
+  compare::SweepOptions o;
+  o.sizes = parse_sizes(a.sizes);
+  if (a.q_max > 0) o.q_max = a.q_max;
+  if (a.subset > 0) o.subset = a.subset;
+  o.repeats = a.repeats;
+  std::vector<std::string> notes;
+  const auto rows = compare::run_error_sweep(o, &notes);
+  std::string csv = fmt::format("# jampack compare sq --sweep, q_max = {}, uniform random points at "
+                                "rho = 1.2; t_fast median of {} runs\n",
+                                o.q_max, o.repeats);
+  for (const auto& n : notes) csv += "# skipped: " + n + "\n";
+  csv += compare::sweep_csv_header();
+  for (const auto& r : rows) {
+    csv += compare::sweep_csv_row(r);
+    fmt::print("N={:<8} up={:<4} tol={:<7.0e} w={:<2} max|dS|={:<9.3g} rms={:<9.3g} t_fast={:.4f}s "
+               "t_ref(all vectors)={:.3g}s speedup={:.3g}\n",
+               r.n, r.upsampling, r.tol, r.width, r.max_error, r.rms_error, r.t_fast, r.t_ref_all,
+               r.t_ref_all / r.t_fast);
+  }
+  write_text_file_atomically(a.sweep, csv);
+  if (!a.plot.empty()) {
+    const std::string cmd = fmt::format("/usr/bin/python3 '{}/plot_error_vs_time.py' '{}' -o '{}'",
+                                        JAMPACK_TOOLS_DIR, a.sweep, a.plot);
+    if (std::system(cmd.c_str()) != 0)
+      throw InputError(fmt::format("--plot {}: plotting failed (command: {})", a.plot, cmd));
+  }
+}
+
+}  // namespace
+
+void add_compare_command(CLI::App& app, const Provenance& provenance) {
+  CLI::App* cmp = app.add_subcommand(
+      "compare", "Run the fast and reference kernels on the same inputs and assert agreement.");
+  cmp->require_subcommand(1);
+  auto args = std::make_shared<CompareSqArgs>();
+  CLI::App* sq = cmp->add_subcommand(
+      "sq",
+      "S(q): fast (NUFFT) against reference (direct sum). Without INPUT, runs the standard small\n"
+      "cases (random, maximal tilts, crystal, replicated, re-tilted crystal, 2D slab, folded) at\n"
+      "each --tol and fails (exit 5) if any max |S_fast - S_ref| exceeds tol. With --sweep,\n"
+      "writes error against run time for tol = 1e-2..1e-12 at the --sizes given.");
+  sq->add_option("input", args->input, "compare on this file instead of the standard cases")
+      ->check(CLI::ExistingFile);
+  sq->add_option("--frame", args->frame, "frame of INPUT");
+  sq->add_option("--tol", args->tols, "tolerances to check")->default_str("1e-3 1e-6 1e-9");
+  sq->add_option("--qmax", args->q_max, "largest |q| for INPUT or the sweep");
+  sq->add_option("--upsampling", args->upsampling, "fine grid / modes (2 or 1.25)")
+      ->default_val(2.0);
+  sq->add_option("--subset", args->subset,
+                 "compare on this many vectors only (largest S + fixed-seed random)");
+  sq->add_option("--sweep", args->sweep, "write the error-vs-run-time table (CSV) here");
+  sq->add_option("--sizes", args->sizes, "sweep sizes, comma separated")->default_val("1e4,1e5,1e6");
+  sq->add_option("--repeats", args->repeats, "sweep: fast timing is the median of this many runs")
+      ->default_val(3);
+  sq->add_option("--plot", args->plot, "sweep: plot error against run time (PNG)");
+  sq->callback([args] {
+    if (args->sweep.empty())
+      run_gate(*args);
+    else
+      run_sweep(*args);
+  });
+}
+
+}  // namespace jampack::app

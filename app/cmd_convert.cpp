@@ -1,0 +1,61 @@
+// jampack convert: one frame from one file format to another.
+#include <cstdio>
+#include <fmt/format.h>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "core/io/snapshot_io.hpp"
+
+namespace jampack::app {
+namespace {
+
+struct ConvertArgs {
+  std::string input, output, from, to;
+  long frame = -1;
+};
+
+void run_convert(const ConvertArgs& a, Provenance provenance) {
+  const io::Format from = a.from.empty() ? io::format_from_path(a.input) : io::parse_format(a.from);
+  const io::Format to = a.to.empty() ? io::format_from_path(a.output) : io::parse_format(a.to);
+  io::ReadOptions options;
+  options.frame = a.frame;
+  const Snapshot snapshot = io::read_snapshot(a.input, from, options);
+  provenance.set_input(a.input);
+  io::write_snapshot(a.output, to, snapshot, provenance);
+  std::printf("jampack convert: %s (%s) -> %s (%s): %zu particles, step %lld\n", a.input.c_str(),
+              io::format_name(from).c_str(), a.output.c_str(), io::format_name(to).c_str(),
+              snapshot.particles.size(), static_cast<long long>(snapshot.step));
+}
+
+}  // namespace
+
+void add_convert_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<ConvertArgs>();
+  CLI::App* convert = app.add_subcommand(
+      "convert",
+      "Convert one frame between snapshot formats, keeping everything both formats can hold:\n"
+      "  dump  LAMMPS text dump (.dump, .lammpstrj; .gz read and written). Reads any frame and\n"
+      "        the columns id type x/xs/xu/xsu y.. z.. ix iy iz radius|diameter vx vy vz\n"
+      "        omegax omegay omegaz; writes id type radius x y z [ix iy iz] [v..] [omega..].\n"
+      "  data  LAMMPS data file, atom_style sphere (.data): Atoms and Velocities sections.\n"
+      "  h5md  H5MD 1.1 / HDF5 (.h5, .h5md): position, velocity, image, id, species, and\n"
+      "        jampack's radius, density, omega and box/offset (the box origin).\n"
+      "  xyz   extended XYZ, ASE/OVITO style (.xyz, .extxyz): Lattice, Origin, Properties.\n"
+      "Doubles are written so that they read back bit for bit. The box is triclinic as in LAMMPS\n"
+      "(a along x, b in the x-y plane). A dump states no density, a data file no boundary\n"
+      "flags (read as periodic). The output is written to OUT.tmp and renamed, so an existing\n"
+      "OUT is never left half-written; provenance (command, input file and its CRC-32) goes into\n"
+      "the data file's comments, the XYZ header and H5MD's /jampack group.");
+  convert->add_option("IN", args->input, "input file")->required()->check(CLI::ExistingFile);
+  convert->add_option("OUT", args->output, "output file")->required();
+  convert->add_option("--from", args->from,
+                      "input format: dump, data, h5md, xyz (default: from IN's extension)");
+  convert->add_option("--to", args->to,
+                      "output format: dump, data, h5md, xyz (default: from OUT's extension)");
+  convert
+      ->add_option("--frame", args->frame, "frame to read (0-based; negative counts from the end)")
+      ->default_str("-1 (last)");
+  convert->callback([args, provenance] { run_convert(*args, provenance); });
+}
+
+}  // namespace jampack::app

@@ -1,0 +1,231 @@
+// jampack sq: the static structure factor of one frame.
+#include <sys/resource.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fmt/format.h>
+#include <fstream>
+#include <memory>
+#include <numbers>
+
+#include "app/commands.hpp"
+#include "app/output.hpp"
+#include "compare/sq_compare.hpp"
+#include "core/binning.hpp"
+#include "core/errors.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "fast/structure_factor.hpp"
+#include "reference/structure_factor.hpp"
+
+namespace jampack::app {
+namespace {
+
+struct SqArgs {
+  std::string input, output, per_vector, plot, method = "fast", slab, from;
+  long frame = -1;
+  double q_max = 0, dq = 0, tol = 1e-6, upsampling = 2.0, max_memory_gb = 0;
+  int fold = 1, threads = 0;
+  std::size_t check = 8;
+  bool two_d = false;
+};
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+void progress(const std::string& msg) {
+  if (isatty(fileno(stderr))) std::fprintf(stderr, "jampack sq: %s\n", msg.c_str());
+}
+
+std::pair<double, double> parse_slab(const std::string& s) {
+  const auto colon = s.find(':');
+  if (colon == std::string::npos)
+    throw InputError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
+  try {
+    std::size_t p1, p2;
+    const double z0 = std::stod(s.substr(0, colon), &p1);
+    const double z1 = std::stod(s.substr(colon + 1), &p2);
+    if (p1 != colon || p2 != s.size() - colon - 1 || !(z0 < z1) || !std::isfinite(z0) ||
+        !std::isfinite(z1))
+      throw std::invalid_argument("");
+    return {z0, z1};
+  } catch (const std::logic_error&) {
+    throw InputError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
+  }
+}
+
+// Default q_max: 1.25 times 2 pi rho^{1/3}, just past the primary peak of a dense packing
+// (q sigma ~ 7 at phi = 0.64 for unit diameter).
+double default_q_max(const Box& box, std::size_t n, int dims) {
+  const double rho = n / (dims == 3 ? box.volume() : box.lx() * box.ly());
+  return 1.25 * 2 * std::numbers::pi * std::pow(rho, 1.0 / dims);
+}
+
+void run_sq(const SqArgs& a, Provenance prov) {
+  if (a.method != "fast" && a.method != "reference")
+    throw InputError(fmt::format("--method '{}': expected 'fast' or 'reference'", a.method));
+  if (!a.slab.empty() && !a.two_d)
+    throw InputError("--slab selects the particles of a bed for the 2D (q_z = 0) S(q); add --2d");
+  if (a.fold < 1) throw InputError(fmt::format("--fold {}: expected an integer >= 1", a.fold));
+  if (!(a.tol > 0)) throw InputError(fmt::format("--tol {}: expected a positive number", a.tol));
+  if (a.dq < 0) throw InputError(fmt::format("--dq {}: expected a positive number", a.dq));
+  if (a.q_max < 0) throw InputError(fmt::format("--qmax {}: expected a positive number", a.q_max));
+  const auto t_start = Clock::now();
+
+  auto t0 = Clock::now();
+  progress(fmt::format("reading {}", a.input));
+  io::ReadOptions ro;
+  ro.frame = a.frame;
+  const Snapshot snap = a.from.empty() ? io::read_snapshot(a.input, ro)
+                                       : io::read_snapshot(a.input, io::parse_format(a.from), ro);
+  prov.set_input(a.input);
+  const double t_read = since(t0);
+
+  const int dims = a.two_d ? 2 : 3;
+  double z0 = 0, z1 = 0;
+  if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
+  const FractionalPoints pts = fractional_points(snap.box, snap.particles, dims, z0, z1);
+  if (pts.size() == 0)
+    throw InputError(fmt::format("{}: no particles {}", a.input,
+                                 a.slab.empty() ? "in the file" : "in the slab " + a.slab));
+  const double q_max = a.q_max > 0 ? a.q_max : default_q_max(snap.box, pts.size(), dims);
+  // --fold M: every vector up to q_max / M, and the sub-lattice M (h,k,l) b above it; both on
+  // grids of the same size.
+  const QVectorSet low = half_space_vectors(snap.box, q_max / a.fold, dims, 1);
+  const QVectorSet high =
+      a.fold > 1 ? half_space_vectors(snap.box, q_max, dims, a.fold) : QVectorSet{};
+  const QVectorSet set = a.fold > 1 ? concatenate(low, high) : low;
+  const double dq = a.dq > 0 ? a.dq : default_bin_width(snap.box, dims);
+
+  prov.extra.push_back(fmt::format("structure factor: {}D, N = {}{}, q_max = {:.17g}, dq = {:.17g}, "
+                                   "fold = {}, vectors (half space) = {}",
+                                   dims, pts.size(),
+                                   a.slab.empty() ? "" : " in slab " + a.slab, q_max, dq, a.fold,
+                                   set.size()));
+  prov.extra.push_back("S(q) = |sum_j exp(-i q.r_j)|^2 / N; q = 0 excluded; S(-q) = S(q)");
+
+  std::vector<double> S;
+  t0 = Clock::now();
+  fast::SqReport rep;
+  if (a.method == "reference") {
+    progress(fmt::format("direct sum over {} vectors x {} particles", set.size(), pts.size()));
+    S = reference::structure_factor(pts, set);
+    prov.extra.push_back("method: reference (direct sum, double precision)");
+  } else {
+    fast::SqOptions o;
+    o.tol = a.tol;
+    o.upsampling = a.upsampling;
+    o.threads = a.threads;
+    o.memory_limit_gb = a.max_memory_gb;
+    progress(fmt::format("NUFFT over {} vectors x {} particles, tol {:.1e}", set.size(),
+                         pts.size(), a.tol));
+    S = fast::structure_factor(pts, low, o, &rep);
+    if (a.fold > 1) {
+      fast::SqReport rep_high;
+      const std::vector<double> S_high = fast::structure_factor(pts, high, o, &rep_high);
+      for (const std::size_t i : above(high, low.q_max)) S.push_back(S_high[i]);
+      prov.extra.push_back("folded part: " + rep_high.summary());
+      rep.seconds_sort += rep_high.seconds_sort;
+      rep.seconds_spread += rep_high.seconds_spread;
+      rep.seconds_fft += rep_high.seconds_fft;
+      rep.seconds_deconvolve += rep_high.seconds_deconvolve;
+      rep.predicted_error = std::max(rep.predicted_error, rep_high.predicted_error);
+    }
+    prov.extra.push_back(fmt::format("method: fast, absolute tolerance per S value {:.3g}", a.tol));
+    prov.extra.push_back(rep.summary());
+  }
+  const double t_compute = since(t0);
+
+  double t_check = 0;
+  if (a.method == "fast" && a.check > 0) {
+    t0 = Clock::now();
+    const compare::SqComparison c = compare::spot_check_sq(pts, set, S, a.tol, a.check);
+    t_check = since(t0);
+    prov.extra.push_back(fmt::format("spot check against the direct sum on {} vectors: max |dS| = "
+                                     "{:.3g} (tol {:.3g})",
+                                     c.n_compared, c.max_abs_error, a.tol));
+    if (!c.passed())
+      throw NumericalError(fmt::format(
+          "the fast S(q) missed its tolerance: max |dS| = {:.3g} > tol = {:.3g} on the spot-check "
+          "vectors (at |q| = {:.6g}); rerun with a smaller --tol or --method reference",
+          c.max_abs_error, a.tol, c.max_error_at_q));
+  }
+
+  t0 = Clock::now();
+  const std::vector<SqBin> bins = bin_by_q(set, S, dq);
+  write_binned_sq(a.output, bins, prov);
+  if (!a.per_vector.empty()) write_per_vector_sq(a.per_vector, set, S, prov);
+  if (!a.plot.empty()) plot_sq(a.output, a.plot);
+  const double t_write = since(t0);
+
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  fmt::print("jampack sq: N = {}, {} vectors (|q| <= {:.4g}), {} bins -> {}\n", pts.size(),
+             2 * set.size(), q_max, bins.size(), a.output);
+  if (a.method == "fast")
+    fmt::print("  kernel w = {}, grid {}x{}x{}, predicted max |dS| <= {:.2g}\n", rep.kernel.width,
+               rep.grid[0], rep.grid[1], rep.grid[2], rep.predicted_error);
+  fmt::print("  time: read {:.3f} s, {} {:.3f} s (sort {:.3f}, spread {:.3f}, fft {:.3f}, "
+             "deconvolve {:.3f}), spot check {:.3f} s, write {:.3f} s, total {:.3f} s; peak "
+             "memory {:.3f} GB\n",
+             t_read, a.method, t_compute, rep.seconds_sort, rep.seconds_spread, rep.seconds_fft,
+             rep.seconds_deconvolve, t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
+}
+
+}  // namespace
+
+void add_sq_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<SqArgs>();
+  CLI::App* sq = app.add_subcommand(
+      "sq",
+      "Static structure factor S(q) = |sum_j exp(-i q.r_j)|^2 / N on the reciprocal lattice of\n"
+      "the periodic (triclinic) box: every q = h b1 + k b2 + l b3 with 0 < |q| <= qmax, binned\n"
+      "by |q|. q is in inverse input length units. The fast method (type-1 NUFFT, ES kernel) keeps\n"
+      "the absolute error of every S value below --tol and checks itself against the direct sum\n"
+      "on a few vectors; --method reference is the direct sum (O(N x vectors)).\n"
+      "Output CSV: q_mean,S_mean,S_sem,n_vectors (q_mean: mean |q| of the bin's vectors;\n"
+      "n_vectors counts q and -q; S_sem over independent vectors). Lines starting with # hold\n"
+      "provenance.");
+  sq->add_option("input", args->input, "LAMMPS dump or data file, H5MD, or extended XYZ")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sq->add_option("-o,--output", args->output, "binned S(q), CSV")->required();
+  sq->add_option("--frame", args->frame, "frame index (0-based; negative from the end)")
+      ->default_str("-1 (last)");
+  sq->add_option("--from", args->from, "input format: dump, data, h5md, xyz (default: extension)");
+  sq->add_option("--qmax", args->q_max, "largest |q| (default: 2.5 pi rho^(1/3), past the "
+                                        "primary peak)");
+  sq->add_option("--dq", args->dq, "bin width in |q| (default: 2 pi / longest box edge)");
+  sq->add_option("--tol", args->tol, "absolute error bound on each S value (fast method)")
+      ->default_val(1e-6);
+  sq->add_option("--method", args->method, "fast (NUFFT) or reference (direct sum)")
+      ->default_val("fast");
+  sq->add_option("--per-vector", args->per_vector,
+                 "also write every vector: h,k,l,qx,qy,qz,q,S (both q and -q)");
+  sq->add_flag("--2d", args->two_d,
+               "2D S(q) with q_z = 0 on the in-plane reciprocal lattice (wall-bounded beds)");
+  sq->add_option("--slab", args->slab, "with --2d: only particles with Z0 <= z < Z1 (Z0:Z1)");
+  sq->add_option("--fold", args->fold,
+                 "full-range S(q) cheaply: every vector up to qmax/M, and above it only the "
+                 "sub-lattice q = M (h,k,l) b, from (M s) mod 1 on an M-times smaller grid")
+      ->default_val(1);
+  sq->add_option("--upsampling", args->upsampling,
+                 "fine grid / modes: 2 (default) or 1.25 (about 4x less memory, wider kernel, "
+                 "tol >= ~1e-8)")
+      ->default_val(2.0);
+  sq->add_option("--max-memory", args->max_memory_gb,
+                 "refuse if the fast method would need more (GB; default 90% of available)");
+  sq->add_option("--check", args->check,
+                 "spot-check this many vectors against the direct sum (0: none)")
+      ->default_val(8);
+  sq->add_option("--threads", args->threads, "OpenMP threads (default: all)");
+  sq->add_option("--plot", args->plot, "also plot S(q) to this PNG (matplotlib)");
+  sq->callback([args, provenance] {
+    if (args->threads > 0) omp_set_num_threads(args->threads);
+    run_sq(*args, provenance);
+  });
+}
+
+}  // namespace jampack::app

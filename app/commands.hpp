@@ -1,0 +1,14 @@
+// Subcommands of the jampack executable. Each add_* registers its options on `app` and sets a
+// callback; `provenance` carries the command line into every file written.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include "core/provenance.hpp"
+
+namespace jampack::app {
+
+void add_sq_command(CLI::App& app, const Provenance& provenance);
+void add_convert_command(CLI::App& app, const Provenance& provenance);
+void add_compare_command(CLI::App& app, const Provenance& provenance);
+
+}  // namespace jampack::app

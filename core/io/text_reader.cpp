@@ -1,0 +1,256 @@
+#include "core/io/text_reader.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <memory>
+
+#include "core/errors.hpp"
+
+namespace jampack::io {
+namespace {
+
+std::string inflate_gzip_file(const std::string& path) {
+  std::unique_ptr<gzFile_s, int (*)(gzFile)> file(gzopen(path.c_str(), "rb"), &gzclose);
+  if (!file)
+    throw InputError(fmt::format("{}: cannot open for reading ({})", path, std::strerror(errno)));
+  gzbuffer(file.get(), 1 << 20);
+  std::string text;
+  for (;;) {
+    if (text.capacity() - text.size() < (std::size_t{1} << 16))
+      text.reserve(std::max(2 * text.capacity(), std::size_t{1} << 24));
+    const std::size_t old_size = text.size();
+    const std::size_t want = std::min<std::size_t>(text.capacity() - old_size, INT_MAX);
+    text.resize(old_size + want);
+    const int got = gzread(file.get(), text.data() + old_size, static_cast<unsigned>(want));
+    if (got < 0) {
+      int code = 0;
+      const char* message = gzerror(file.get(), &code);
+      throw InputError(fmt::format("{}: read failed ({})", path, message ? message : "zlib error"));
+    }
+    text.resize(old_size + static_cast<std::size_t>(got));
+    if (got == 0) break;
+  }
+  // zlib reports a gzip stream that ends early as Z_BUF_ERROR (zlib.h, gzread and gzclose_r).
+  int code = Z_OK;
+  gzerror(file.get(), &code);
+  const int close_status = gzclose_r(file.release());
+  if (code != Z_OK || close_status != Z_OK)
+    throw InputError(fmt::format("{}: read failed (truncated or corrupt gzip stream)", path));
+  return text;
+}
+
+}  // namespace
+
+TextFile::TextFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0)
+    throw InputError(fmt::format("{}: cannot open for reading ({})", path, std::strerror(errno)));
+  struct stat info {};
+  unsigned char magic[2] = {0, 0};
+  const bool ok = ::fstat(fd, &info) == 0 && !S_ISDIR(info.st_mode);
+  const bool gzip = ok && ::pread(fd, magic, 2, 0) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+  if (ok && !gzip && info.st_size > 0) {
+    int flags = MAP_PRIVATE;
+#ifdef MAP_POPULATE
+    flags |= MAP_POPULATE;
+#endif
+    void* map = ::mmap(nullptr, static_cast<std::size_t>(info.st_size), PROT_READ, flags, fd, 0);
+    if (map != MAP_FAILED) {
+      mapped_ = static_cast<const char*>(map);
+      mapped_size_ = static_cast<std::size_t>(info.st_size);
+    }
+  }
+  ::close(fd);
+  if (!ok) throw InputError(fmt::format("{}: is a directory or unreadable, expected a file", path));
+  // gzread reads plain files too: pipes and files that cannot be mapped come this way.
+  if (!mapped_ && !(S_ISREG(info.st_mode) && info.st_size == 0))
+    inflated_ = inflate_gzip_file(path);
+}
+
+TextFile::~TextFile() {
+  if (mapped_) ::munmap(const_cast<char*>(mapped_), mapped_size_);
+}
+
+std::string_view trim(std::string_view s) {
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::string to_lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+namespace {
+
+// A leading '+' is skipped (std::from_chars rejects it), unless a sign follows it.
+const char* skip_plus(const char* first, const char* last) {
+  return last - first > 1 && *first == '+' && first[1] != '-' ? first + 1 : first;
+}
+
+template <typename T>
+bool parse_whole(std::string_view token, T& value) {
+  const char* last = token.data() + token.size();
+  const char* first = skip_plus(token.data(), last);
+  if (first == last) return false;
+  const auto [ptr, ec] = std::from_chars(first, last, value);
+  return ec == std::errc() && ptr == last;
+}
+
+bool ends_field(const char* p, const char* last) {
+  return p == last || *p == ' ' || *p == '\t' || *p == '\r';
+}
+
+}  // namespace
+
+bool parse_double(std::string_view token, double& value) { return parse_whole(token, value); }
+bool parse_int64(std::string_view token, std::int64_t& value) { return parse_whole(token, value); }
+
+// ---- FieldCursor ----
+
+FieldCursor::FieldCursor(std::string_view text, const LineCursor& lines, std::size_t column_offset)
+    : text_(text), column_offset_(column_offset), lines_(&lines) {}
+
+bool FieldCursor::at_end() {
+  while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\r'))
+    ++pos_;
+  return pos_ >= text_.size();
+}
+
+std::string_view FieldCursor::next_token(std::string_view what) {
+  if (at_end()) {
+    token_start_ = pos_;
+    lines_->fail(fmt::format("expected {}, found end of line", what));
+  }
+  token_start_ = pos_;
+  while (pos_ < text_.size() && text_[pos_] != ' ' && text_[pos_] != '\t' && text_[pos_] != '\r')
+    ++pos_;
+  return text_.substr(token_start_, pos_ - token_start_);
+}
+
+void FieldCursor::fail_expected(std::string_view what, std::string_view token) const {
+  lines_->fail(fmt::format("expected {}, found '{}'", what, token));
+}
+
+// Numbers are parsed in place: std::from_chars reads from the field's start and must stop at
+// its end (a blank or the end of the line); only a failure looks for the whole token.
+template <typename T>
+T FieldCursor::next_number(std::string_view what) {
+  if (at_end()) next_token(what);  // throws "found end of line"
+  token_start_ = pos_;
+  const char* last = text_.data() + text_.size();
+  T value;
+  const auto [ptr, ec] = std::from_chars(skip_plus(text_.data() + pos_, last), last, value);
+  if (ec != std::errc() || !ends_field(ptr, last)) fail_expected(what, next_token(what));
+  pos_ = static_cast<std::size_t>(ptr - text_.data());
+  return value;
+}
+
+double FieldCursor::next_double(std::string_view what) {
+  const double value = next_number<double>(what);
+  if (!std::isfinite(value))
+    throw InputError(fmt::format("{}:{}:{}: expected {}, found '{}', not a finite number",
+                                 lines_->path(), lines_->line_number(), column(), what,
+                                 text_.substr(token_start_, pos_ - token_start_)));
+  return value;
+}
+
+std::int64_t FieldCursor::next_int64(std::string_view what) {
+  return next_number<std::int64_t>(what);
+}
+
+int FieldCursor::next_int(std::string_view what) {
+  const std::int64_t value = next_int64(what);
+  if (value < INT_MIN || value > INT_MAX)
+    fail_expected(what, text_.substr(token_start_, pos_ - token_start_));
+  return static_cast<int>(value);
+}
+
+void FieldCursor::next_doubles(double* out, int count, std::string_view what) {
+  for (int k = 0; k < count; ++k) out[k] = next_double(what);
+}
+
+void FieldCursor::next_ints(int* out, int count, std::string_view what) {
+  for (int k = 0; k < count; ++k) out[k] = next_int(what);
+}
+
+void FieldCursor::expect_end(std::string_view what) {
+  if (!at_end()) {
+    const std::string_view token = next_token("");
+    lines_->fail(fmt::format("expected end of line after {}, found '{}'", what, token));
+  }
+}
+
+// ---- LineCursor ----
+
+LineCursor::LineCursor(std::string_view text, std::string path)
+    : text_(text), path_(std::move(path)) {}
+
+bool LineCursor::try_next_line(std::string_view& line) {
+  if (at_end()) return false;
+  const char* begin = text_.data() + pos_;
+  const std::size_t left = text_.size() - pos_;
+  const void* newline = std::memchr(begin, '\n', left);
+  const std::size_t length =
+      newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - begin) : left;
+  line = std::string_view(begin, length);
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  pos_ += newline ? length + 1 : length;
+  ++line_;
+  return true;
+}
+
+std::string_view LineCursor::next_line(std::string_view what) {
+  std::string_view line;
+  if (!try_next_line(line)) {
+    ++line_;  // the line that is missing
+    fail(fmt::format("expected {}, found end of file", what));
+  }
+  return line;
+}
+
+std::size_t LineCursor::skip_lines(std::size_t n) {
+  // Whole blocks are passed by counting their newlines (a loop the compiler vectorises); the block
+  // holding the n-th newline is walked with memchr.
+  constexpr std::size_t block = 4096;
+  std::size_t skipped = 0;
+  while (text_.size() - pos_ >= block) {
+    const char* begin = text_.data() + pos_;
+    const auto in_block = static_cast<std::size_t>(std::count(begin, begin + block, '\n'));
+    if (skipped + in_block >= n) break;
+    skipped += in_block;
+    pos_ += block;
+  }
+  line_ += static_cast<long>(skipped);
+  while (skipped < n && !at_end()) {
+    const void* newline = std::memchr(text_.data() + pos_, '\n', text_.size() - pos_);
+    pos_ = newline ? static_cast<std::size_t>(static_cast<const char*>(newline) - text_.data()) + 1
+                   : text_.size();
+    ++line_;
+    ++skipped;
+  }
+  return skipped;
+}
+
+std::string LineCursor::where() const { return fmt::format("{}:{}", path_, line_); }
+
+void LineCursor::fail_at(long line, std::string_view message) const {
+  throw InputError(fmt::format("{}:{}: {}", path_, line, message));
+}
+
+}  // namespace jampack::io

@@ -1,0 +1,50 @@
+#include "core/particles.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+
+namespace jampack {
+
+void Particles::resize(std::size_t n) {
+  id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::int64_t>(i + 1);
+  type.assign(n, 1);
+  position.assign(3 * n, 0.0);
+}
+
+void Particles::validate(const std::string& where) const {
+  const std::size_t n = size();
+  auto check_size = [&](const auto& v, std::size_t per, const char* name) {
+    if (!v.empty() && v.size() != per * n)
+      throw InputError(fmt::format("{}: {} has {} values, expected {} ({} per particle)", where,
+                                   name, v.size(), per * n, per));
+  };
+  check_size(type, 1, "type");
+  if (position.size() != 3 * n)
+    throw InputError(fmt::format("{}: position has {} values, expected {}", where,
+                                 position.size(), 3 * n));
+  check_size(radius, 1, "radius");
+  check_size(density, 1, "density");
+  check_size(image, 3, "image");
+  check_size(velocity, 3, "velocity");
+  check_size(omega, 3, "omega");
+  auto check_finite = [&](const std::vector<double>& v, std::size_t per, const char* name) {
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        throw InputError(fmt::format("{}: {} of particle id {} is {}, expected a finite number",
+                                     where, name, id[i / per], v[i]));
+  };
+  check_finite(position, 3, "position");
+  check_finite(radius, 1, "radius");
+  check_finite(density, 1, "density");
+  check_finite(velocity, 3, "velocity");
+  check_finite(omega, 3, "angular velocity");
+  for (std::size_t i = 0; i < radius.size(); ++i)
+    if (!(radius[i] > 0))
+      throw InputError(fmt::format("{}: radius of particle id {} is {}, expected > 0", where,
+                                   id[i], radius[i]));
+}
+
+}  // namespace jampack

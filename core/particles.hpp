@@ -1,0 +1,48 @@
+// Particle state as a structure of arrays. Positions are Cartesian in the box's length units.
+// Optional arrays are empty when a file did not provide them (check has_*()); when present each has
+// one entry per particle (3 per particle for vectors, stored x,y,z interleaved).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/box.hpp"
+
+namespace jampack {
+
+struct Particles {
+  std::vector<std::int64_t> id;     // particle ids as in the input (LAMMPS atom-ID)
+  std::vector<int> type;            // LAMMPS atom type (1 if the file had none)
+  std::vector<double> position;     // x,y,z per particle
+  std::vector<double> radius;       // sphere radius (empty: not given)
+  std::vector<double> density;      // mass density (LAMMPS atom_style sphere), empty: not given
+  std::vector<int> image;           // image flags ix,iy,iz per particle, empty: not given
+  std::vector<double> velocity;     // vx,vy,vz per particle, empty: not given
+  std::vector<double> omega;        // angular velocity per particle, empty: not given
+  std::vector<double> force;        // reserved for the DEM kernels
+  std::vector<double> torque;       // reserved for the DEM kernels
+
+  std::size_t size() const { return id.size(); }
+  bool has_radius() const { return !radius.empty(); }
+  bool has_density() const { return !density.empty(); }
+  bool has_image() const { return !image.empty(); }
+  bool has_velocity() const { return !velocity.empty(); }
+  bool has_omega() const { return !omega.empty(); }
+  // Resize the mandatory arrays to n particles (ids 1..n, type 1, positions 0).
+  void resize(std::size_t n);
+  // Throws InputError naming `where` if array sizes disagree or a value is NaN/Inf or a radius is
+  // not positive.
+  void validate(const std::string& where) const;
+};
+
+// One frame: a box, its particles, and where it sits in a trajectory.
+struct Snapshot {
+  Box box;
+  Particles particles;
+  std::int64_t step = 0;
+  double time = 0.0;
+  // Which directions are periodic (LAMMPS 'pp'); a poured bed is periodic in x and y only.
+  std::array<bool, 3> periodic{true, true, true};
+};
+
+}  // namespace jampack

@@ -1,0 +1,26 @@
+// Where a result came from: program version, the command line, and the input file's checksum.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace jampack {
+
+struct Provenance {
+  std::string program = "jampack";
+  std::string version = JAMPACK_VERSION;
+  std::string command_line;    // the full command as typed
+  std::string input_path;      // empty if none
+  std::string input_checksum;  // "crc32:XXXXXXXX" of the input file's bytes, empty if none
+  // Free-form "key = value" lines (method parameters, measured errors), written as # comments.
+  std::vector<std::string> extra;
+
+  static Provenance from_command_line(int argc, char** argv);
+  void set_input(const std::string& path);  // fills input_path and input_checksum
+  // "# key: value" lines for CSV and text headers.
+  std::string as_comment_lines() const;
+};
+
+// CRC-32 (zlib) of the whole file, as "crc32:%08x". Throws InputError if the file cannot be read.
+std::string file_checksum(const std::string& path);
+
+}  // namespace jampack

@@ -1,0 +1,452 @@
+#include "fast/structure_factor.hpp"
+
+#include <fftw3.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstring>
+#include <fmt/format.h>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <mutex>
+
+#include "core/errors.hpp"
+
+namespace jampack::fast {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Smallest even number >= n whose only prime factors are 2, 3, 5 (fast FFTW sizes).
+long next_smooth_even(long n) {
+  if (n < 2) n = 2;
+  if (n % 2) ++n;
+  for (;; n += 2) {
+    long m = n;
+    for (long p : {2L, 3L, 5L})
+      while (m % p == 0) m /= p;
+    if (m == 1) return n;
+  }
+}
+
+struct GridShape {
+  int dims;
+  long n1, n2, n3;  // n3 = 1 in 2D
+  long n1_padded() const { return 2 * (n1 / 2 + 1); }  // FFTW in-place r2c row length (reals)
+  std::size_t reals() const { return static_cast<std::size_t>(n1_padded()) * n2 * n3; }
+  long outer() const { return dims == 3 ? n3 : n2; }  // slab axis
+  long middle() const { return dims == 3 ? n2 : 1; }
+};
+
+GridShape grid_shape(const QVectorSet& set, const EsKernel& kernel) {
+  GridShape g{set.dims, 1, 1, 1};
+  long* n[3] = {&g.n1, &g.n2, &g.n3};
+  for (int a = 0; a < set.dims; ++a) {
+    const long modes = 2L * set.max_reduced[a] + 1;
+    *n[a] = next_smooth_even(std::max(static_cast<long>(std::ceil(kernel.upsampling * modes)),
+                                      2L * kernel.width));
+  }
+  return g;
+}
+
+double memory_limit_bytes(const SqOptions& o) {
+  if (o.memory_limit_gb > 0) return o.memory_limit_gb * 1e9;
+  std::ifstream f("/proc/meminfo");
+  std::string key;
+  long kb;
+  std::string unit;
+  while (f >> key >> kb >> unit)
+    if (key == "MemAvailable:") return 0.9 * kb * 1024.0;
+  return 8e9;
+}
+
+// exp(y) for -745 < y <= 0 with only arithmetic, so the kernel loop below vectorises
+// (std::exp is a library call per value). y = n ln2 + r with |r| <= ln2/2 (Cody-Waite split of
+// ln2), e^r by its Taylor series to r^13 (truncation < 2e-16 relative), times 2^n through the
+// exponent bits. Agrees with std::exp to a few ulp (tests/test_structure_factor.cpp).
+inline double exp_nonpositive(double y) {
+  constexpr double log2e = 1.4426950408889634, ln2_hi = 0.693147180369123816490,
+                   ln2_lo = 1.90821492927058770002e-10, round_magic = 6755399441055744.0;  // 1.5*2^52
+  const double nd = y * log2e + round_magic;
+  const double n = nd - round_magic;  // round to nearest
+  const double r = (y - n * ln2_hi) - n * ln2_lo;
+  double p = 1.0 / 6227020800.0;  // 1/13!
+  p = p * r + 1.0 / 479001600.0;
+  p = p * r + 1.0 / 39916800.0;
+  p = p * r + 1.0 / 3628800.0;
+  p = p * r + 1.0 / 362880.0;
+  p = p * r + 1.0 / 40320.0;
+  p = p * r + 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  const std::int64_t bits = (static_cast<std::int64_t>(n) + 1023) << 52;
+  return p * std::bit_cast<double>(bits);
+}
+
+// Kernel values at the w grid points a point at grid coordinate u touches:
+// start = ceil(u - w/2), values phi(start + c - u), c = 0..w-1.
+template <int W>
+inline long kernel_row(double u, double beta, double* ker) {
+  const long start = static_cast<long>(std::ceil(u - 0.5 * W));
+  const double x0 = static_cast<double>(start) - u;
+#pragma omp simd
+  for (int c = 0; c < W; ++c) {
+    const double x = 2.0 * (x0 + c) / W;
+    const double r = 1.0 - x * x;
+    const double v = exp_nonpositive(beta * (std::sqrt(r > 0 ? r : 0.0) - 1.0));
+    ker[c] = r > 0 ? v : 0.0;
+  }
+  return start;
+}
+
+inline long wrap_index(long i, long n) {
+  i %= n;
+  return i < 0 ? i + n : i;
+}
+
+// Adds the kernel footprint of points [begin, end) (sorted coordinates u1,u2,u3 in grid units) to
+// the real grid. Start indices lie in [-W, n), so wrapping needs one comparison, not a division.
+// The x rows are contiguous except for the few points whose footprint crosses x = 0 or x = n1.
+template <int W>
+void spread_range(const GridShape& g, double beta, const double* u1, const double* u2,
+                  const double* u3, std::size_t begin, std::size_t end, double* grid) {
+  alignas(64) double k1[W], k2[W], k3[W];
+  const long n1p = g.n1_padded();
+  const long plane_stride = g.n2 * n1p;
+  auto wrapped = [](long i, long n) { return i < 0 ? i + n : (i >= n ? i - n : i); };
+  for (std::size_t p = begin; p < end; ++p) {
+    const long i1 = kernel_row<W>(u1[p], beta, k1);
+    const long i2 = kernel_row<W>(u2[p], beta, k2);
+    long row_offset[W];
+    for (int b = 0; b < W; ++b) row_offset[b] = wrapped(i2 + b, g.n2) * n1p;
+    const bool contiguous = i1 >= 0 && i1 + W <= g.n1;
+    long idx1[W] = {};  // used only when the row wraps
+    if (!contiguous)
+      for (int c = 0; c < W; ++c) idx1[c] = wrapped(i1 + c, g.n1);
+    auto add_plane = [&](double* plane, double weight) {
+      if (contiguous) {
+        for (int b = 0; b < W; ++b) {
+          double* __restrict r = plane + row_offset[b] + i1;
+          const double v = weight * k2[b];
+#pragma omp simd
+          for (int c = 0; c < W; ++c) r[c] += v * k1[c];
+        }
+      } else {
+        for (int b = 0; b < W; ++b) {
+          double* r = plane + row_offset[b];
+          const double v = weight * k2[b];
+          for (int c = 0; c < W; ++c) r[idx1[c]] += v * k1[c];
+        }
+      }
+    };
+    if (g.dims == 2) {
+      add_plane(grid, 1.0);
+    } else {
+      const long i3 = kernel_row<W>(u3[p], beta, k3);
+      for (int a = 0; a < W; ++a) add_plane(grid + wrapped(i3 + a, g.n3) * plane_stride, k3[a]);
+    }
+  }
+}
+
+using SpreadFn = void (*)(const GridShape&, double, const double*, const double*, const double*,
+                          std::size_t, std::size_t, double*);
+
+template <int W>
+SpreadFn spread_for() {
+  return &spread_range<W>;
+}
+
+// The one runtime -> compile-time dispatch point for the kernel width.
+SpreadFn spread_dispatch(int w) {
+  switch (w) {
+    case 2: return spread_for<2>();
+    case 3: return spread_for<3>();
+    case 4: return spread_for<4>();
+    case 5: return spread_for<5>();
+    case 6: return spread_for<6>();
+    case 7: return spread_for<7>();
+    case 8: return spread_for<8>();
+    case 9: return spread_for<9>();
+    case 10: return spread_for<10>();
+    case 11: return spread_for<11>();
+    case 12: return spread_for<12>();
+    case 13: return spread_for<13>();
+    case 14: return spread_for<14>();
+    case 15: return spread_for<15>();
+    case 16: return spread_for<16>();
+  }
+  throw NumericalError(fmt::format("no spreader for kernel width {}", w));
+}
+
+struct FftwFree {
+  void operator()(double* p) const { fftw_free(p); }
+};
+
+std::mutex fftw_planner_mutex;  // FFTW's planner is not thread-safe
+
+// Points sorted by (slab start index along the outer axis, middle axis), as grid coordinates.
+struct SortedPoints {
+  std::vector<double> u1, u2, u3;
+  std::vector<std::size_t> slab_begin;  // K + 1 offsets into the sorted arrays
+};
+
+SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape& g, int w,
+                         int threads) {
+  const std::size_t n = pts.size();
+  const int d = pts.dims;
+  const long n_out = g.outer(), n_mid = g.middle();
+  // Slabs of thickness >= w along the outer axis, an even number of them (parity colouring needs
+  // slab K-1 and slab 0 to differ in parity); one slab if the grid is too thin.
+  long K = n_out / w;
+  if (K % 2) --K;
+  if (K < 2) K = 1;
+  std::vector<long> boundary(K + 1);
+  for (long k = 0; k <= K; ++k) boundary[k] = k * n_out / K;
+  // Key = start index (outer) * n_mid + start index (middle), both wrapped.
+  const std::size_t n_keys = static_cast<std::size_t>(n_out * n_mid);
+  std::vector<std::uint32_t> key(n);
+  const double n_o = static_cast<double>(n_out), n_m = static_cast<double>(n_mid);
+  const double half = 0.5 * w;
+  auto folded = [fold](double s) {
+    if (fold == 1) return s;
+    const double t = fold * s;
+    const double r = t - std::floor(t);
+    return r >= 1.0 ? 0.0 : r;
+  };
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long j = 0; j < static_cast<long>(n); ++j) {
+    const double so = folded(pts.s[d * j + (d - 1)]);
+    const long io = wrap_index(static_cast<long>(std::ceil(so * n_o - half)), n_out);
+    long im = 0;
+    if (d == 3) im = wrap_index(static_cast<long>(std::ceil(folded(pts.s[d * j + 1]) * n_m - half)), n_mid);
+    key[j] = static_cast<std::uint32_t>(io * n_mid + im);
+  }
+  // Stable counting sort by key (serial: its order defines the deterministic spreading order).
+  std::vector<std::size_t> offset(n_keys + 1, 0);
+  for (std::size_t j = 0; j < n; ++j) ++offset[key[j] + 1];
+  for (std::size_t k = 0; k < n_keys; ++k) offset[k + 1] += offset[k];
+  SortedPoints sp;
+  sp.slab_begin.resize(K + 1);
+  for (long k = 0; k <= K; ++k) sp.slab_begin[k] = offset[static_cast<std::size_t>(boundary[k] * n_mid)];
+  std::vector<std::size_t> order(n);
+  {
+    std::vector<std::size_t> cursor(offset.begin(), offset.end() - 1);
+    for (std::size_t j = 0; j < n; ++j) order[cursor[key[j]]++] = j;
+  }
+  key.clear();
+  key.shrink_to_fit();
+  sp.u1.resize(n);
+  sp.u2.resize(n);
+  if (d == 3) sp.u3.resize(n);
+  const double n1 = static_cast<double>(g.n1), n2 = static_cast<double>(g.n2),
+               n3 = static_cast<double>(g.n3);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long p = 0; p < static_cast<long>(n); ++p) {
+    const std::size_t j = order[p];
+    sp.u1[p] = folded(pts.s[d * j]) * n1;
+    sp.u2[p] = folded(pts.s[d * j + 1]) * n2;
+    if (d == 3) sp.u3[p] = folded(pts.s[d * j + 2]) * n3;
+  }
+  return sp;
+}
+
+struct PassResult {
+  std::vector<double> S;
+  double s_max = 0;
+};
+
+PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const EsKernel& kernel,
+                    int threads, SqReport& rep) {
+  const GridShape g = grid_shape(set, kernel);
+  rep.grid = {g.n1, g.n2, g.n3};
+  rep.modes = {set.max_reduced[0], set.max_reduced[1], set.dims == 3 ? set.max_reduced[2] : 0};
+  const std::size_t n = pts.size();
+
+  auto t0 = Clock::now();
+  SortedPoints sp = sort_points(pts, set.fold, g, kernel.width, threads);
+  rep.seconds_sort += seconds_since(t0);
+
+  t0 = Clock::now();
+  std::unique_ptr<double, FftwFree> grid(fftw_alloc_real(g.reals()));
+  if (!grid) throw ResourceError(fmt::format("could not allocate the {:.2f} GB fine grid",
+                                             g.reals() * 8e-9));
+  double* G = grid.get();
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long i = 0; i < static_cast<long>(g.reals()); ++i) G[i] = 0.0;
+  const SpreadFn spread = spread_dispatch(kernel.width);
+  const long K = static_cast<long>(sp.slab_begin.size()) - 1;
+  const double* u3 = sp.u3.empty() ? nullptr : sp.u3.data();
+  for (int parity = 0; parity < 2; ++parity) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (long k = parity; k < K; k += 2)
+      spread(g, kernel.beta, sp.u1.data(), sp.u2.data(), u3, sp.slab_begin[k], sp.slab_begin[k + 1], G);
+    if (K == 1) break;
+  }
+  rep.bytes = std::max(rep.bytes, g.reals() * 8 + n * 8 * static_cast<std::size_t>(set.dims) +
+                                      n * (8 + 4));
+  sp = SortedPoints{};
+  rep.seconds_spread += seconds_since(t0);
+
+  t0 = Clock::now();
+  fftw_plan plan;
+  {
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex);
+    fftw_plan_with_nthreads(threads);
+    auto* out = reinterpret_cast<fftw_complex*>(G);
+    plan = set.dims == 3
+               ? fftw_plan_dft_r2c_3d(static_cast<int>(g.n3), static_cast<int>(g.n2),
+                                      static_cast<int>(g.n1), G, out, FFTW_ESTIMATE)
+               : fftw_plan_dft_r2c_2d(static_cast<int>(g.n2), static_cast<int>(g.n1), G, out,
+                                      FFTW_ESTIMATE);
+  }
+  if (!plan) throw NumericalError("FFTW could not create a plan for the fine grid");
+  fftw_execute(plan);
+  {
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex);
+    fftw_destroy_plan(plan);
+  }
+  rep.seconds_fft += seconds_since(t0);
+
+  t0 = Clock::now();
+  // Deconvolution factors 1/phi_hat(h/n) for |h| <= M per axis (phi_hat is even).
+  std::array<std::vector<double>, 3> inv_hat;
+  const long ns[3] = {g.n1, g.n2, g.n3};
+  for (int a = 0; a < set.dims; ++a) {
+    inv_hat[a].resize(set.max_reduced[a] + 1);
+    for (int h = 0; h <= set.max_reduced[a]; ++h)
+      inv_hat[a][h] = 1.0 / kernel.fourier(static_cast<double>(h) / ns[a]);
+  }
+  const auto* F = reinterpret_cast<const std::complex<double>*>(G);
+  const long row = g.n1 / 2 + 1;
+  PassResult res;
+  res.S.resize(set.size());
+  const double inv_n = n ? 1.0 / static_cast<double>(n) : 0.0;
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    const int h = set.hkl[i][0] / set.fold, k = set.hkl[i][1] / set.fold,
+              l = set.hkl[i][2] / set.fold;  // h >= 0 in the half space
+    std::size_t idx;
+    double c = inv_hat[0][h] * inv_hat[1][std::abs(k)];
+    if (set.dims == 3) {
+      idx = (static_cast<std::size_t>(wrap_index(l, g.n3)) * g.n2 + wrap_index(k, g.n2)) * row + h;
+      c *= inv_hat[2][std::abs(l)];
+    } else {
+      idx = static_cast<std::size_t>(wrap_index(k, g.n2)) * row + h;
+    }
+    const double s = std::norm(F[idx] * c) * inv_n;
+    res.S[i] = s;
+    res.s_max = std::max(res.s_max, s);
+  }
+  rep.seconds_deconvolve += seconds_since(t0);
+  return res;
+}
+
+}  // namespace
+
+std::string SqReport::summary() const {
+  return fmt::format(
+      "nufft: kernel w={} beta={:.4g} upsampling={} eps_kernel={:.3g} grid={}x{}x{} modes<={},{},{} "
+      "S_bound={:.4g} S_max={:.4g} predicted_error<={:.3g} (rounding {:.2g}) passes={} bytes={} "
+      "t_sort={:.3f}s t_spread={:.3f}s t_fft={:.3f}s t_deconv={:.3f}s",
+      kernel.width, kernel.beta, kernel.upsampling, eps_kernel, grid[0], grid[1], grid[2],
+      modes[0], modes[1], modes[2], s_bound, s_max_found, predicted_error, rounding_floor, passes,
+      bytes,
+      seconds_sort, seconds_spread, seconds_fft, seconds_deconvolve);
+}
+
+// eps_k = tol / (2 S_b kappa). FINUFFT's eps is an l2 average over modes; the largest single-mode
+// error exceeds it for few points (coherent images: measured 1.5 tol with kappa = 1 for N = 2) and
+// at upsampling 1.25 (1.6 tol with kappa = 1 for N = 2000), hence the margins kappa = 4 at
+// upsampling 2 and 16 otherwise; compare/ measures the result.
+static EsKernel kernel_for(double tol, double s_bound, double upsampling, double* eps_k) {
+  const double kappa = upsampling == 2.0 ? 4.0 : 16.0;
+  *eps_k = tol / (2.0 * s_bound * kappa);
+  return EsKernel::for_tolerance(std::min(*eps_k, 0.1), upsampling);
+}
+
+std::size_t estimate_bytes(const QVectorSet& set, std::size_t n_points, const SqOptions& o) {
+  double eps_k;
+  const EsKernel kernel = kernel_for(o.tol, o.s_bound_guess, o.upsampling, &eps_k);
+  const GridShape g = grid_shape(set, kernel);
+  return g.reals() * 8 + n_points * (8 * static_cast<std::size_t>(set.dims) + 8 + 4) +
+         set.size() * 8;
+}
+
+void check_memory(const QVectorSet& set, std::size_t n_points, const SqOptions& o) {
+  const double need = static_cast<double>(estimate_bytes(set, n_points, o));
+  const double limit = memory_limit_bytes(o);
+  if (need > limit)
+    throw ResourceError(fmt::format(
+        "the fast S(q) needs about {:.2f} GB (fine grid for |h|,|k|,|l| <= {},{},{} at upsampling "
+        "{}) but {:.2f} GB are available; use a smaller --qmax, --fold M to reach high q on a "
+        "sub-lattice, --upsampling 1.25, or --max-memory to raise the limit",
+        need * 1e-9, set.max_reduced[0], set.max_reduced[1], set.max_reduced[2], o.upsampling,
+        limit * 1e-9));
+}
+
+std::vector<double> structure_factor(const FractionalPoints& points, const QVectorSet& set,
+                                     const SqOptions& options, SqReport* report) {
+  if (!(options.tol > 0) || !std::isfinite(options.tol))
+    throw InputError(fmt::format("tol = {} must be a positive number", options.tol));
+  if (points.dims != set.dims)
+    throw InputError(fmt::format("points are {}D but the q-vector set is {}D", points.dims, set.dims));
+  static std::once_flag fftw_threads_once;
+  std::call_once(fftw_threads_once, [] { fftw_init_threads(); });
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  SqReport rep;
+  if (set.size() == 0 || points.size() == 0) {
+    if (report) *report = rep;
+    return std::vector<double>(set.size(), 0.0);
+  }
+  check_memory(set, points.size(), options);
+  double s_bound = options.s_bound_guess;
+  PassResult res;
+  for (;;) {
+    rep.kernel = kernel_for(options.tol, s_bound, options.upsampling, &rep.eps_kernel);
+    rep.s_bound = s_bound;
+    res = run_pass(points, set, rep.kernel, threads, rep);
+    ++rep.passes;
+    // S_b bounds |F|^2 / N at the aliased wavevectors beyond the grid. In a disordered system
+    // single-vector S values are exponentially distributed about S(q) (max over M vectors ~
+    // S(q) ln M, e.g. ~40 for 1e6 vectors near a packing's primary peak), while the far images
+    // average S ~ 1: S_b = 4 holds. Coherent order (a crystal, a replicated or partly crystallised
+    // configuration) shows itself as S_max ~ N f^2, far above that: then the far images may be as
+    // large and the plan repeats once with S_b = S_max (a second pass leaves S_max unchanged).
+    const double coherent = std::max(s_bound, 0.01 * static_cast<double>(points.size()));
+    if (res.s_max <= coherent || rep.passes == 2) break;
+    s_bound = res.s_max;
+  }
+  rep.s_max_found = res.s_max;
+  rep.predicted_error = 2 * std::sqrt(res.s_max * rep.s_bound) * rep.eps_kernel +
+                        rep.s_bound * rep.eps_kernel * rep.eps_kernel;
+  // Rounding floor: F carries a relative rounding error of about eps_mach (dims w + log2 cells)
+  // (spreading sums of w^dims terms, FFT depth), so |dS| >= 2 S eps_mach (...) whatever the kernel
+  // (measured 1.6e-11 for a 512-site crystal, S = 512, w = 16: the formula gives 1.6e-11).
+  double cells = 1;
+  for (long n : rep.grid) cells *= static_cast<double>(n);
+  rep.rounding_floor = 2 * res.s_max * std::numeric_limits<double>::epsilon() *
+                       (set.dims * rep.kernel.width + std::log2(cells));
+  rep.predicted_error += rep.rounding_floor;
+  if (rep.rounding_floor > options.tol)
+    throw NumericalError(fmt::format(
+        "tol = {:.3g} is below the double-precision rounding floor {:.2g} of the fast method for "
+        "this input (largest S = {:.4g}); use a larger --tol or --method reference",
+        options.tol, rep.rounding_floor, res.s_max));
+  if (report) *report = rep;
+  return std::move(res.S);
+}
+
+}  // namespace jampack::fast

@@ -1,0 +1,191 @@
+// The jampack command line: outputs with the documented headers and values, and clear failures.
+#define BOOST_TEST_MODULE cli
+#include <sys/wait.h>
+
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(JAMPACK_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+struct Table {
+  std::vector<std::string> comments;
+  std::string header;
+  std::vector<std::vector<double>> rows;
+};
+
+Table read_csv(const std::string& path) {
+  Table t;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind('#', 0) == 0) {
+      t.comments.push_back(line);
+    } else if (t.header.empty()) {
+      t.header = line;
+    } else {
+      std::vector<double> row;
+      std::stringstream ss(line);
+      std::string cell;
+      while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+      t.rows.push_back(row);
+    }
+  }
+  return t;
+}
+
+const std::string packing = std::string(JAMPACK_SOURCE_DIR) + "/tests/data/jam_N1000_mus0.3.data";
+
+struct TempDir {
+  fs::path path;
+  TempDir() : path(fs::temp_directory_path() / fs::path("jampack_cli_" + std::to_string(getpid()))) {
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(cli)
+
+BOOST_AUTO_TEST_CASE(help_describes_what_is_computed_and_units) {
+  const Result r = run("sq --help");
+  BOOST_TEST(r.status == 0);
+  BOOST_TEST(r.output.find("inverse input length") != std::string::npos);
+  BOOST_TEST(r.output.find("--tol") != std::string::npos);
+  BOOST_TEST(r.output.find("q_mean,S_mean,S_sem,n_vectors") != std::string::npos);
+  const Result top = run("--help");
+  BOOST_TEST(top.status == 0);
+  BOOST_TEST(top.output.find("structure") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(sq_of_a_jammed_packing_has_documented_columns_and_physical_values) {
+  TempDir tmp;
+  const Result r = run("sq " + packing + " --qmax 9 -o " + (tmp / "sq.csv") + " --per-vector " +
+                       (tmp / "pv.csv"));
+  BOOST_TEST_MESSAGE(r.output);
+  BOOST_REQUIRE(r.status == 0);
+  const Table bins = read_csv(tmp / "sq.csv");
+  BOOST_TEST(bins.header == "q_mean,S_mean,S_sem,n_vectors");
+  BOOST_TEST(bins.comments.size() >= 3u);
+  const Table pv = read_csv(tmp / "pv.csv");
+  BOOST_TEST(pv.header == "h,k,l,qx,qy,qz,q,S");
+  long n_vectors = 0;
+  for (const auto& b : bins.rows) n_vectors += static_cast<long>(b[3]);
+  BOOST_TEST(n_vectors == static_cast<long>(pv.rows.size()));
+  // Each vector appears with its negative and the same S.
+  for (std::size_t i = 0; i + 1 < pv.rows.size(); i += 2) {
+    BOOST_TEST(pv.rows[i][0] == -pv.rows[i + 1][0]);
+    BOOST_TEST(pv.rows[i][7] == pv.rows[i + 1][7]);
+  }
+  // A jammed packing of unit spheres (phi = 0.58): primary peak S ~ 2-4 near q sigma ~ 7,
+  // strongly suppressed S at the lowest q.
+  double peak = 0, peak_q = 0;
+  for (const auto& b : bins.rows)
+    if (b[1] > peak) {
+      peak = b[1];
+      peak_q = b[0];
+    }
+  BOOST_TEST(peak > 2.0);
+  BOOST_TEST(peak < 4.0);
+  BOOST_TEST(peak_q > 6.3);
+  BOOST_TEST(peak_q < 8.2);  // bins are 2 pi / L = 0.65 wide at L = 9.65
+  BOOST_TEST(bins.rows.front()[1] < 0.2);
+}
+
+BOOST_AUTO_TEST_CASE(fast_and_reference_methods_agree_through_the_command_line) {
+  TempDir tmp;
+  BOOST_REQUIRE(run("sq " + packing + " --qmax 5 --tol 1e-8 -o " + (tmp / "f.csv") +
+                    " --per-vector " + (tmp / "fv.csv"))
+                    .status == 0);
+  BOOST_REQUIRE(run("sq " + packing + " --qmax 5 --method reference -o " + (tmp / "r.csv") +
+                    " --per-vector " + (tmp / "rv.csv"))
+                    .status == 0);
+  const Table f = read_csv(tmp / "fv.csv"), r = read_csv(tmp / "rv.csv");
+  BOOST_REQUIRE(f.rows.size() == r.rows.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < f.rows.size(); ++i) {
+    for (int c = 0; c < 7; ++c) BOOST_TEST(f.rows[i][c] == r.rows[i][c]);
+    worst = std::max(worst, std::abs(f.rows[i][7] - r.rows[i][7]));
+  }
+  BOOST_TEST(worst <= 1e-8);
+}
+
+BOOST_AUTO_TEST_CASE(two_d_slab_uses_in_plane_vectors_only) {
+  TempDir tmp;
+  const Result r = run("sq " + packing + " --2d --slab 15:22 --qmax 6 -o " + (tmp / "s2.csv") +
+                       " --per-vector " + (tmp / "v2.csv"));
+  BOOST_REQUIRE(r.status == 0);
+  const Table pv = read_csv(tmp / "v2.csv");
+  BOOST_REQUIRE(!pv.rows.empty());
+  for (const auto& row : pv.rows) {
+    BOOST_TEST(row[2] == 0.0);  // l
+    BOOST_TEST(row[5] == 0.0);  // q_z
+  }
+  bool slab_noted = false;
+  for (const auto& c : read_csv(tmp / "s2.csv").comments)
+    slab_noted |= c.find("slab 15:22") != std::string::npos;
+  BOOST_TEST(slab_noted);
+}
+
+BOOST_AUTO_TEST_CASE(bad_requests_fail_with_one_clear_line_and_keep_existing_output) {
+  TempDir tmp;
+  const std::string out = tmp / "keep.csv";
+  { std::ofstream(out) << "precious\n"; }
+  // A malformed input file: the error names the file and the line.
+  { std::ofstream(tmp / "bad.data") << "LAMMPS data\n\n10 atoms\n1 atom types\n0 1 xlo xhi\n"; }
+  Result r = run("sq " + (tmp / "bad.data") + " -o " + out);
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.output.find("bad.data") != std::string::npos);
+  r = run("sq " + packing + " --slab 0:5 -o " + out);
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.output.find("--2d") != std::string::npos);
+  r = run("sq " + packing + " --tol -1 -o " + out);
+  BOOST_TEST(r.status == 2);
+  r = run("sq " + packing + " --2d --slab 5 -o " + out);
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.output.find("Z0:Z1") != std::string::npos);
+  r = run("sq " + packing + " --qmax 60 --max-memory 0.001 -o " + out);
+  BOOST_TEST(r.status == 4);
+  BOOST_TEST(r.output.find("--fold") != std::string::npos);
+  r = run("sq " + packing + " --upsampling 1.25 --tol 1e-13 -o " + out);
+  BOOST_TEST(r.status == 3);
+  std::ifstream f(out);
+  std::string content;
+  std::getline(f, content);
+  BOOST_TEST(content == "precious");
+}
+
+BOOST_AUTO_TEST_CASE(compare_gate_passes_on_the_standard_cases) {
+  const Result r = run("compare sq --tol 1e-6");
+  BOOST_TEST_MESSAGE(r.output);
+  BOOST_TEST(r.status == 0);
+  BOOST_TEST(r.output.find("FAIL") == std::string::npos);
+  BOOST_TEST(r.output.find("PASS") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()

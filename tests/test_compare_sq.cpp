@@ -1,0 +1,82 @@
+// The gate: on every standard case and tolerance, max |S_fast - S_reference| <= tol for every
+// vector (the fast method's contract, fast/structure_factor.hpp).
+#define BOOST_TEST_MODULE compare_sq
+#include <boost/test/data/test_case.hpp>
+#include <boost/test/unit_test.hpp>
+
+#include "compare/sq_compare.hpp"
+#include "compare/sq_suite.hpp"
+#include "core/errors.hpp"
+
+using namespace jampack;
+namespace bdata = boost::unit_test::data;
+
+namespace {
+const std::vector<compare::SqCase>& cases() {
+  static const auto c = compare::standard_sq_cases();
+  return c;
+}
+const double tols[] = {1e-3, 1e-6, 1e-9};
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(compare_sq)
+
+BOOST_DATA_TEST_CASE(fast_agrees_with_direct_sum_within_tol_on_every_vector,
+                     bdata::xrange(7) * bdata::make(tols), case_index, tol) {
+  BOOST_REQUIRE(cases().size() == 7u);
+  const auto& c = cases()[case_index];
+  fast::SqOptions o;
+  o.tol = tol;
+  const auto r = compare::compare_sq(c.name, c.points, c.set, o);
+  BOOST_TEST_MESSAGE(compare::format_comparison(r));
+  BOOST_TEST(r.n_compared == c.set.size());
+  BOOST_TEST(r.max_abs_error <= tol);
+}
+
+BOOST_DATA_TEST_CASE(upsampling_one_point_two_five_also_honours_tol,
+                     bdata::xrange(7) * bdata::make({1e-3, 1e-5}), case_index, tol) {
+  const auto& c = cases()[case_index];
+  fast::SqOptions o;
+  o.tol = tol;
+  o.upsampling = 1.25;
+  const auto r = compare::compare_sq(c.name, c.points, c.set, o);
+  BOOST_TEST_MESSAGE(compare::format_comparison(r) << " (upsampling 1.25)");
+  BOOST_TEST(r.max_abs_error <= tol);
+}
+
+// Disordered cases (S <= ~4) reach 1e-11; a crystal with S = N = 512 cannot (rounding floor ~2e-11)
+// and must refuse instead of returning values outside the bound.
+BOOST_DATA_TEST_CASE(disordered_cases_reach_1e_11, bdata::make({0, 1, 5, 6}), case_index) {
+  const auto& c = cases()[case_index];
+  fast::SqOptions o;
+  o.tol = 1e-11;
+  const auto r = compare::compare_sq(c.name, c.points, c.set, o);
+  BOOST_TEST_MESSAGE(compare::format_comparison(r));
+  BOOST_TEST(r.max_abs_error <= 1e-11);
+}
+
+BOOST_AUTO_TEST_CASE(tolerance_below_rounding_floor_is_refused) {
+  const auto& c = cases()[2];  // simple cubic 8^3, Bragg peaks S = 512
+  fast::SqOptions o;
+  o.tol = 1e-12;
+  BOOST_CHECK_EXCEPTION(fast::structure_factor(c.points, c.set, o), NumericalError,
+                        [](const NumericalError& e) {
+                          // Refused either by the kernel-width cap or by the rounding floor; both
+                          // messages point to the exact method.
+                          return std::string(e.what()).find("--method reference") != std::string::npos;
+                        });
+}
+
+BOOST_AUTO_TEST_CASE(spot_check_detects_a_wrong_value) {
+  const auto& c = cases()[0];
+  fast::SqOptions o;
+  auto S = fast::structure_factor(c.points, c.set, o);
+  // The largest S is always among the spot-check vectors; corrupt it.
+  auto it = std::max_element(S.begin(), S.end());
+  *it += 1e-3;
+  const auto r = compare::spot_check_sq(c.points, c.set, S, 1e-6, 4);
+  BOOST_TEST(!r.passed());
+  BOOST_TEST(r.max_abs_error >= 9e-4);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
