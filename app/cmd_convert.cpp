@@ -34,13 +34,14 @@ void add_convert_command(CLI::App& app, const Provenance& provenance) {
   CLI::App* convert = app.add_subcommand(
       "convert",
       "Convert one frame between snapshot formats, keeping everything both formats can hold:\n"
-      "  dump  LAMMPS text dump (.dump, .lammpstrj; .gz read and written). Reads any frame and\n"
-      "        the columns id type x/xs/xu/xsu y.. z.. ix iy iz radius|diameter vx vy vz\n"
-      "        omegax omegay omegaz; writes id type radius x y z [ix iy iz] [v..] [omega..].\n"
+      "  dump  LAMMPS text dump (.dump, .lammpstrj). Reads any frame and the columns id type\n"
+      "        x/xs/xu/xsu y.. z.. ix iy iz radius|diameter vx vy vz omegax omegay omegaz;\n"
+      "        writes id type radius x y z [ix iy iz] [vx vy vz] [omegax omegay omegaz].\n"
       "  data  LAMMPS data file, atom_style sphere (.data): Atoms and Velocities sections.\n"
       "  h5md  H5MD 1.1 / HDF5 (.h5, .h5md): position, velocity, image, id, species, and\n"
       "        jampack's radius, density, omega and box/offset (the box origin).\n"
       "  xyz   extended XYZ, ASE/OVITO style (.xyz, .extxyz): Lattice, Origin, Properties.\n"
+      "Text formats may be gzip-compressed (a further .gz), when read and when written.\n"
       "Doubles are written so that they read back bit for bit. The box is triclinic as in LAMMPS\n"
       "(a along x, b in the x-y plane). A dump states no density, a data file no boundary\n"
       "flags (read as periodic). The output is written to OUT.tmp and renamed, so an existing\n"

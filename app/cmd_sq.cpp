@@ -56,11 +56,13 @@ std::pair<double, double> parse_slab(const std::string& s) {
   }
 }
 
-// Default q_max: 1.25 times 2 pi rho^{1/3}, just past the primary peak of a dense packing
-// (q sigma ~ 7 at phi = 0.64 for unit diameter).
+// Default q_max: 1.6 times 2 pi rho^{1/3}, past the primary peak and its first minimum in a dense
+// packing (q sigma ~ 7 and ~10 at phi = 0.6 for unit diameter), lowered on large boxes so that no
+// Miller index exceeds 127 (a fine grid of at most ~512^3, 1 GB); --qmax and --fold go further.
 double default_q_max(const Box& box, std::size_t n, int dims) {
   const double rho = n / (dims == 3 ? box.volume() : box.lx() * box.ly());
-  return 1.25 * 2 * std::numbers::pi * std::pow(rho, 1.0 / dims);
+  const double q_peak = 1.6 * 2 * std::numbers::pi * std::pow(rho, 1.0 / dims);
+  return std::min(q_peak, 127 * default_bin_width(box, dims));
 }
 
 void run_sq(const SqArgs& a, Provenance prov) {
@@ -168,7 +170,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
     fmt::print("  kernel w = {}, grid {}x{}x{}, predicted max |dS| <= {:.2g}\n", rep.kernel.width,
                rep.grid[0], rep.grid[1], rep.grid[2], rep.predicted_error);
   fmt::print("  time: read {:.3f} s, {} {:.3f} s (sort {:.3f}, spread {:.3f}, fft {:.3f}, "
-             "deconvolve {:.3f}), spot check {:.3f} s, write {:.3f} s, total {:.3f} s; peak "
+             "deconvolve {:.3f}), spot check {:.3f} s, write/plot {:.3f} s, total {:.3f} s; peak "
              "memory {:.3f} GB\n",
              t_read, a.method, t_compute, rep.seconds_sort, rep.seconds_spread, rep.seconds_fft,
              rep.seconds_deconvolve, t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
@@ -195,8 +197,9 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
   sq->add_option("--frame", args->frame, "frame index (0-based; negative from the end)")
       ->default_str("-1 (last)");
   sq->add_option("--from", args->from, "input format: dump, data, h5md, xyz (default: extension)");
-  sq->add_option("--qmax", args->q_max, "largest |q| (default: 2.5 pi rho^(1/3), past the "
-                                        "primary peak)");
+  sq->add_option("--qmax", args->q_max,
+                 "largest |q| (default: 3.2 pi rho^(1/3), past the primary peak and its first "
+                 "minimum, capped at Miller index 127)");
   sq->add_option("--dq", args->dq, "bin width in |q| (default: 2 pi / longest box edge)");
   sq->add_option("--tol", args->tol, "absolute error bound on each S value (fast method)")
       ->default_val(1e-6);

@@ -534,19 +534,24 @@ for name in ['box/edges', 'box/offset', 'id', 'species', 'velocity', 'image', 'r
   check_same(s, back, stores(io::Format::h5md));
 }
 
-BOOST_AUTO_TEST_CASE(gzip_dump_reads_the_same_as_plain) {
+BOOST_AUTO_TEST_CASE(gzip_text_files_read_the_same_as_plain) {
   TempDir dir;
   const Snapshot s = random_snapshot(100, 8);
-  io::write_snapshot(dir.file("plain.dump"), s, test_provenance());
-  io::write_snapshot(dir.file("packed.dump.gz"), s, test_provenance());
-  const std::string packed = read_bytes(dir.file("packed.dump.gz"));
-  BOOST_TEST((packed.size() > 2 && packed[0] == '\x1f' && packed[1] == '\x8b'));  // gzip magic
-  check_same(io::read_snapshot(dir.file("plain.dump")),
-             io::read_snapshot(dir.file("packed.dump.gz")), stores(io::Format::lammps_dump));
-  // A gzip stream cut short is an error, not a short file.
-  write_bytes(dir.file("cut.dump.gz"), packed.substr(0, packed.size() / 2));
-  BOOST_TEST(
-      contains(input_error([&] { io::read_snapshot(dir.file("cut.dump.gz")); }), "cut.dump.gz"));
+  for (io::Format f : {io::Format::lammps_dump, io::Format::lammps_data, io::Format::xyz}) {
+    BOOST_TEST_CONTEXT("format " << io::format_name(f)) {
+      const std::string plain = dir.file(std::string("plain") + extension(f));
+      const std::string packed = plain + ".gz";
+      io::write_snapshot(plain, s, test_provenance());
+      io::write_snapshot(packed, s, test_provenance());
+      const std::string bytes = read_bytes(packed);
+      BOOST_TEST((bytes.size() > 2 && bytes[0] == '\x1f' && bytes[1] == '\x8b'));  // gzip magic
+      check_same(io::read_snapshot(plain), io::read_snapshot(packed), {true, true});
+      // A gzip stream cut short is an error, not a short file.
+      const std::string cut = dir.file(std::string("cut") + extension(f) + ".gz");
+      write_bytes(cut, bytes.substr(0, bytes.size() / 2));
+      BOOST_TEST(contains(input_error([&] { io::read_snapshot(cut); }), cut));
+    }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(h5md_written_by_jampack_reads_in_h5py_and_mdanalysis) {

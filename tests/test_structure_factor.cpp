@@ -290,6 +290,16 @@ BOOST_AUTO_TEST_CASE(es_kernel_fourier_transform_matches_adaptive_quadrature) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(vectorisable_exp_agrees_with_std_exp_to_a_few_ulp) {
+  double worst = 0;
+  for (int i = 0; i <= 200000; ++i) {
+    const double y = -40.0 * i / 200000;  // the kernel's range: [-beta, 0], beta <= 2.3 * 16
+    const double e = std::exp(y);
+    worst = std::max(worst, std::abs(fast::exp_nonpositive(y) - e) / e);
+  }
+  BOOST_TEST(worst <= 4e-16);
+}
+
 BOOST_AUTO_TEST_CASE(too_large_a_grid_is_refused_before_allocation_with_suggestions) {
   const Box box = Box::from_lammps(0, 400, 0, 400, 0, 400);
   const auto set = half_space_vectors(box, 0.9);

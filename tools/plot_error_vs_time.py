@@ -20,7 +20,8 @@ def main():
     ap.add_argument("csv")
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args()
-    d = np.genfromtxt(a.csv, delimiter=",", comments="#", names=True)
+    lines = [l for l in open(a.csv) if not l.startswith("#")]
+    d = np.genfromtxt(lines, delimiter=",", names=True)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
     for n in np.unique(d["n"]):
         for up in np.unique(d["upsampling"]):

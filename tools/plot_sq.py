@@ -14,7 +14,8 @@ import numpy as np
 
 
 def read(path):
-    data = np.genfromtxt(path, delimiter=",", comments="#", names=True)
+    lines = [l for l in open(path) if not l.startswith("#")]
+    data = np.genfromtxt(lines, delimiter=",", names=True)
     return data["q_mean"], data["S_mean"], data["S_sem"]
 
 

@@ -1,0 +1,43 @@
+// RAII for HDF5 C API identifiers: each handle closes its identifier with the matching H5?close
+// when it goes out of scope, so no error path leaves a file or dataset open.
+#pragma once
+#include <hdf5.h>
+
+#include <utility>
+
+namespace jampack::io::hdf5 {
+
+// An HDF5 identifier closed by `Close` when it goes out of scope.
+template <herr_t (*Close)(hid_t)>
+class Handle {
+ public:
+  explicit Handle(hid_t id = -1) : id_(id) {}
+  Handle(Handle&& o) noexcept : id_(o.id_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    std::swap(id_, o.id_);
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { close(); }
+  herr_t close() {
+    const herr_t status = id_ >= 0 ? Close(id_) : 0;
+    id_ = -1;
+    return status;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+};
+using FileHandle = Handle<H5Fclose>;
+using GroupHandle = Handle<H5Gclose>;
+using DatasetHandle = Handle<H5Dclose>;
+using AttributeHandle = Handle<H5Aclose>;
+using SpaceHandle = Handle<H5Sclose>;
+using TypeHandle = Handle<H5Tclose>;
+using PropertyHandle = Handle<H5Pclose>;
+using ObjectHandle = Handle<H5Oclose>;
+
+}  // namespace jampack::io::hdf5
