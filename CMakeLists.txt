@@ -30,14 +30,17 @@ find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp REQUIRED)
 # ---- core: box, particles, q-vector sets, binning, file formats ----
 add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
+  core/memory.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
   core/io/h5md.cpp core/io/snapshot_io.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
-target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES})
+target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES}
+  OpenMP::OpenMP_CXX)
 
 # ---- reference: the definitions (direct sums, all pairs) ----
 add_library(jampack_reference STATIC reference/structure_factor.cpp)
+target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sincos/round; IEEE results unchanged
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----

@@ -80,6 +80,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
   progress(fmt::format("reading {}", a.input));
   io::ReadOptions ro;
   ro.frame = a.frame;
+  ro.positions_only = true;
   const Snapshot snap = a.from.empty() ? io::read_snapshot(a.input, ro)
                                        : io::read_snapshot(a.input, io::parse_format(a.from), ro);
   prov.set_input(a.input);

@@ -4,14 +4,21 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
+
+#include <algorithm>
 
 namespace jampack {
 
 void Particles::resize(std::size_t n) {
-  id.resize(n);
+  resize_large(id, n);
   for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::int64_t>(i + 1);
-  type.assign(n, 1);
-  position.assign(3 * n, 0.0);
+  resize_large(type, n);
+  std::fill(type.begin(), type.end(), 1);
+  if (position.size() != 3 * n) {  // positions already read (moved in) are kept
+    resize_large(position, 3 * n);
+    std::fill(position.begin(), position.end(), 0.0);
+  }
 }
 
 void Particles::validate(const std::string& where) const {

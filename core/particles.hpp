@@ -28,7 +28,8 @@ struct Particles {
   bool has_image() const { return !image.empty(); }
   bool has_velocity() const { return !velocity.empty(); }
   bool has_omega() const { return !omega.empty(); }
-  // Resize the mandatory arrays to n particles (ids 1..n, type 1, positions 0).
+  // Resize the mandatory arrays to n particles (ids 1..n, type 1, positions 0; positions that
+  // already hold 3n values are kept).
   void resize(std::size_t n);
   // Throws InputError naming `where` if array sizes disagree or a value is NaN/Inf or a radius is
   // not positive.

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 
 namespace jampack {
 
@@ -97,29 +98,37 @@ FractionalPoints fractional_points(const Box& box, const Particles& particles, i
   if (dims != 2 && dims != 3) throw InputError(fmt::format("dims = {} must be 2 or 3", dims));
   FractionalPoints pts;
   pts.dims = dims;
-  const std::size_t n = particles.size();
-  pts.s.reserve(dims * n);
-  const Eigen::Matrix3d& Hinv = box.inverse();
-  const bool use_slab = dims == 2 && slab_lo < slab_hi;
+  const long n = static_cast<long>(particles.size());
+  const double* r = particles.position.data();
+  const Eigen::Vector3d o = box.origin();
   auto wrap01 = [](double x) {
     x -= std::floor(x);
     return x >= 1.0 ? 0.0 : x;  // floor of -tiny gives x = 1 exactly; that is the point 0
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d r(particles.position[3 * i], particles.position[3 * i + 1],
-                            particles.position[3 * i + 2]);
-    const Eigen::Vector3d d = r - box.origin();
-    if (dims == 3) {
-      const Eigen::Vector3d s = Hinv * d;
-      for (int a = 0; a < 3; ++a) pts.s.push_back(wrap01(s(a)));
-    } else {
-      if (use_slab && !(r(2) >= slab_lo && r(2) < slab_hi)) continue;
-      // In-plane cell: x = lx s1 + xy s2, y = ly s2.
-      const double s2 = d(1) / box.ly();
-      const double s1 = (d(0) - box.xy() * s2) / box.lx();
-      pts.s.push_back(wrap01(s1));
-      pts.s.push_back(wrap01(s2));
+  if (dims == 3) {
+    // s = H^{-1} (r - origin), H^{-1} upper triangular.
+    const Eigen::Matrix3d& Hi = box.inverse();
+    resize_large(pts.s, 3 * static_cast<std::size_t>(n));
+    double* s = pts.s.data();
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      const double dx = r[3 * i] - o(0), dy = r[3 * i + 1] - o(1), dz = r[3 * i + 2] - o(2);
+      s[3 * i] = wrap01(Hi(0, 0) * dx + Hi(0, 1) * dy + Hi(0, 2) * dz);
+      s[3 * i + 1] = wrap01(Hi(1, 1) * dy + Hi(1, 2) * dz);
+      s[3 * i + 2] = wrap01(Hi(2, 2) * dz);
     }
+    return pts;
+  }
+  // 2D: the in-plane cell, x = lx s1 + xy s2, y = ly s2; optionally a slab in z.
+  const bool use_slab = slab_lo < slab_hi;
+  pts.s.reserve(2 * static_cast<std::size_t>(n));
+  for (long i = 0; i < n; ++i) {
+    const double z = r[3 * i + 2];
+    if (use_slab && !(z >= slab_lo && z < slab_hi)) continue;
+    const double s2 = (r[3 * i + 1] - o(1)) / box.ly();
+    const double s1 = (r[3 * i] - o(0) - box.xy() * s2) / box.lx();
+    pts.s.push_back(wrap01(s1));
+    pts.s.push_back(wrap01(s2));
   }
   return pts;
 }

@@ -17,6 +17,7 @@
 #include <mutex>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 
 namespace jampack::fast {
 namespace {
@@ -190,7 +191,8 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   for (long k = 0; k <= K; ++k) boundary[k] = k * n_out / K;
   // Key = start index (outer) * n_mid + start index (middle), both wrapped.
   const std::size_t n_keys = static_cast<std::size_t>(n_out * n_mid);
-  std::vector<std::uint32_t> key(n);
+  std::vector<std::uint32_t> key;
+  resize_large(key, n);
   const double n_o = static_cast<double>(n_out), n_m = static_cast<double>(n_mid);
   const double half = 0.5 * w;
   auto folded = [fold](double s) {
@@ -207,31 +209,48 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     if (d == 3) im = wrap_index(static_cast<long>(std::ceil(folded(pts.s[d * j + 1]) * n_m - half)), n_mid);
     key[j] = static_cast<std::uint32_t>(io * n_mid + im);
   }
-  // Stable counting sort by key (serial: its order defines the deterministic spreading order).
-  std::vector<std::size_t> offset(n_keys + 1, 0);
-  for (std::size_t j = 0; j < n; ++j) ++offset[key[j] + 1];
-  for (std::size_t k = 0; k < n_keys; ++k) offset[k + 1] += offset[k];
+  // Stable counting sort by key, in parallel: thread t owns the points [t n/T, (t+1) n/T) and writes
+  // them, in their original order, after those of threads < t with the same key. The result is
+  // the serial stable order whatever T is, so the spreading order (and every grid sum) is too.
+  const int T = std::max(1, threads);
+  std::vector<std::size_t> offset(static_cast<std::size_t>(T) * n_keys, 0);
+  auto chunk_begin = [n, T](int t) { return n * static_cast<std::size_t>(t) / T; };
+  // (Loops over chunks, not thread ids: correct even if OpenMP grants fewer threads than T.)
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+  for (int t = 0; t < T; ++t) {
+    std::size_t* count = offset.data() + static_cast<std::size_t>(t) * n_keys;
+    for (std::size_t j = chunk_begin(t); j < chunk_begin(t + 1); ++j) ++count[key[j]];
+  }
+  std::vector<std::size_t> key_begin(n_keys + 1, 0);
+  std::size_t running = 0;
+  for (std::size_t k = 0; k < n_keys; ++k) {
+    key_begin[k] = running;
+    for (int t = 0; t < T; ++t) {
+      std::size_t& c = offset[static_cast<std::size_t>(t) * n_keys + k];
+      const std::size_t count = c;
+      c = running;  // becomes thread t's write cursor for key k
+      running += count;
+    }
+  }
+  key_begin[n_keys] = running;
   SortedPoints sp;
   sp.slab_begin.resize(K + 1);
-  for (long k = 0; k <= K; ++k) sp.slab_begin[k] = offset[static_cast<std::size_t>(boundary[k] * n_mid)];
-  std::vector<std::size_t> order(n);
-  {
-    std::vector<std::size_t> cursor(offset.begin(), offset.end() - 1);
-    for (std::size_t j = 0; j < n; ++j) order[cursor[key[j]]++] = j;
-  }
-  key.clear();
-  key.shrink_to_fit();
-  sp.u1.resize(n);
-  sp.u2.resize(n);
-  if (d == 3) sp.u3.resize(n);
+  for (long k = 0; k <= K; ++k)
+    sp.slab_begin[k] = key_begin[static_cast<std::size_t>(boundary[k] * n_mid)];
+  resize_large(sp.u1, n);
+  resize_large(sp.u2, n);
+  if (d == 3) resize_large(sp.u3, n);
   const double n1 = static_cast<double>(g.n1), n2 = static_cast<double>(g.n2),
                n3 = static_cast<double>(g.n3);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long p = 0; p < static_cast<long>(n); ++p) {
-    const std::size_t j = order[p];
-    sp.u1[p] = folded(pts.s[d * j]) * n1;
-    sp.u2[p] = folded(pts.s[d * j + 1]) * n2;
-    if (d == 3) sp.u3[p] = folded(pts.s[d * j + 2]) * n3;
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+  for (int t = 0; t < T; ++t) {
+    std::size_t* cursor = offset.data() + static_cast<std::size_t>(t) * n_keys;
+    for (std::size_t j = chunk_begin(t); j < chunk_begin(t + 1); ++j) {
+      const std::size_t p = cursor[key[j]]++;
+      sp.u1[p] = folded(pts.s[d * j]) * n1;
+      sp.u2[p] = folded(pts.s[d * j + 1]) * n2;
+      if (d == 3) sp.u3[p] = folded(pts.s[d * j + 2]) * n3;
+    }
   }
   return sp;
 }
@@ -257,6 +276,7 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
   if (!grid) throw ResourceError(fmt::format("could not allocate the {:.2f} GB fine grid",
                                              g.reals() * 8e-9));
   double* G = grid.get();
+  advise_huge_pages(G, g.reals() * sizeof(double));
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long i = 0; i < static_cast<long>(g.reals()); ++i) G[i] = 0.0;
   const SpreadFn spread = spread_dispatch(kernel.width);
@@ -404,13 +424,20 @@ std::vector<double> structure_factor(const FractionalPoints& points, const QVect
   rep.s_max_found = res.s_max;
   rep.predicted_error = 2 * std::sqrt(res.s_max * rep.s_bound) * rep.eps_kernel +
                         rep.s_bound * rep.eps_kernel * rep.eps_kernel;
-  // Rounding floor: F carries a relative rounding error of about eps_mach (dims w + log2 cells)
-  // (spreading sums of w^dims terms, FFT depth), so |dS| >= 2 S eps_mach (...) whatever the kernel
-  // (measured 1.6e-11 for a 512-site crystal, S = 512, w = 16: the formula gives 1.6e-11).
+  // Rounding floor, two parts. (1) F carries a relative rounding error of about
+  // eps_mach (dims w + log2 cells) (spreading sums of w^dims terms, FFT depth): 2 S_max eps (...)
+  // (measured 1.6e-11 for a 512-site crystal, S = 512, w = 16; this term gives 1.6e-11).
+  // (2) The FFT's absolute error scales with the whole grid, dominated by G(0) ~ N, not with
+  // |F(h)| ~ sqrt(N S): about eps sqrt(N S_max log2 cells) in S. Measured 1.9e-13 at N = 1e5 and
+  // 1.3e-12 at N = 1e6 (random points, w = 15); the term below, with a factor 4 for margin, gives
+  // 2.5e-12 and 3.1e-11. A tol below the sum is refused.
   double cells = 1;
   for (long n : rep.grid) cells *= static_cast<double>(n);
-  rep.rounding_floor = 2 * res.s_max * std::numeric_limits<double>::epsilon() *
-                       (set.dims * rep.kernel.width + std::log2(cells));
+  const double eps = std::numeric_limits<double>::epsilon();
+  rep.rounding_floor =
+      2 * eps *
+      (res.s_max * (set.dims * rep.kernel.width + std::log2(cells)) +
+       4 * std::sqrt(res.s_max * static_cast<double>(points.size()) * std::log2(cells)));
   rep.predicted_error += rep.rounding_floor;
   if (rep.rounding_floor > options.tol)
     throw NumericalError(fmt::format(

@@ -56,7 +56,7 @@ struct SqReport {
   double s_bound = 0;        // S_b used in the final pass
   double s_max_found = 0;    // largest S in the output
   double predicted_error = 0;  // 2 sqrt(S_max S_b) eps_k + S_b eps_k^2 + rounding_floor
-  double rounding_floor = 0;   // 2 S_max eps_mach (dims w + log2 cells); tol below it is refused
+  double rounding_floor = 0;   // double-precision floor (see structure_factor.cpp); tol below it is refused
   int passes = 0;
   std::size_t bytes = 0;     // peak bytes the plan allocated
   double seconds_sort = 0, seconds_spread = 0, seconds_fft = 0, seconds_deconvolve = 0;

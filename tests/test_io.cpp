@@ -618,11 +618,18 @@ try:
 except ImportError:
     print('skip')
     raise SystemExit
-ts = H5MDReader('{}', convert_units=False)[0]
+import MDAnalysis
+from MDAnalysis.coordinates.H5MD import H5MDWriter
+ts = H5MDReader('{0}', convert_units=False)[0]
 print(*[repr(float(x)) for x in ts.positions[1]])
 print(*[repr(float(x)) for x in ts.dimensions])
+u = MDAnalysis.Universe.empty(len(ts.positions), trajectory=True)
+u.atoms.positions = ts.positions
+u.dimensions = ts.dimensions
+with H5MDWriter('{1}', len(ts.positions), convert_units=False) as w:
+    w.write(u.atoms)
 )",
-                                  h5));
+                                  h5, dir.file("mdanalysis.h5")));
   BOOST_REQUIRE_MESSAGE(run(fmt::format("'{}' '{}'", JAMPACK_PYTHON, script), &output, false) == 0,
                         output);
   if (contains(output, "skip")) {
@@ -646,6 +653,13 @@ print(*[repr(float(x)) for x in ts.dimensions])
                                          std::acos(a.dot(b) / (a.norm() * b.norm())) * degrees};
   for (int k = 0; k < 6; ++k)
     BOOST_TEST(dimensions[k] == expected_dimensions[k], boost::test_tools::tolerance(1e-5));
+  // And the file MDAnalysis writes from that (float32, group 'trajectory', variable-length
+  // UTF-8 boundary strings, no box offset) reads in jampack.
+  const Snapshot back = io::read_snapshot(dir.file("mdanalysis.h5"));
+  BOOST_TEST(back.particles.size() == p.size());
+  BOOST_TEST((back.box.matrix() - H).norm() <= 1e-5 * H.norm());
+  for (std::size_t i = 0; i < 3 * p.size(); ++i)
+    BOOST_TEST(back.particles.position[i] == p.position[i], boost::test_tools::tolerance(1e-6));
 }
 
 BOOST_AUTO_TEST_CASE(lammps_reads_the_data_file_and_dump_jampack_writes) {

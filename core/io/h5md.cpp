@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/io/frames.hpp"
 #include "core/io/hdf5_handle.hpp"
 
@@ -264,7 +265,7 @@ class Reader {
     }
     hsize_t total = 1;
     for (hsize_t k : sample) total *= k;
-    out.resize(total);
+    resize_large(out, total);
     if (total == 0) return sample;
     SpaceHandle memory(H5Screate_simple(1, &total, nullptr));
     if (H5Dread(d.get(), memory_type, memory.get(), row >= 0 ? space.get() : H5S_ALL, H5P_DEFAULT,
@@ -330,6 +331,7 @@ class Reader {
       std::vector<char*> pointers(count, nullptr);
       TypeHandle memory(H5Tcopy(H5T_C_S1));
       H5Tset_size(memory.get(), H5T_VARIABLE);
+      H5Tset_cset(memory.get(), H5Tget_cset(type.get()));  // HDF5 converts no character sets
       if (H5Aread(a.get(), memory.get(), pointers.data()) < 0)
         fail(where, "cannot be read as strings");
       for (char* s : pointers) {
@@ -460,8 +462,8 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
   r.read(position + "/value", frame, H5T_NATIVE_DOUBLE, coordinates);
   const hsize_t n = dims[1];
   Particles& p = s.particles;
-  p.resize(n);
   p.position = std::move(coordinates);
+  p.resize(n);
   s.box = read_box(r, group, s.step, s.periodic);
 
   // The other elements, each optional, at the step of the position read.
@@ -476,6 +478,7 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
   };
   element("id", H5T_NATIVE_INT64, p.id, 1);
   element("species", H5T_NATIVE_INT, p.type, 1);
+  if (options.positions_only) return s;
   element("velocity", H5T_NATIVE_DOUBLE, p.velocity, 3);
   element("image", H5T_NATIVE_INT, p.image, 3);
   element("radius", H5T_NATIVE_DOUBLE, p.radius, 1);

@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "core/io/lammps_box.hpp"
 #include "core/io/text_reader.hpp"
+#include "core/memory.hpp"
 
 namespace jampack::io {
 namespace {
@@ -139,8 +140,8 @@ void read_section_lines(LineCursor& lines, std::size_t n, std::string_view secti
 void read_atoms(LineCursor& lines, const Header& h, Particles& p) {
   const auto n = static_cast<std::size_t>(h.atoms);
   p.resize(n);
-  p.radius.resize(n);
-  p.density.resize(n);
+  resize_large(p.radius, n);
+  resize_large(p.density, n);
   bool image = false;
   read_section_lines(lines, n, "Atoms", [&](std::string_view content, std::size_t i) {
     if (i == 0) {
@@ -151,7 +152,7 @@ void read_atoms(LineCursor& lines, const Header& h, Particles& p) {
                         "density x y z [ix iy iz]), found {}",
                         fields));
       image = fields == 10;
-      if (image) p.image.resize(3 * n);
+      if (image) resize_large(p.image, 3 * n);
     }
     FieldCursor f = lines.fields(content);
     p.id[i] = f.next_int64("an atom id (an integer)");
@@ -171,10 +172,10 @@ void read_atoms(LineCursor& lines, const Header& h, Particles& p) {
 }
 
 void read_velocities(LineCursor& lines, std::size_t n, Velocities& v) {
-  v.id.resize(n);
-  v.line.resize(n);
-  v.velocity.resize(3 * n);
-  v.omega.resize(3 * n);
+  resize_large(v.id, n);
+  resize_large(v.line, n);
+  resize_large(v.velocity, 3 * n);
+  resize_large(v.omega, 3 * n);
   read_section_lines(lines, n, "Velocities", [&](std::string_view content, std::size_t i) {
     FieldCursor f = lines.fields(content);
     v.id[i] = f.next_int64("an atom id (an integer)");

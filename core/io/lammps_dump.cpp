@@ -9,6 +9,7 @@
 #include "core/io/frames.hpp"
 #include "core/io/lammps_box.hpp"
 #include "core/io/text_reader.hpp"
+#include "core/memory.hpp"
 
 namespace jampack::io {
 namespace {
@@ -243,10 +244,10 @@ Snapshot read_atoms(LineCursor& lines, const FrameHeader& h) {
   Particles& p = s.particles;
   const auto n = static_cast<std::size_t>(h.atoms);
   p.resize(n);
-  if (h.radius) p.radius.resize(n);
-  if (h.image) p.image.resize(3 * n);
-  if (h.velocity) p.velocity.resize(3 * n);
-  if (h.omega) p.omega.resize(3 * n);
+  if (h.radius) resize_large(p.radius, n);
+  if (h.image) resize_large(p.image, 3 * n);
+  if (h.velocity) resize_large(p.velocity, 3 * n);
+  if (h.omega) resize_large(p.omega, 3 * n);
   const std::size_t ncolumns = h.columns.size();
   const std::string all_columns = fmt::format("the {} columns of ITEM: ATOMS", ncolumns);
   for (std::size_t i = 0; i < n; ++i) {

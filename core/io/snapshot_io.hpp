@@ -30,6 +30,9 @@ Format format_from_path(const std::string& path);
 struct ReadOptions {
   // Frame index, 0-based; negative counts from the end (-1 = last frame, the default).
   long frame = -1;
+  // Only ids, types, positions and the box are needed (S(q), window counts): readers that can
+  // skip the other arrays do (H5MD), which saves their memory and reading time.
+  bool positions_only = false;
 };
 
 Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions& options = {});

@@ -17,31 +17,44 @@
 #include <memory>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 
 namespace jampack::io {
 namespace {
 
-std::string inflate_gzip_file(const std::string& path) {
+// `expected_size`: the inflated size if known, so that the buffer is allocated once.
+std::vector<char> inflate_gzip_file(const std::string& path, std::size_t expected_size) {
   std::unique_ptr<gzFile_s, int (*)(gzFile)> file(gzopen(path.c_str(), "rb"), &gzclose);
   if (!file)
     throw InputError(fmt::format("{}: cannot open for reading ({})", path, std::strerror(errno)));
   gzbuffer(file.get(), 1 << 20);
-  std::string text;
+  const auto fail_read = [&] {
+    int code = 0;
+    const char* message = gzerror(file.get(), &code);
+    throw InputError(fmt::format("{}: read failed ({})", path, message ? message : "zlib error"));
+  };
+  std::vector<char> text;
+  resize_large(text, std::max(expected_size + 1, std::size_t{1} << 16));  // huge pages if large
+  std::size_t size = 0;
   for (;;) {
-    if (text.capacity() - text.size() < (std::size_t{1} << 16))
-      text.reserve(std::max(2 * text.capacity(), std::size_t{1} << 24));
-    const std::size_t old_size = text.size();
-    const std::size_t want = std::min<std::size_t>(text.capacity() - old_size, INT_MAX);
-    text.resize(old_size + want);
-    const int got = gzread(file.get(), text.data() + old_size, static_cast<unsigned>(want));
-    if (got < 0) {
-      int code = 0;
-      const char* message = gzerror(file.get(), &code);
-      throw InputError(fmt::format("{}: read failed ({})", path, message ? message : "zlib error"));
+    const std::size_t room = text.size() - size;
+    if (room < (std::size_t{1} << 16)) {  // nearly full: a small probe read finds the end
+      char probe[1 << 16];
+      const int got = gzread(file.get(), probe, sizeof probe);
+      if (got < 0) fail_read();
+      if (got == 0) break;
+      resize_large(text, std::max(2 * text.size(), size + sizeof probe));
+      std::memcpy(text.data() + size, probe, static_cast<std::size_t>(got));
+      size += static_cast<std::size_t>(got);
+      continue;
     }
-    text.resize(old_size + static_cast<std::size_t>(got));
+    const int got = gzread(file.get(), text.data() + size,
+                           static_cast<unsigned>(std::min<std::size_t>(room, INT_MAX)));
+    if (got < 0) fail_read();
     if (got == 0) break;
+    size += static_cast<std::size_t>(got);
   }
+  text.resize(size);
   // zlib reports a gzip stream that ends early as Z_BUF_ERROR (zlib.h, gzread and gzclose_r).
   int code = Z_OK;
   gzerror(file.get(), &code);
@@ -61,6 +74,16 @@ TextFile::TextFile(const std::string& path) {
   unsigned char magic[2] = {0, 0};
   const bool ok = ::fstat(fd, &info) == 0 && !S_ISDIR(info.st_mode);
   const bool gzip = ok && ::pread(fd, magic, 2, 0) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+  // A gzip file ends with ISIZE, the inflated size modulo 2^32 (RFC 1952, section 2.3.1); a value
+  // below the file's own size has wrapped (or names only the last of several members).
+  std::size_t isize = 0;
+  if (gzip) {
+    unsigned char tail[4] = {0, 0, 0, 0};
+    if (info.st_size >= 18 && ::pread(fd, tail, 4, info.st_size - 4) == 4)
+      isize = tail[0] | tail[1] << 8 | tail[2] << 16 | std::size_t{tail[3]} << 24;
+    if (isize < static_cast<std::size_t>(info.st_size))
+      isize = 4 * static_cast<std::size_t>(info.st_size);
+  }
   if (ok && !gzip && info.st_size > 0) {
     int flags = MAP_PRIVATE;
 #ifdef MAP_POPULATE
@@ -76,7 +99,7 @@ TextFile::TextFile(const std::string& path) {
   if (!ok) throw InputError(fmt::format("{}: is a directory or unreadable, expected a file", path));
   // gzread reads plain files too: pipes and files that cannot be mapped come this way.
   if (!mapped_ && !(S_ISREG(info.st_mode) && info.st_size == 0))
-    inflated_ = inflate_gzip_file(path);
+    inflated_ = inflate_gzip_file(path, gzip ? isize : static_cast<std::size_t>(info.st_size));
 }
 
 TextFile::~TextFile() {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace jampack::io {
 
@@ -21,11 +22,12 @@ class TextFile {
   TextFile(const TextFile&) = delete;
   TextFile& operator=(const TextFile&) = delete;
   std::string_view text() const {
-    return mapped_ ? std::string_view(mapped_, mapped_size_) : inflated_;
+    return mapped_ ? std::string_view(mapped_, mapped_size_)
+                   : std::string_view(inflated_.data(), inflated_.size());
   }
 
  private:
-  std::string inflated_;
+  std::vector<char> inflated_;
   const char* mapped_ = nullptr;
   std::size_t mapped_size_ = 0;
 };

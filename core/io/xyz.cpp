@@ -7,6 +7,7 @@
 #include "core/errors.hpp"
 #include "core/io/frames.hpp"
 #include "core/io/text_reader.hpp"
+#include "core/memory.hpp"
 
 namespace jampack::io {
 namespace {
@@ -167,11 +168,11 @@ void read_particles(LineCursor& lines, std::size_t n, const std::vector<Property
   const auto has = [&](Property q) {
     return std::find(properties.begin(), properties.end(), q) != properties.end();
   };
-  if (has(Property::radius)) p.radius.resize(n);
-  if (has(Property::velo)) p.velocity.resize(3 * n);
-  if (has(Property::omega)) p.omega.resize(3 * n);
-  if (has(Property::image)) p.image.resize(3 * n);
-  if (has(Property::density)) p.density.resize(n);
+  if (has(Property::radius)) resize_large(p.radius, n);
+  if (has(Property::velo)) resize_large(p.velocity, 3 * n);
+  if (has(Property::omega)) resize_large(p.omega, 3 * n);
+  if (has(Property::image)) resize_large(p.image, 3 * n);
+  if (has(Property::density)) resize_large(p.density, n);
   for (std::size_t i = 0; i < n; ++i) {
     FieldCursor f = lines.fields(lines.next_line("a particle line"));
     for (Property q : properties) {
