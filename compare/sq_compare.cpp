@@ -22,7 +22,14 @@ std::vector<std::size_t> sample_vectors(const std::vector<double>& S, std::size_
     std::iota(idx.begin(), idx.end(), 0);
     return idx;
   }
-  idx.push_back(static_cast<std::size_t>(std::max_element(S.begin(), S.end()) - S.begin()));
+  // The largest quarter of `count` by S first: aliasing errors concentrate where the images are
+  // coherent, i.e. on the strongest peaks (Bragg peaks, the coarse lattice of a replica).
+  std::vector<std::size_t> by_s(m);
+  std::iota(by_s.begin(), by_s.end(), 0);
+  const std::size_t top = std::max<std::size_t>(1, count / 4);
+  std::partial_sort(by_s.begin(), by_s.begin() + top, by_s.end(),
+                    [&](std::size_t a, std::size_t b) { return S[a] > S[b] || (S[a] == S[b] && a < b); });
+  idx.assign(by_s.begin(), by_s.begin() + top);
   std::mt19937_64 rng(20261214);
   std::uniform_int_distribution<std::size_t> pick(0, m - 1);
   while (idx.size() < count) {

@@ -29,14 +29,14 @@ struct SqComparison {
   bool passed() const { return max_abs_error <= tol; }
 };
 
-// Both kernels on all vectors, or on `subset` vectors (the largest-S vector, then a fixed-seed
+// Both kernels on all vectors, or on `subset` vectors (the largest-S quarter, then a fixed-seed
 // random sample) when given, for systems where the direct sum over every vector is too slow.
 SqComparison compare_sq(const std::string& name, const FractionalPoints& points,
                         const QVectorSet& set, const fast::SqOptions& options,
                         std::optional<std::size_t> subset = std::nullopt);
 
 // Production spot check: given S already computed by the fast kernel, evaluate the direct sum on
-// `count` vectors (the largest S first, then fixed-seed random ones) and report the largest
+// `count` vectors (the largest-S quarter, then fixed-seed random ones) and report the largest
 // deviation. Cost O(count * N).
 SqComparison spot_check_sq(const FractionalPoints& points, const QVectorSet& set,
                            const std::vector<double>& S_fast, double tol, std::size_t count);

@@ -412,14 +412,19 @@ std::vector<double> structure_factor(const FractionalPoints& points, const QVect
     res = run_pass(points, set, rep.kernel, threads, rep);
     ++rep.passes;
     // S_b bounds |F|^2 / N at the aliased wavevectors beyond the grid. In a disordered system
-    // single-vector S values are exponentially distributed about S(q) (max over M vectors ~
-    // S(q) ln M, e.g. ~40 for 1e6 vectors near a packing's primary peak), while the far images
-    // average S ~ 1: S_b = 4 holds. Coherent order (a crystal, a replicated or partly crystallised
-    // configuration) shows itself as S_max ~ N f^2, far above that: then the far images may be as
-    // large and the plan repeats once with S_b = S_max (a second pass leaves S_max unchanged).
-    const double coherent = std::max(s_bound, 0.01 * static_cast<double>(points.size()));
-    if (res.s_max <= coherent || rep.passes == 2) break;
-    s_bound = res.s_max;
+    // single-vector S values are exponentially distributed about S(q): the largest of M is about
+    // S(q) (ln M + gamma), e.g. ~40 for 1e6 vectors near a packing's primary peak, while the far
+    // images average S ~ 1, so S_b = 4 holds. Coherent order shows itself as a maximum far above
+    // that: a configuration replicated m times has S = m S_0 on its coarse lattice, images
+    // included, so S_b ~ S_max / (ln M + 3); a crystal has Bragg peaks S ~ N f^2 (S_max > N/100)
+    // and images as large, so S_b = S_max. Either way the plan repeats once with that S_b.
+    // (Without this a 2500-fold replicated packing missed tol by up to 5x, caught by the spot
+    // check of `jampack sq`.)
+    const double n = static_cast<double>(points.size());
+    const double typical_max = std::log(static_cast<double>(set.size())) + 3.0;
+    const double needed = res.s_max > 0.01 * n ? res.s_max : res.s_max / typical_max;
+    if (needed <= s_bound || rep.passes == 2) break;
+    s_bound = needed;
   }
   rep.s_max_found = res.s_max;
   rep.predicted_error = 2 * std::sqrt(res.s_max * rep.s_bound) * rep.eps_kernel +

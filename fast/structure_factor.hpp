@@ -15,8 +15,9 @@
 //   |dS| <= (2 |F| |dF| + |dF|^2) / N <~ 2 sqrt(S S_b) eps_k + S_b eps_k^2.
 // The plan sets eps_k = tol / (2 S_b kappa) with a margin kappa for the gap between FINUFFT's
 // l2-average eps and the worst single mode (see kernel_for). S_b = 4 for disordered inputs, whose
-// far images average S ~ 1; a crystal or a replicated configuration shows coherent peaks
-// S_max > N/100 in the computed range, and the plan repeats with S_b = S_max. Note the low-S
+// far images average S ~ 1; a replicated configuration or a crystal shows coherent peaks far
+// above the largest of M exponential values, S_max >> 4 (ln M + 3), and the plan repeats with
+// S_b = S_max / (ln M + 3), or S_max itself when S_max > N/100 (Bragg peaks). Note the low-S
 // end: an absolute tol at S ~ 2e-3 is a relative error tol/S there (analysis-methods.md §2).
 // The gate (compare/sq_compare.hpp) measures the actual error against the direct sum.
 //

@@ -6,7 +6,9 @@
 
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
+#include "compare/test_configurations.hpp"
 #include "core/errors.hpp"
+#include "core/io/snapshot_io.hpp"
 
 using namespace jampack;
 namespace bdata = boost::unit_test::data;
@@ -67,11 +69,43 @@ BOOST_AUTO_TEST_CASE(tolerance_below_rounding_floor_is_refused) {
                         });
 }
 
+// A real jammed packing replicated: S = m S_0 on the coarse lattice, and the aliased images are as
+// coherent. 4^3 copies: every vector compared. 10^3 copies (N = 1e6): the plan must notice the
+// coherent peaks (S_max far above the largest of M exponential values) and repeat with a tighter
+// kernel; with the disordered bound alone a 2500-fold replica missed tol by up to 5x.
+Snapshot jammed_packing() {
+  return io::read_snapshot(std::string(JAMPACK_SOURCE_DIR) + "/tests/data/jam_N1000_mus0.3.data");
+}
+
+BOOST_DATA_TEST_CASE(replicated_jammed_packing_honours_tol, bdata::make({1e-3, 1e-6, 1e-9}), tol) {
+  const Snapshot rep = compare::replicate(jammed_packing(), 4, 4, 4);
+  const auto pts = fractional_points(rep.box, rep.particles);
+  const auto set = half_space_vectors(rep.box, 1.5);
+  fast::SqOptions o;
+  o.tol = tol;
+  const auto r = compare::compare_sq("jammed N1000 x 4^3", pts, set, o);
+  BOOST_TEST_MESSAGE(compare::format_comparison(r) << " passes=" << r.report.passes);
+  BOOST_TEST(r.max_abs_error <= tol);
+}
+
+BOOST_DATA_TEST_CASE(thousandfold_replica_gets_a_second_pass_and_honours_tol,
+                     bdata::make({1e-3, 1e-6}), tol) {
+  const Snapshot rep = compare::replicate(jammed_packing(), 10, 10, 10);
+  const auto pts = fractional_points(rep.box, rep.particles);
+  const auto set = half_space_vectors(rep.box, 2.0);
+  fast::SqOptions o;
+  o.tol = tol;
+  const auto r = compare::compare_sq("jammed N1000 x 10^3", pts, set, o, 48);
+  BOOST_TEST_MESSAGE(compare::format_comparison(r) << " passes=" << r.report.passes);
+  BOOST_TEST(r.report.passes == 2);
+  BOOST_TEST(r.max_abs_error <= tol);
+}
+
 BOOST_AUTO_TEST_CASE(spot_check_detects_a_wrong_value) {
   const auto& c = cases()[0];
   fast::SqOptions o;
   auto S = fast::structure_factor(c.points, c.set, o);
-  // The largest S is always among the spot-check vectors; corrupt it.
+  // The largest S is always among the spot-check vectors (the top quarter); corrupt it.
   auto it = std::max_element(S.begin(), S.end());
   *it += 1e-3;
   const auto r = compare::spot_check_sq(c.points, c.set, S, 1e-6, 4);

@@ -40,7 +40,7 @@ run_case() {  # input qmax tol [extra args]
   local cmd="$jp sq $input --qmax $qmax --tol $tol $* -o $work/out.csv"
   local lines=()
   for ((r = 0; r < repeats; r++)); do
-    lines+=("$($cmd | tr '\n' ' ')")
+    lines+=("$($cmd 2>&1 | tr '\n' ' ' || true)")
   done
   # median by total time
   local med
