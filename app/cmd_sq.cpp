@@ -110,51 +110,76 @@ void run_sq(const SqArgs& a, Provenance prov) {
   prov.extra.push_back("S(q) = |sum_j exp(-i q.r_j)|^2 / N; q = 0 excluded; S(-q) = S(q)");
 
   std::vector<double> S;
-  t0 = Clock::now();
   fast::SqReport rep;
+  double s_bound_guess = fast::SqOptions{}.s_bound_guess;
+  const double t_compute_start = since(t_start);
   if (a.method == "reference") {
     progress(fmt::format("direct sum over {} vectors x {} particles", set.size(), pts.size()));
     S = reference::structure_factor(pts, set);
     prov.extra.push_back("method: reference (direct sum, double precision)");
   } else {
+    progress(fmt::format("NUFFT over {} vectors x {} particles, tol {:.1e}", set.size(),
+                         pts.size(), a.tol));
+    prov.extra.push_back(fmt::format("method: fast, absolute tolerance per S value {:.3g}", a.tol));
+  }
+  double t_check = 0;
+  int attempts = 0;
+  // The fast method with its own bound, then the gate: the direct sum on --check vectors (the
+  // strongest peaks first). If the gate finds an error above tol, the assumed image bound S_b was
+  // too small (coherent images the plan could not see, e.g. a many-fold replicated packing, whose
+  // far images carry |F|^2/N ~ copies); the error scales as 1/sqrt(S_b), so S_b grows by
+  // (2 err/tol)^2 and the plan repeats, at most twice.
+  for (int attempt = 0; a.method == "fast"; ++attempt) {
     fast::SqOptions o;
     o.tol = a.tol;
     o.upsampling = a.upsampling;
     o.threads = a.threads;
     o.memory_limit_gb = a.max_memory_gb;
-    progress(fmt::format("NUFFT over {} vectors x {} particles, tol {:.1e}", set.size(),
-                         pts.size(), a.tol));
+    o.s_bound_guess = s_bound_guess;
+    rep = fast::SqReport{};
+    attempts = attempt + 1;
     S = fast::structure_factor(pts, low, o, &rep);
+    std::string folded_summary;
     if (a.fold > 1) {
       fast::SqReport rep_high;
       const std::vector<double> S_high = fast::structure_factor(pts, high, o, &rep_high);
       for (const std::size_t i : above(high, low.q_max)) S.push_back(S_high[i]);
-      prov.extra.push_back("folded part: " + rep_high.summary());
+      folded_summary = "folded part: " + rep_high.summary();
       rep.seconds_sort += rep_high.seconds_sort;
       rep.seconds_spread += rep_high.seconds_spread;
       rep.seconds_fft += rep_high.seconds_fft;
       rep.seconds_deconvolve += rep_high.seconds_deconvolve;
       rep.predicted_error = std::max(rep.predicted_error, rep_high.predicted_error);
     }
-    prov.extra.push_back(fmt::format("method: fast, absolute tolerance per S value {:.3g}", a.tol));
-    prov.extra.push_back(rep.summary());
-  }
-  const double t_compute = since(t0);
-
-  double t_check = 0;
-  if (a.method == "fast" && a.check > 0) {
-    t0 = Clock::now();
+    if (a.check == 0) {
+      prov.extra.push_back(rep.summary());
+      if (!folded_summary.empty()) prov.extra.push_back(folded_summary);
+      break;
+    }
+    const auto tc = Clock::now();
     const compare::SqComparison c = compare::spot_check_sq(pts, set, S, a.tol, a.check);
-    t_check = since(t0);
-    prov.extra.push_back(fmt::format("spot check against the direct sum on {} vectors: max |dS| = "
-                                     "{:.3g} (tol {:.3g})",
-                                     c.n_compared, c.max_abs_error, a.tol));
-    if (!c.passed())
+    t_check += since(tc);
+    if (c.passed()) {
+      prov.extra.push_back(rep.summary());
+      if (!folded_summary.empty()) prov.extra.push_back(folded_summary);
+      prov.extra.push_back(fmt::format(
+          "spot check against the direct sum on {} vectors: max |dS| = {:.3g} (tol {:.3g}){}",
+          c.n_compared, c.max_abs_error, a.tol,
+          attempt ? fmt::format(", after {} repeat(s) with a larger image bound", attempt) : ""));
+      break;
+    }
+    if (attempt == 2)
       throw NumericalError(fmt::format(
           "the fast S(q) missed its tolerance: max |dS| = {:.3g} > tol = {:.3g} on the spot-check "
-          "vectors (at |q| = {:.6g}); rerun with a smaller --tol or --method reference",
-          c.max_abs_error, a.tol, c.max_error_at_q));
+          "vectors (at |q| = {:.6g}) after {} attempts; rerun with a smaller --tol or --method "
+          "reference",
+          c.max_abs_error, a.tol, c.max_error_at_q, attempt + 1));
+    const double r = 2 * c.max_abs_error / a.tol;
+    s_bound_guess = std::max(rep.s_bound, s_bound_guess) * std::max(4.0, r * r);
+    progress(fmt::format("spot check max |dS| = {:.3g} > tol; repeating with image bound {:.4g}",
+                         c.max_abs_error, s_bound_guess));
   }
+  const double t_compute = since(t_start) - t_compute_start - t_check;
 
   t0 = Clock::now();
   const std::vector<SqBin> bins = bin_by_q(set, S, dq);
@@ -170,11 +195,13 @@ void run_sq(const SqArgs& a, Provenance prov) {
   if (a.method == "fast")
     fmt::print("  kernel w = {}, grid {}x{}x{}, predicted max |dS| <= {:.2g}\n", rep.kernel.width,
                rep.grid[0], rep.grid[1], rep.grid[2], rep.predicted_error);
-  fmt::print("  time: read {:.3f} s, {} {:.3f} s (sort {:.3f}, spread {:.3f}, fft {:.3f}, "
+  fmt::print("  time: read {:.3f} s, {} {:.3f} s{} (sort {:.3f}, spread {:.3f}, fft {:.3f}, "
              "deconvolve {:.3f}), spot check {:.3f} s, write/plot {:.3f} s, total {:.3f} s; peak "
              "memory {:.3f} GB\n",
-             t_read, a.method, t_compute, rep.seconds_sort, rep.seconds_spread, rep.seconds_fft,
-             rep.seconds_deconvolve, t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
+             t_read, a.method, t_compute,
+             attempts > 1 ? fmt::format(" in {} attempts, the last", attempts) : "",
+             rep.seconds_sort, rep.seconds_spread, rep.seconds_fft, rep.seconds_deconvolve,
+             t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
 }
 
 }  // namespace
