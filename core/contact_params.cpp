@@ -1,0 +1,212 @@
+#include "core/contact_params.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <numbers>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace jampack {
+
+double ParticleParams::mass() const {
+  return std::numbers::pi / 6 * diameter * diameter * diameter * density;
+}
+
+Features features_of(const InteractionParams& p) {
+  Features f;
+  f.tangential = p.tangential != Tangential::none;
+  f.tangential_history = p.tangential == Tangential::linear_history;
+  f.rolling = p.rolling != Rolling::none;
+  f.twisting = p.twisting != Twisting::none;
+  return f;
+}
+
+double normal_gamma(const InteractionParams& p, double m_eff) {
+  switch (p.damping) {
+    case Damping::mass_velocity: return p.gamma_n * m_eff;
+    case Damping::velocity: return p.gamma_n;
+    case Damping::coeff_restitution: {
+      const double l = std::log(p.restitution);
+      const double zeta = -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
+      return 2 * zeta * std::sqrt(p.kn * m_eff);
+    }
+    case Damping::viscoelastic: break;
+  }
+  throw InputError(
+      "viscoelastic damping has no constant normal gamma (it scales with the contact radius)");
+}
+
+LinearContact linear_contact(double k, double gamma, double m_eff) {
+  LinearContact c;
+  c.omega_0 = std::sqrt(k / m_eff);
+  c.zeta = gamma / (2 * std::sqrt(k * m_eff));
+  if (!(c.zeta < 1))
+    throw NumericalError(fmt::format(
+        "damping ratio zeta = {:.4g} >= 1: the normal contact is overdamped and never rebounds",
+        c.zeta));
+  const double root = std::sqrt(1 - c.zeta * c.zeta);
+  c.contact_time = std::numbers::pi / (c.omega_0 * root);
+  c.restitution = std::exp(-c.zeta * std::numbers::pi / root);
+  return c;
+}
+
+StabilityLimit stability_limit(const InteractionParams& p, double mass, double radius) {
+  const double inertia = 0.4 * mass * radius * radius;
+  std::vector<std::pair<double, std::string>> modes{{2 * p.kn / mass, "normal"}};
+  if (p.tangential == Tangential::linear_history)
+    modes.emplace_back(7 * p.kt / mass, "tangential");
+  if (p.rolling == Rolling::sds) modes.emplace_back(1.25 * p.k_roll / mass, "rolling");
+  if (p.twisting == Twisting::sds) modes.emplace_back(2 * p.k_twist / inertia, "twisting");
+  const auto fastest = std::max_element(modes.begin(), modes.end());
+  return {2 / std::sqrt(fastest->first), fastest->second};
+}
+
+namespace {
+
+// One table of a case file: typed getters that name file, table and key in every error, and a
+// final check that no unknown key was given (a typo must not silently fall back to a default).
+class Table {
+ public:
+  Table(const toml::table* t, std::string file, std::string name)
+      : t_(t), file_(std::move(file)), name_(std::move(name)) {}
+
+  double number(const std::string& key, double fallback, bool required, double lo, double hi,
+                const char* expected) {
+    seen_.push_back(key);
+    const toml::node* n = t_ ? t_->get(key) : nullptr;
+    if (!n) {
+      if (required) fail(key, fmt::format("missing; expected {}", expected));
+      return fallback;
+    }
+    const auto v = n->value<double>();
+    if (!v) fail(key, fmt::format("is not a number; expected {}", expected));
+    if (!std::isfinite(*v) || *v < lo || *v > hi)
+      fail(key, fmt::format("= {} is out of range; expected {}", *v, expected));
+    return *v;
+  }
+
+  bool boolean(const std::string& key, bool fallback) {
+    seen_.push_back(key);
+    const toml::node* n = t_ ? t_->get(key) : nullptr;
+    if (!n) return fallback;
+    const auto v = n->value<bool>();
+    if (!v) fail(key, "is not true/false");
+    return *v;
+  }
+
+  template <class E>
+  E choice(const std::string& key, E fallback, const std::map<std::string, E>& names) {
+    seen_.push_back(key);
+    const toml::node* n = t_ ? t_->get(key) : nullptr;
+    if (!n) return fallback;
+    const auto v = n->value<std::string>();
+    std::string allowed;
+    for (const auto& [name, e] : names) allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
+    if (!v || !names.count(*v))
+      fail(key, fmt::format("= {}; expected one of {}", n->is_string() ? "\"" + *v + "\"" : "a non-string", allowed));
+    return names.at(*v);
+  }
+
+  void no_unknown_keys() const {
+    if (!t_) return;
+    for (const auto& [k, v] : *t_)
+      if (std::find(seen_.begin(), seen_.end(), std::string(k.str())) == seen_.end())
+        fail(std::string(k.str()), "is not a known key of this table");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(fmt::format("{}: [{}] {} {}", file_, name_, key, what));
+  }
+
+ private:
+  const toml::table* t_;
+  std::string file_, name_;
+  std::vector<std::string> seen_;
+};
+
+}  // namespace
+
+Scene read_scene(const std::string& path) {
+  toml::table doc;
+  try {
+    doc = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: {}", path, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  for (const auto& [k, v] : doc)
+    if (k != "interaction" && k != "particles" && k != "run")
+      throw InputError(fmt::format("{}: unknown table [{}]; expected [interaction], [particles], "
+                                   "[run]",
+                                   path, k.str()));
+  Scene s;
+  constexpr double inf = INFINITY;
+  Table it(doc["interaction"].as_table(), path, "interaction");
+  InteractionParams& p = s.interaction;
+  p.kn = it.number("kn", 1.0, true, 1e-300, inf, "a positive stiffness (force/length)");
+  p.damping = it.choice<Damping>("damping", Damping::mass_velocity,
+                                 {{"mass_velocity", Damping::mass_velocity},
+                                  {"velocity", Damping::velocity},
+                                  {"viscoelastic", Damping::viscoelastic},
+                                  {"coeff_restitution", Damping::coeff_restitution}});
+  if (p.damping == Damping::coeff_restitution)
+    p.restitution = it.number("restitution", 0, true, 1e-12, 1.0,
+                              "a coefficient of restitution in (0, 1]");
+  else
+    p.gamma_n = it.number("gamma_n", 0.0, false, 0.0, inf, "a damping coefficient >= 0");
+  p.limit_damping = it.boolean("limit_damping", false);
+  p.tangential = it.choice<Tangential>("tangential", Tangential::none,
+                                       {{"none", Tangential::none},
+                                        {"linear_history", Tangential::linear_history},
+                                        {"linear_nohistory", Tangential::linear_nohistory}});
+  const bool tang = p.tangential != Tangential::none;
+  if (p.tangential == Tangential::linear_history)
+    p.kt = it.number("kt", 0, true, 0.0, inf, "a tangential stiffness >= 0");
+  if (tang) {
+    p.xgamma_t = it.number("xgamma_t", 0, false, 0.0, inf, "a ratio >= 0");
+    p.mu_s = it.number("mu_s", 0, true, 0.0, inf, "a sliding friction coefficient >= 0");
+  }
+  p.rolling = it.choice<Rolling>("rolling", Rolling::none,
+                                 {{"none", Rolling::none}, {"sds", Rolling::sds}});
+  if (p.rolling == Rolling::sds) {
+    p.k_roll = it.number("k_roll", 0, true, 0.0, inf, "a rolling stiffness >= 0");
+    p.gamma_roll = it.number("gamma_roll", 0, false, 0.0, inf, "a damping coefficient >= 0");
+    p.mu_roll = it.number("mu_roll", 0, true, 0.0, inf, "a rolling friction coefficient >= 0");
+  }
+  p.twisting = it.choice<Twisting>(
+      "twisting", Twisting::none,
+      {{"none", Twisting::none}, {"sds", Twisting::sds}, {"marshall", Twisting::marshall}});
+  if (p.twisting == Twisting::sds) {
+    p.k_twist = it.number("k_twist", 0, true, 0.0, inf, "a twisting stiffness >= 0");
+    p.gamma_twist = it.number("gamma_twist", 0, false, 0.0, inf, "a damping coefficient >= 0");
+    p.mu_twist = it.number("mu_twist", 0, true, 0.0, inf, "a twisting friction coefficient >= 0");
+  }
+  if (p.twisting == Twisting::marshall && p.tangential != Tangential::linear_history)
+    it.fail("twisting", "= \"marshall\" derives from the tangential spring; expected tangential = "
+                        "\"linear_history\"");
+  it.no_unknown_keys();
+
+  Table pt(doc["particles"].as_table(), path, "particles");
+  s.particles.diameter = pt.number("diameter", 1.0, false, 1e-300, inf, "a positive length");
+  s.particles.density =
+      pt.number("density", s.particles.density, false, 1e-300, inf, "a positive mass density");
+  pt.no_unknown_keys();
+
+  Table rt(doc["run"].as_table(), path, "run");
+  s.dt = rt.number("dt", 0, true, 1e-300, inf, "a positive time step");
+  rt.no_unknown_keys();
+  const StabilityLimit lim =
+      stability_limit(p, s.particles.mass(), 0.5 * s.particles.diameter);
+  if (s.dt > lim.dt_max)
+    rt.fail("dt", fmt::format("= {} exceeds the velocity-Verlet stability limit {:.6g} of the {} "
+                              "mode (2/omega); expected dt well below it",
+                              s.dt, lim.dt_max, lim.mode));
+  return s;
+}
+
+}  // namespace jampack

@@ -1,0 +1,130 @@
+// Contact-law parameters: closed forms against analytic values and LAMMPS measurements
+// (dem-model.md §1.2, §4.1), the stability limit, and case-file validation.
+#define BOOST_TEST_MODULE contact_params
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "core/contact_params.hpp"
+#include "core/errors.hpp"
+
+using namespace jampack;
+namespace fs = std::filesystem;
+
+namespace {
+std::string message_of(const std::string& toml_text) {
+  const fs::path p = fs::temp_directory_path() / ("jampack_case_" + std::to_string(getpid()) + ".toml");
+  { std::ofstream(p) << toml_text; }
+  try {
+    read_scene(p.string());
+  } catch (const InputError& e) {
+    fs::remove(p);
+    return e.what();
+  }
+  fs::remove(p);
+  return "no error";
+}
+const std::string good_interaction = "[interaction]\nkn = 1.0\ndamping = \"mass_velocity\"\ngamma_n = 0.5\n";
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(contact_params)
+
+BOOST_AUTO_TEST_CASE(restitution_matches_closed_form_and_lammps_measurement) {
+  // Two unit-mass spheres (m_eff = 1/2), k = 1, eta = 0.5. LAMMPS measured e = 0.56895
+  // (mass_velocity) and 0.30500 (velocity) at dt = 1e-3; the closed forms give 0.56879, 0.30501.
+  InteractionParams p;
+  p.gamma_n = 0.5;
+  p.damping = Damping::mass_velocity;
+  const auto mv = linear_contact(p.kn, normal_gamma(p, 0.5), 0.5);
+  BOOST_TEST(std::abs(mv.restitution - 0.56879) < 1e-5);
+  BOOST_TEST(std::abs(mv.restitution - 0.56895) < 3e-4);
+  p.damping = Damping::velocity;
+  const auto v = linear_contact(p.kn, normal_gamma(p, 0.5), 0.5);
+  BOOST_TEST(std::abs(v.restitution - 0.30501) < 1e-5);
+  // Undamped: t_c = pi sqrt(m_eff / k), e = 1.
+  const auto u = linear_contact(1.0, 0.0, 0.5);
+  BOOST_TEST(u.contact_time == std::numbers::pi * std::sqrt(0.5), boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(u.restitution == 1.0);
+}
+
+BOOST_AUTO_TEST_CASE(coeff_restitution_mapping_inverts_exactly) {
+  InteractionParams p;
+  p.damping = Damping::coeff_restitution;
+  for (double e : {0.05, 0.3, 0.57, 0.9, 0.999}) {
+    p.restitution = e;
+    for (double m_eff : {0.5, 1.0, 3.7}) {
+      const auto c = linear_contact(p.kn, normal_gamma(p, m_eff), m_eff);
+      BOOST_TEST(c.restitution == e, boost::test_tools::tolerance(1e-13));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(overdamped_contact_is_refused) {
+  BOOST_CHECK_THROW(linear_contact(1.0, 2.0, 1.0), NumericalError);  // zeta = 1
+  InteractionParams p;
+  p.damping = Damping::viscoelastic;
+  BOOST_CHECK_THROW(normal_gamma(p, 0.5), InputError);
+}
+
+BOOST_AUTO_TEST_CASE(stability_limit_takes_the_fastest_mode) {
+  InteractionParams p;  // normal only: omega^2 = 2 k / m
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).dt_max == 2 / std::sqrt(2.0),
+             boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).mode == "normal");
+  p.tangential = Tangential::linear_history;
+  p.kt = 0.5;  // 7 kt / m = 3.5 > 2
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).mode == "tangential");
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).dt_max == 2 / std::sqrt(3.5),
+             boost::test_tools::tolerance(1e-15));
+  p.twisting = Twisting::sds;
+  p.k_twist = 0.1;  // 2 k / I = 0.2 / 0.1 = 2 < 3.5
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).mode == "tangential");
+  p.k_twist = 1.0;  // 20 > 3.5
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).mode == "twisting");
+  BOOST_TEST(stability_limit(p, 1.0, 0.5).dt_max == 2 / std::sqrt(20.0),
+             boost::test_tools::tolerance(1e-14));
+}
+
+BOOST_AUTO_TEST_CASE(paper_case_files_load_with_their_feature_sets) {
+  const std::string dir = std::string(JAMPACK_SOURCE_DIR) + "/cases/";
+  const Scene s = read_scene(dir + "jam_mus0.3.toml");
+  BOOST_TEST(s.interaction.mu_s == 0.3);
+  BOOST_TEST(s.dt == 0.03);
+  BOOST_TEST(s.particles.mass() == 1.0, boost::test_tools::tolerance(1e-14));
+  const Features f = features_of(s.interaction);
+  BOOST_TEST(f.tangential);
+  BOOST_TEST(f.tangential_history);
+  BOOST_TEST(!f.rolling);
+  BOOST_TEST(!f.twisting);
+  const Scene a = read_scene(dir + "jam_all0.3.toml");
+  BOOST_TEST(features_of(a.interaction).rolling);
+  BOOST_TEST(features_of(a.interaction).twisting);
+  BOOST_TEST(a.interaction.mu_twist == 0.075);
+  BOOST_TEST((features_of(InteractionParams{}) == Features{}));  // frictionless: nothing enabled
+}
+
+BOOST_AUTO_TEST_CASE(bad_case_files_name_file_table_key_and_expectation) {
+  BOOST_TEST(message_of(good_interaction + "[run]\ndt = 0.03\n") == "no error");
+  std::string m = message_of(good_interaction + "mu = 0.3\n[run]\ndt = 0.03\n");
+  BOOST_TEST(m.find("[interaction] mu is not a known key") != std::string::npos);
+  BOOST_TEST(m.find(".toml") != std::string::npos);
+  m = message_of("[interaction]\ndamping = \"mass_velocity\"\n[run]\ndt = 0.03\n");
+  BOOST_TEST(m.find("kn missing") != std::string::npos);
+  m = message_of("[interaction]\nkn = 1\ndamping = \"hertz\"\n[run]\ndt = 0.03\n");
+  BOOST_TEST(m.find("\"coeff_restitution\"") != std::string::npos);
+  m = message_of("[interaction]\nkn = -1\n[run]\ndt = 0.03\n");
+  BOOST_TEST(m.find("kn = -1 is out of range") != std::string::npos);
+  m = message_of(good_interaction + "[run]\ndt = 1.5\n");
+  BOOST_TEST(m.find("stability limit 1.41421") != std::string::npos);
+  BOOST_TEST(m.find("normal mode") != std::string::npos);
+  m = message_of(good_interaction + "[run]\ndt = nan\n");
+  BOOST_TEST(m.find("[run] dt") != std::string::npos);
+  m = message_of("[interaction\nkn = 1\n");
+  BOOST_TEST(m.find(":1:") != std::string::npos);  // TOML syntax error with its line
+  m = message_of(good_interaction + "tangential = \"linear_history\"\nkt = 0.2\n[run]\ndt = 0.03\n");
+  BOOST_TEST(m.find("mu_s missing") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
