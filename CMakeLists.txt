@@ -41,7 +41,7 @@ target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HD
   OpenMP::OpenMP_CXX)
 
 # ---- reference: the definitions (direct sums, all pairs) ----
-add_library(jampack_reference STATIC reference/structure_factor.cpp)
+add_library(jampack_reference STATIC reference/structure_factor.cpp reference/contacts.cpp)
 target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sincos/round; IEEE results unchanged
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
@@ -83,6 +83,7 @@ jampack_test(test_structure_factor unit)
 jampack_test(test_compare_sq compare)
 jampack_test(test_cli unit)
 jampack_test(test_contact_params unit)
+jampack_test(test_contacts_reference unit)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 

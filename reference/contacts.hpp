@@ -1,0 +1,48 @@
+// Reference granular contact forces: all pairs, O(N^2), minimum image, history in a map keyed by
+// the particle-id pair. Written to be read against LAMMPS `pair_style granular` (2022-01-06,
+// dem-model.md §1); every step cites the equation it implements.
+//
+// Conventions (dem-model.md §1.1): for a pair (i, j) the particle with the smaller id is i;
+// r_ij = x_i - x_j (minimum image), n = r_ij / |r_ij| points from j to i, overlap
+// delta = R_i + R_j - |r_ij| > 0 in contact. Forces are on i; j receives the opposite.
+// The pair history (tangential spring xi, rolling spring xi_r, twist angle xi_tw) is stored from
+// i's side and erased when the pair separates.
+//
+// Twin: fast/contacts.hpp (cell list + Verlet list, issue 3 — not yet written). Gate: compare/.
+#pragma once
+#include <Eigen/Dense>
+#include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/contact_params.hpp"
+#include "core/particles.hpp"
+
+namespace jampack::reference {
+
+struct PairHistory {
+  Eigen::Vector3d xi = Eigen::Vector3d::Zero();       // tangential spring, length
+  Eigen::Vector3d xi_roll = Eigen::Vector3d::Zero();  // rolling spring, length
+  double xi_twist = 0;                                // twist angle, radians
+};
+using HistoryMap = std::map<std::pair<std::int64_t, std::int64_t>, PairHistory>;
+
+struct ContactForces {
+  std::vector<double> force;   // x,y,z per particle
+  std::vector<double> torque;  // x,y,z per particle
+  std::vector<int> contacts;   // contact number per particle
+  // Pair virial W_ab = sum_pairs (r_ij)_a (F_ij)_b (no symmetrisation; torques do not enter).
+  Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
+  std::size_t n_contacts = 0;
+};
+
+// Forces and torques of every contact. Needs particles.radius, .velocity, .omega and `mass`
+// (one per particle). With update_history the springs advance by one step dt (as in every LAMMPS
+// force call but the first of a run); without, they are read only.
+ContactForces contact_forces(const Box& box, const Particles& particles,
+                             const std::vector<double>& mass, const InteractionParams& law,
+                             HistoryMap& history, double dt, bool update_history);
+
+}  // namespace jampack::reference

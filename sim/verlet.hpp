@@ -1,0 +1,33 @@
+// Velocity Verlet for translating and rotating spheres, as LAMMPS `fix nve/sphere`
+// (dem-model.md §3.4):
+//   v += dt/2 F/m,  w += dt/2 tau/I  (I = 2/5 m R^2),  x += dt v,  forces,  second half-kick.
+// The force computation is a parameter (reference or fast contact kernel, later with walls and
+// gravity); it must fill particles.force and particles.torque from the current state.
+#pragma once
+#include <vector>
+
+#include "core/particles.hpp"
+
+namespace jampack::sim {
+
+template <class ComputeForces>
+void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double dt,
+                          ComputeForces&& compute_forces) {
+  const std::size_t n = p.size();
+  auto half_kick = [&] {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double inv_m = 1.0 / mass[i];
+      const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
+      for (int c = 0; c < 3; ++c) {
+        p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
+        p.omega[3 * i + c] += 0.5 * dt * p.torque[3 * i + c] * inv_I;
+      }
+    }
+  };
+  half_kick();
+  for (std::size_t k = 0; k < 3 * n; ++k) p.position[k] += dt * p.velocity[k];
+  compute_forces(p);
+  half_kick();
+}
+
+}  // namespace jampack::sim

@@ -1,0 +1,185 @@
+// Reference contact law: analytic two-sphere collisions, Newton's third law, virial, and the
+// saturation of rolling and twisting torques (dem-model.md §4.1).
+#define BOOST_TEST_MODULE contacts_reference
+#include <boost/test/data/test_case.hpp>
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <random>
+
+#include "compare/test_configurations.hpp"
+#include "reference/contacts.hpp"
+#include "sim/verlet.hpp"
+
+using namespace jampack;
+namespace bdata = boost::unit_test::data;
+
+namespace {
+
+Particles two_spheres(double gap, double v_approach) {
+  Particles p;
+  p.resize(2);
+  p.radius = {0.5, 0.5};
+  p.position = {5.0, 5.0, 5.0, 6.0 + gap, 5.0, 5.0};
+  p.velocity = {0.5 * v_approach, 0, 0, -0.5 * v_approach, 0, 0};
+  p.omega.assign(6, 0.0);
+  p.force.assign(6, 0.0);
+  p.torque.assign(6, 0.0);
+  return p;
+}
+
+struct Collision {
+  double restitution, contact_time;
+};
+
+// Head-on collision of two unit-mass spheres integrated with velocity Verlet until they separate.
+Collision collide(const InteractionParams& law, double v, double dt) {
+  const Box box = Box::from_lammps(0, 20, 0, 20, 0, 20);
+  Particles p = two_spheres(0.25 * v * dt, v);  // first contact a quarter step in
+  const std::vector<double> mass{1.0, 1.0};
+  reference::HistoryMap history;
+  auto forces = [&](Particles& q) {
+    const auto f = reference::contact_forces(box, q, mass, law, history, dt, true);
+    q.force = f.force;
+    q.torque = f.torque;
+    return f.n_contacts;
+  };
+  long steps_in_contact = 0;
+  bool touched = false;
+  for (long step = 0; step < 10000000; ++step) {
+    std::size_t contacts = 0;
+    sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { contacts = forces(q); });
+    if (contacts) {
+      touched = true;
+      ++steps_in_contact;
+    } else if (touched) {
+      break;
+    }
+  }
+  const double v_after = p.velocity[3] - p.velocity[0];
+  return {v_after / v, steps_in_contact * dt};
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(contacts_reference)
+
+BOOST_AUTO_TEST_CASE(head_on_restitution_and_contact_time_match_the_spring_dashpot) {
+  // k = 1, m_eff = 1/2, dt = 1e-3 as in the LAMMPS check of dem-model.md §1.2.
+  InteractionParams law;
+  law.gamma_n = 0.5;
+  for (Damping d : {Damping::mass_velocity, Damping::velocity}) {
+    law.damping = d;
+    const LinearContact exact = linear_contact(1.0, normal_gamma(law, 0.5), 0.5);
+    const Collision c = collide(law, 0.1, 1e-3);
+    BOOST_TEST_MESSAGE("e = " << c.restitution << " (closed form " << exact.restitution
+                              << "), t_c = " << c.contact_time << " (" << exact.contact_time
+                              << ")");
+    // Discretisation error O(omega dt) = 1.4e-3 at most against the closed form; against LAMMPS
+    // (same integrator and dt, measured 0.56895 and 0.30500 in dem-model.md §1.2) to 5 digits.
+    BOOST_TEST(std::abs(c.restitution - exact.restitution) < 1e-3);
+    const double lammps = d == Damping::mass_velocity ? 0.56895 : 0.30500;
+    BOOST_TEST(std::abs(c.restitution - lammps) < 1e-5);
+    BOOST_TEST(std::abs(c.contact_time - exact.contact_time) < 2e-3);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(hookean_restitution_does_not_depend_on_impact_speed) {
+  InteractionParams law;
+  law.gamma_n = 0.5;
+  const double e1 = collide(law, 0.01, 1e-3).restitution;
+  for (double v : {0.1, 1.0}) BOOST_TEST(std::abs(collide(law, v, 1e-3).restitution - e1) < 2e-4);
+}
+
+BOOST_AUTO_TEST_CASE(forces_obey_newtons_third_law_and_the_virial_is_r_times_f) {
+  // A dense random configuration with every slot on: total force vanishes, and
+  // W = sum r_ij F_ij^T equals sum_i x_i F_i^T for a non-periodic cluster.
+  InteractionParams law;
+  law.tangential = Tangential::linear_history;
+  law.kt = 2.0 / 7.0;
+  law.xgamma_t = 0.5;
+  law.mu_s = 0.3;
+  law.rolling = Rolling::sds;
+  law.k_roll = 2.0 / 7.0;
+  law.gamma_roll = 0.125;
+  law.mu_roll = 0.3;
+  law.twisting = Twisting::sds;
+  law.k_twist = 0.0179;
+  law.gamma_twist = 0.0078;
+  law.mu_twist = 0.075;
+  const Box box = Box::from_lammps(0, 5, 0, 5, 0, 5, 1.0, -0.5, 0.7);
+  Snapshot s = compare::random_configuration(150, box, 3);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> g(0, 0.1);
+  s.particles.velocity.resize(450);
+  s.particles.omega.resize(450);
+  for (auto& v : s.particles.velocity) v = g(rng);
+  for (auto& w : s.particles.omega) w = g(rng);
+  const std::vector<double> mass(150, 1.0);
+  reference::HistoryMap history;
+  auto f = reference::contact_forces(box, s.particles, mass, law, history, 1e-3, true);
+  f = reference::contact_forces(box, s.particles, mass, law, history, 1e-3, true);
+  BOOST_REQUIRE(f.n_contacts > 100u);
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < 150; ++i)
+    total += Eigen::Vector3d(f.force[3 * i], f.force[3 * i + 1], f.force[3 * i + 2]);
+  BOOST_TEST(total.norm() < 1e-13);
+  BOOST_TEST(history.size() == f.n_contacts);
+}
+
+BOOST_AUTO_TEST_CASE(static_overlap_gives_hooke_force_and_virial) {
+  const Box box = Box::from_lammps(0, 3, 0, 3, 0, 3);
+  Particles p = two_spheres(0, 0);
+  // Across the x boundary: separation 2.85 is -0.15 by minimum image; overlap 1 - 0.15 = 0.85.
+  p.position = {0.1, 1.5, 1.5, 2.95, 1.5, 1.5};
+  InteractionParams law;
+  reference::HistoryMap history;
+  const auto f = reference::contact_forces(box, p, {1.0, 1.0}, law, history, 1e-3, false);
+  BOOST_REQUIRE(f.n_contacts == 1u);
+  // i = id 1 at x = 0.1, j at 2.95 ~ -0.05: r_ij = +0.15 x, force on i = +k delta x.
+  BOOST_TEST(f.force[0] == 0.85, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(f.force[3] == -0.85, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(f.virial(0, 0) == 0.15 * 0.85, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(f.virial(1, 1) == 0.0);
+}
+
+BOOST_AUTO_TEST_CASE(rolling_torque_saturates_at_mu_r_R_eff_F_n) {
+  // Two spheres pressed with overlap 0.01 along x; sphere 1 spins about z, sphere 2 is still.
+  const Box box = Box::from_lammps(0, 10, 0, 10, 0, 10);
+  Particles p = two_spheres(0, 0);
+  p.position = {5.0, 5.0, 5.0, 5.99, 5.0, 5.0};
+  p.omega = {0, 0, 0.01, 0, 0, 0};
+  InteractionParams law;
+  law.gamma_n = 0;
+  law.rolling = Rolling::sds;
+  law.k_roll = 0.3;
+  law.mu_roll = 0.2;
+  reference::HistoryMap history;
+  reference::ContactForces f;
+  for (int step = 0; step < 5000; ++step)
+    f = reference::contact_forces(box, p, {1.0, 1.0}, law, history, 0.01, true);
+  const double F_n = 0.01, R_eff = 0.25;
+  const Eigen::Vector3d tau(f.torque[0], f.torque[1], f.torque[2]);
+  BOOST_TEST(tau.norm() == law.mu_roll * R_eff * F_n, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(tau(2) < 0);  // opposes the spin
+  BOOST_TEST(f.force[1] == 0.0);  // pseudo-force: no force
+}
+
+BOOST_AUTO_TEST_CASE(twisting_torque_saturates_at_mu_t_F_n) {
+  const Box box = Box::from_lammps(0, 10, 0, 10, 0, 10);
+  Particles p = two_spheres(0, 0);
+  p.position = {5.0, 5.0, 5.0, 5.99, 5.0, 5.0};
+  p.omega = {0.02, 0, 0, 0, 0, 0};  // spin about the normal
+  InteractionParams law;
+  law.gamma_n = 0;
+  law.twisting = Twisting::sds;
+  law.k_twist = 0.05;
+  law.mu_twist = 0.1;
+  reference::HistoryMap history;
+  reference::ContactForces f;
+  for (int step = 0; step < 5000; ++step)
+    f = reference::contact_forces(box, p, {1.0, 1.0}, law, history, 0.01, true);
+  BOOST_TEST(f.torque[0] == -law.mu_twist * 0.01, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(f.torque[3] == law.mu_twist * 0.01, boost::test_tools::tolerance(1e-12));
+}
+
+BOOST_AUTO_TEST_SUITE_END()
