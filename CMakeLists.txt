@@ -84,6 +84,7 @@ jampack_test(test_compare_sq compare)
 jampack_test(test_cli unit)
 jampack_test(test_contact_params unit)
 jampack_test(test_contacts_reference unit)
+jampack_test(test_lammps_oracle oracle)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 

@@ -102,8 +102,9 @@ ContactForces contact_forces(const Box& box, const Particles& p, const std::vect
       const Vec tau_t = -nrm.cross(F_t);
       Vec tau_i = (Ri - 0.5 * delta) * tau_t, tau_j = (Rj - 0.5 * delta) * tau_t;
 
-      // Rolling, sds (§1.4): v_roll = R_eff (w_i - w_j) x n; pseudo-force
-      // F_r = -k_roll xi_r - gamma_roll v_roll capped at mu_roll F_ncrit; torque R_eff n x F_r on
+      // Rolling, sds (§1.4): v_roll = R_eff (w_i - w_j) x n (Wang et al., Particuology 23, 49
+      // (2015), eq. 31); pseudo-force F_r = -k_roll xi_r - gamma_roll v_roll capped at
+      // mu_roll F_ncrit; torque R_eff n x F_r on
       // i, the opposite on j; no force, no virial.
       if (law.rolling == Rolling::sds) {
         const Vec v_roll = R_eff * (wi - wj).cross(nrm);
@@ -114,8 +115,14 @@ ContactForces contact_forces(const Box& box, const Particles& p, const std::vect
         Vec F_r = -law.k_roll * h.xi_roll - law.gamma_roll * v_roll;
         const double F_r_mag = F_r.norm(), F_rcrit = law.mu_roll * F_ncrit;
         if (F_r_mag > F_rcrit) {
-          F_r *= F_rcrit / F_r_mag;
-          if (update_history) h.xi_roll = -(F_r + law.gamma_roll * v_roll) / law.k_roll;
+          // As for sliding: a spring of zero length (a new contact, or LAMMPS's setup call)
+          // gives no capped force at all, not F_rcrit.
+          if (h.xi_roll.norm() != 0) {
+            F_r *= F_rcrit / F_r_mag;
+            if (update_history) h.xi_roll = -(F_r + law.gamma_roll * v_roll) / law.k_roll;
+          } else {
+            F_r.setZero();
+          }
         }
         const Vec tau_r = R_eff * nrm.cross(F_r);
         tau_i += tau_r;

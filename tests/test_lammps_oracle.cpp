@@ -1,0 +1,178 @@
+// LAMMPS as an oracle for the reference contact law: the same configuration (data file written by
+// jampack) run through the installed `lmp` with the equivalent `pair_style granular` line; the
+// step-0 forces and torques (springs at zero, as in LAMMPS's setup) must agree to 1e-10 relative
+// for every feature set. Skipped, with a message saying so, when `lmp` is not installed.
+#define BOOST_TEST_MODULE lammps_oracle
+#include <boost/test/data/test_case.hpp>
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "compare/test_configurations.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "reference/contacts.hpp"
+
+using namespace jampack;
+namespace fs = std::filesystem;
+namespace bdata = boost::unit_test::data;
+
+namespace {
+
+bool have_lmp() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
+
+struct FeatureCase {
+  const char* name;
+  InteractionParams law;
+  std::string pair_coeff;  // the LAMMPS equivalent
+};
+
+std::vector<FeatureCase> feature_cases() {
+  std::vector<FeatureCase> c;
+  InteractionParams base;
+  base.kn = 1.0;
+  base.gamma_n = 0.5;
+  c.push_back({"normal only, mass_velocity", base, "hooke 1.0 0.5 tangential linear_nohistory 0 0 damping mass_velocity"});
+  InteractionParams t = base;
+  t.tangential = Tangential::linear_history;
+  t.kt = 2.0 / 7.0;
+  t.xgamma_t = 0.5;
+  t.mu_s = 0.3;
+  c.push_back({"+ sliding (linear_history)", t,
+               "hooke 1.0 0.5 tangential linear_history 0.2857142857142857 0.5 0.3 damping mass_velocity"});
+  InteractionParams r = t;
+  r.rolling = Rolling::sds;
+  r.k_roll = 2.0 / 7.0;
+  r.gamma_roll = 0.125;
+  r.mu_roll = 0.3;
+  c.push_back({"+ rolling (sds)", r,
+               "hooke 1.0 0.5 tangential linear_history 0.2857142857142857 0.5 0.3 rolling sds "
+               "0.2857142857142857 0.125 0.3 damping mass_velocity"});
+  InteractionParams w = r;
+  w.twisting = Twisting::sds;
+  w.k_twist = 0.0179;
+  w.gamma_twist = 0.0078125;
+  w.mu_twist = 0.075;
+  c.push_back({"+ twisting (sds)", w,
+               "hooke 1.0 0.5 tangential linear_history 0.2857142857142857 0.5 0.3 rolling sds "
+               "0.2857142857142857 0.125 0.3 twisting sds 0.0179 0.0078125 0.075 damping "
+               "mass_velocity"});
+  InteractionParams m = t;
+  m.damping = Damping::velocity;
+  m.twisting = Twisting::marshall;
+  c.push_back({"velocity damping, twisting marshall", m,
+               "hooke 1.0 0.5 tangential linear_history 0.2857142857142857 0.5 0.3 twisting "
+               "marshall damping velocity"});
+  InteractionParams v = base;
+  v.damping = Damping::viscoelastic;
+  v.limit_damping = true;
+  v.tangential = Tangential::linear_nohistory;
+  v.xgamma_t = 0.5;
+  v.mu_s = 0.3;
+  c.push_back({"viscoelastic + limit_damping, linear_nohistory", v,
+               "hooke 1.0 0.5 tangential linear_nohistory 0.5 0.3 damping viscoelastic "
+               "limit_damping"});
+  return c;
+}
+
+// A dense polydisperse configuration in a tilted periodic box, with random velocities and spins.
+Snapshot dense_configuration() {
+  const Box box = Box::from_lammps(0, 5, 0, 5.5, 0, 6, 1.2, -0.8, 1.1);
+  Snapshot s = compare::random_configuration(160, box, 17);
+  std::mt19937_64 rng(18);
+  std::uniform_real_distribution<double> rad(0.4, 0.6);
+  std::normal_distribution<double> g(0, 0.05);
+  const std::size_t n = s.particles.size();
+  s.particles.radius.resize(n);
+  s.particles.density.assign(n, 1.909859317102744);
+  s.particles.velocity.resize(3 * n);
+  s.particles.omega.resize(3 * n);
+  for (auto& r : s.particles.radius) r = rad(rng);
+  for (auto& v : s.particles.velocity) v = g(rng);
+  for (auto& w : s.particles.omega) w = g(rng);
+  return s;
+}
+
+std::map<std::int64_t, std::array<double, 6>> read_force_dump(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::map<std::int64_t, std::array<double, 6>> out;
+  bool atoms = false;
+  while (std::getline(f, line)) {
+    if (line.rfind("ITEM: ATOMS", 0) == 0) {
+      atoms = true;
+      continue;
+    }
+    if (!atoms) continue;
+    std::istringstream ss(line);
+    std::int64_t id;
+    std::array<double, 6> v;
+    ss >> id >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5];
+    if (ss) out[id] = v;
+  }
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(lammps_oracle)
+
+BOOST_DATA_TEST_CASE(step_zero_forces_and_torques_match_lammps_granular, bdata::xrange(6), k) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` (Debian package lammps) is not installed; the LAMMPS "
+                       "oracle comparison did not run");
+    return;
+  }
+  const FeatureCase fc = feature_cases()[k];
+  const Snapshot s = dense_configuration();
+  const fs::path dir = fs::temp_directory_path() / fmt::format("jampack_lmp_{}_{}", getpid(), k);
+  fs::create_directories(dir);
+  io::write_snapshot((dir / "config.data").string(), io::Format::lammps_data, s, Provenance{});
+  {
+    std::ofstream deck(dir / "in.oracle");
+    deck << "units lj\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
+         << "read_data config.data\n"
+         << "pair_style granular\npair_coeff * * " << fc.pair_coeff << "\n"
+         << "neighbor 0.3 bin\ntimestep 0.001\nfix 1 all nve/sphere\n"
+         << "dump d all custom 1 forces.dump id fx fy fz tqx tqy tqz\n"
+         << "dump_modify d format float %.17g sort id\nrun 0\n";
+  }
+  const std::string cmd =
+      fmt::format("cd '{}' && lmp -in in.oracle -log none -screen none > lmp.out 2>&1", dir.string());
+  BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "lmp failed; see " << dir / "lmp.out");
+  const auto lmp = read_force_dump((dir / "forces.dump").string());
+  BOOST_REQUIRE(lmp.size() == s.particles.size());
+
+  std::vector<double> mass(s.particles.size());
+  for (std::size_t i = 0; i < mass.size(); ++i)
+    mass[i] = 4.0 / 3.0 * M_PI * std::pow(s.particles.radius[i], 3) * s.particles.density[i];
+  reference::HistoryMap history;
+  const auto f = reference::contact_forces(s.box, s.particles, mass, fc.law, history, 0.001, false);
+  BOOST_REQUIRE(f.n_contacts > 100u);
+  double scale_f = 0, scale_t = 0, worst_f = 0, worst_t = 0;
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      scale_f = std::max(scale_f, std::abs(f.force[3 * i + c]));
+      scale_t = std::max(scale_t, std::abs(f.torque[3 * i + c]));
+    }
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const auto& l = lmp.at(s.particles.id[i]);
+    for (int c = 0; c < 3; ++c) {
+      worst_f = std::max(worst_f, std::abs(f.force[3 * i + c] - l[c]));
+      worst_t = std::max(worst_t, std::abs(f.torque[3 * i + c] - l[3 + c]));
+    }
+  }
+  BOOST_TEST_MESSAGE(fc.name << ": contacts " << f.n_contacts << ", max |dF|/max|F| = "
+                             << worst_f / scale_f << ", max |dtau|/max|tau| = "
+                             << (scale_t > 0 ? worst_t / scale_t : 0.0));
+  BOOST_TEST(worst_f <= 1e-10 * scale_f);
+  BOOST_TEST(worst_t <= 1e-10 * std::max(scale_t, 1e-300));
+  fs::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
