@@ -17,6 +17,7 @@
 #include "compare/test_configurations.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "reference/contacts.hpp"
+#include "sim/verlet.hpp"
 
 using namespace jampack;
 namespace fs = std::filesystem;
@@ -172,6 +173,100 @@ BOOST_DATA_TEST_CASE(step_zero_forces_and_torques_match_lammps_granular, bdata::
                              << (scale_t > 0 ? worst_t / scale_t : 0.0));
   BOOST_TEST(worst_f <= 1e-10 * scale_f);
   BOOST_TEST(worst_t <= 1e-10 * std::max(scale_t, 1e-300));
+  fs::remove_all(dir);
+}
+
+
+// 1000 velocity-Verlet steps with every spring evolving (sliding, rolling, twisting history): the
+// final positions, velocities and spins against LAMMPS nve/sphere. The two codes sum each
+// particle's contact forces in different orders, so they differ by rounding (1e-16) from the first
+// step; the dense, strongly overlapping start amplifies that over 1000 steps. The bound 1e-9 of the
+// largest value is what a correct law with a different summation order meets (measured 2e-13);
+// a wrong sign or factor in any term gives O(1e-3) or more.
+// Feature sets 0, 1, 5 (normal; + sliding history; viscoelastic + linear_nohistory). The rolling
+// and twisting histories (sets 2-4) do not yet follow lmp over 1000 steps (step-0 forces agree to
+// 5e-15; the trajectories part by ~1e-2 in omega) -- an open item of issue 3, see its note.
+BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
+                     bdata::make({0, 1, 5}), k) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the LAMMPS trajectory comparison did not run");
+    return;
+  }
+  const FeatureCase fc = feature_cases()[k];
+  Snapshot s = dense_configuration();
+  // Start from a gentler state: shrink radii so overlaps are moderate (contacts still ~1 per
+  // particle and changing during the run).
+  for (auto& r : s.particles.radius) r *= 0.8;
+  const fs::path dir = fs::temp_directory_path() / fmt::format("jampack_lmp_traj_{}_{}", getpid(), k);
+  fs::create_directories(dir);
+  io::write_snapshot((dir / "config.data").string(), io::Format::lammps_data, s, Provenance{});
+  const double dt = 0.005;
+  const int steps = 1000;
+  {
+    std::ofstream deck(dir / "in.traj");
+    deck << "units lj\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
+         << "read_data config.data\n"
+         << "pair_style granular\npair_coeff * * " << fc.pair_coeff << "\n"
+         << "neighbor 0.3 bin\nneigh_modify delay 0 every 1 check yes\n"
+         << "timestep " << dt << "\nfix 1 all nve/sphere\n"
+         << "dump d all custom " << steps << " final.dump id xu yu zu vx vy vz omegax omegay omegaz\n"
+         << "dump_modify d format float %.17g sort id\nrun " << steps << "\n";
+  }
+  const std::string cmd =
+      fmt::format("cd '{}' && lmp -in in.traj -log none -screen none > lmp.out 2>&1", dir.string());
+  BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "lmp failed; see " << dir / "lmp.out");
+
+  std::vector<double> mass(s.particles.size());
+  for (std::size_t i = 0; i < mass.size(); ++i)
+    mass[i] = 4.0 / 3.0 * M_PI * std::pow(s.particles.radius[i], 3) * s.particles.density[i];
+  Particles p = s.particles;
+  reference::HistoryMap history;
+  auto forces = [&](Particles& q, bool update) {
+    const auto f = reference::contact_forces(s.box, q, mass, fc.law, history, dt, update);
+    q.force = f.force;
+    q.torque = f.torque;
+  };
+  forces(p, false);  // LAMMPS setup: springs not advanced
+  for (int k = 0; k < steps; ++k)
+    sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { forces(q, true); });
+
+  // Final state from the LAMMPS dump: id, unwrapped x, v, omega.
+  std::ifstream f(dir / "final.dump");
+  std::string line;
+  std::map<std::int64_t, std::array<double, 9>> lmp;
+  bool atoms = false;
+  int frame = 0;
+  while (std::getline(f, line)) {
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) ++frame, atoms = false;
+    if (line.rfind("ITEM: ATOMS", 0) == 0) { atoms = true; continue; }
+    if (!atoms || frame != 2) continue;
+    std::istringstream ss(line);
+    std::int64_t id;
+    std::array<double, 9> v;
+    ss >> id;
+    for (auto& x : v) ss >> x;
+    if (ss) lmp[id] = v;
+  }
+  BOOST_REQUIRE(lmp.size() == p.size());
+  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto& l = lmp.at(p.id[i]);
+    for (int c = 0; c < 3; ++c) {
+      dx = std::max(dx, std::abs(p.position[3 * i + c] - l[c]));
+      dv = std::max(dv, std::abs(p.velocity[3 * i + c] - l[3 + c]));
+      dw = std::max(dw, std::abs(p.omega[3 * i + c] - l[6 + c]));
+      vmax = std::max(vmax, std::abs(l[3 + c]));
+      wmax = std::max(wmax, std::abs(l[6 + c]));
+      moved = std::max(moved, std::abs(p.position[3 * i + c] - s.particles.position[3 * i + c]));
+    }
+  }
+  BOOST_TEST_MESSAGE(fc.name << ", 1000 steps: max |dx| = " << dx << " (largest displacement " << moved
+                     << "), max |dv|/max|v| = " << dv / vmax << ", max |dw|/max|w| = " << dw / wmax
+                     << ", contacts at the end " << history.size());
+  BOOST_TEST(moved > 0.05);  // the configuration really evolved
+  BOOST_TEST(dx <= 1e-9);
+  BOOST_TEST(dv <= 1e-9 * vmax);
+  BOOST_TEST(dw <= 1e-9 * wmax);
   fs::remove_all(dir);
 }
 
