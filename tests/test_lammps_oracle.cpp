@@ -183,9 +183,13 @@ BOOST_DATA_TEST_CASE(step_zero_forces_and_torques_match_lammps_granular, bdata::
 // step; the dense, strongly overlapping start amplifies that over 1000 steps. The bound 1e-9 of the
 // largest value is what a correct law with a different summation order meets (measured 2e-13);
 // a wrong sign or factor in any term gives O(1e-3) or more.
-// Feature sets 0, 1, 5 (normal; + sliding history; viscoelastic + linear_nohistory). The rolling
-// and twisting histories (sets 2-4) do not yet follow lmp over 1000 steps (step-0 forces agree to
-// 5e-15; the trajectories part by ~1e-2 in omega) -- an open item of issue 3, see its note.
+// Feature sets 0, 1, 5 (normal; + sliding history; viscoelastic + linear_nohistory). Sets 2-4
+// (rolling, twisting history) cannot match: LAMMPS 2021 (newton off) negates every history entry
+// when a pair's copy passes to the other particle (a local-local pair becoming local-ghost as one
+// particle crosses a periodic boundary). That is right for the sliding spring (antisymmetric under
+// i <-> j) but flips the rolling spring and twist angle, which are symmetric (v_roll and Omega
+// are). Shown with two rolling spheres: the torque on the crossing particle changes sign at the
+// crossing in lmp, not in jampack (issue 3 note). jampack keeps the physical rule.
 BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
                      bdata::make({0, 1, 5}), k) {
   if (!have_lmp()) {
@@ -267,6 +271,99 @@ BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
   BOOST_TEST(dx <= 1e-9);
   BOOST_TEST(dv <= 1e-9 * vmax);
   BOOST_TEST(dw <= 1e-9 * wmax);
+  fs::remove_all(dir);
+}
+
+// The reason rolling/twisting trajectories are not compared: two rolling spheres in contact, both
+// inside the box, drift in +x until sphere 2 crosses the periodic boundary (step ~45 of 0.01).
+// Before the crossing lmp and jampack agree to rounding; at the crossing lmp's torque on sphere 2
+// changes sign (its rolling spring was negated when the pair's history passed to sphere 2), while
+// jampack's continues smoothly. This test asserts that behaviour of the Debian lmp, so that a
+// LAMMPS that fixes it is noticed (and the rolling trajectory comparison can then be enabled).
+BOOST_AUTO_TEST_CASE(lammps_2021_negates_rolling_spring_when_a_pair_crosses_a_boundary) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed");
+    return;
+  }
+  Snapshot s;
+  s.box = Box::from_lammps(0, 10, 0, 10, 0, 10);
+  s.particles.resize(2);
+  s.particles.radius = {0.5, 0.5};
+  s.particles.density.assign(2, 1.909859317102744);
+  s.particles.position = {9.0, 5, 5, 9.95, 5, 5};
+  s.particles.velocity = {0.1, 0.01, 0, 0.1, -0.01, 0};
+  s.particles.omega = {0, 0, 0.05, 0.01, 0, -0.02};
+  const fs::path dir = fs::temp_directory_path() / fmt::format("jampack_lmp_roll_{}", getpid());
+  fs::create_directories(dir);
+  io::write_snapshot((dir / "two.data").string(), io::Format::lammps_data, s, Provenance{});
+  const int steps = 60;
+  {
+    std::ofstream deck(dir / "in.roll");
+    deck << "units lj\natom_style sphere\nboundary p p p\nnewton off\ncomm_modify vel yes\n"
+         << "read_data two.data\npair_style granular\n"
+         << "pair_coeff * * hooke 1.0 0.0 tangential linear_nohistory 0 0 rolling sds 0.3 0.0 "
+            "0.01 damping mass_velocity\n"
+         << "neighbor 0.3 bin\nneigh_modify every 1 delay 0 check no\ntimestep 0.01\n"
+         << "fix 1 all nve/sphere\ndump d all custom 1 t.dump id x tqz\n"
+         << "dump_modify d format float %.17g sort id\nrun " << steps << "\n";
+  }
+  const std::string cmd =
+      fmt::format("cd '{}' && lmp -in in.roll -log none -screen none > lmp.out 2>&1", dir.string());
+  BOOST_REQUIRE(std::system(cmd.c_str()) == 0);
+  // Torque z on sphere 2 per step from lmp.
+  std::vector<double> lmp_tz, lmp_x2;
+  {
+    std::ifstream f(dir / "t.dump");
+    std::string line;
+    while (std::getline(f, line))
+      if (line.rfind("ITEM: ATOMS", 0) == 0) {
+        std::string a, b;
+        std::getline(f, a);
+        std::getline(f, b);
+        std::istringstream ss(b);
+        std::int64_t id;
+        double x, tz;
+        ss >> id >> x >> tz;
+        lmp_x2.push_back(x);
+        lmp_tz.push_back(tz);
+      }
+  }
+  BOOST_REQUIRE(lmp_tz.size() == static_cast<std::size_t>(steps + 1));
+  InteractionParams law;
+  law.gamma_n = 0;
+  law.tangential = Tangential::linear_nohistory;
+  law.rolling = Rolling::sds;
+  law.k_roll = 0.3;
+  law.mu_roll = 0.01;
+  const std::vector<double> mass{1.0, 1.0};
+  Particles p = s.particles;
+  reference::HistoryMap history;
+  auto forces = [&](Particles& q, bool update) {
+    const auto f = reference::contact_forces(s.box, q, mass, law, history, 0.01, update);
+    q.force = f.force;
+    q.torque = f.torque;
+  };
+  forces(p, false);
+  int crossing = -1;
+  double before = 0, jump = 0, ours_at_crossing = 0;
+  for (int k = 1; k <= steps; ++k) {
+    sim::velocity_verlet_step(p, mass, 0.01, [&](Particles& q) { forces(q, true); });
+    const double d = std::abs(p.torque[5] - lmp_tz[k]);
+    if (crossing < 0 && lmp_x2[k] < 5) crossing = k;  // wrapped to x ~ 0
+    if (crossing < 0) before = std::max(before, d);
+    else if (k == crossing) {
+      jump = p.torque[5] + lmp_tz[k];  // sign flip: sum ~ 0
+      ours_at_crossing = p.torque[5];
+    }
+  }
+  BOOST_TEST_MESSAGE("crossing at step " << crossing << ": max |d tau_z| before " << before
+                     << ", tau_z jampack + lmp at the crossing " << jump);
+  BOOST_REQUIRE(crossing > 0);
+  BOOST_TEST(before < 1e-15);  // identical law before the crossing
+  // At the crossing lmp's torque is minus the rolling part of jampack's (the spring flipped; the
+  // damping is zero here), so the sum is small compared with either.
+  BOOST_TEST(std::abs(ours_at_crossing) > 1e-5);
+  BOOST_TEST(std::abs(jump) < 0.25 * std::abs(ours_at_crossing));
   fs::remove_all(dir);
 }
 
