@@ -10,5 +10,6 @@ namespace jampack::app {
 void add_sq_command(CLI::App& app, const Provenance& provenance);
 void add_convert_command(CLI::App& app, const Provenance& provenance);
 void add_compare_command(CLI::App& app, const Provenance& provenance);
+void add_forces_command(CLI::App& app, const Provenance& provenance);
 
 }  // namespace jampack::app

@@ -188,4 +188,36 @@ BOOST_AUTO_TEST_CASE(compare_gate_passes_on_the_standard_cases) {
   BOOST_TEST(r.output.find("PASS") != std::string::npos);
 }
 
+BOOST_AUTO_TEST_CASE(forces_of_a_lammps_jammed_packing_give_its_pressure_and_balance) {
+  TempDir tmp;
+  const std::string case_file = std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_mus0.3.toml";
+  const Result r = run("forces " + packing + " --case " + case_file + " -o " + (tmp / "f.csv"));
+  BOOST_TEST_MESSAGE(r.output);
+  BOOST_REQUIRE(r.status == 0);
+  const Table t = read_csv(tmp / "f.csv");
+  BOOST_TEST(t.header == "id,fx,fy,fz,tx,ty,tz");
+  BOOST_REQUIRE(t.rows.size() == 1000u);
+  double sum[3] = {0, 0, 0}, largest = 0;
+  for (const auto& row : t.rows)
+    for (int c = 0; c < 3; ++c) {
+      sum[c] += row[1 + c];
+      largest = std::max(largest, std::abs(row[1 + c]));
+    }
+  for (double v : sum) BOOST_TEST(std::abs(v) < 1e-12 * largest * 1000);
+  // The packing was jammed by LAMMPS at P sigma/k = 1e-5 until |sigma - P I| / P < 1e-3: the
+  // virial of its normal forces (tangential forces carry no trace) gives that pressure back.
+  double P = 0;
+  for (const auto& c : t.comments) {
+    const auto at = c.find("; P = ");
+    if (at != std::string::npos) P = std::stod(c.substr(at + 6));
+  }
+  BOOST_TEST(std::abs(P - 1e-5) < 1e-3 * 1e-5);
+  // Bad requests.
+  BOOST_TEST(run("forces " + packing + " --case " + case_file + " --kernel fast -o " + (tmp / "g.csv")).status == 2);
+  { std::ofstream(tmp / "bad.toml") << "[interaction]\nkn = 1\nmu = 0.3\n[run]\ndt = 0.03\n"; }
+  const Result bad = run("forces " + packing + " --case " + (tmp / "bad.toml") + " -o " + (tmp / "g.csv"));
+  BOOST_TEST(bad.status == 2);
+  BOOST_TEST(bad.output.find("[interaction] mu is not a known key") != std::string::npos);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

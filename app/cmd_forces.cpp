@@ -1,0 +1,102 @@
+// jampack forces: the per-particle contact force and torque of one configuration (audit tool).
+#include <cmath>
+#include <fmt/format.h>
+#include <memory>
+#include <numbers>
+
+#include "app/commands.hpp"
+#include "app/output.hpp"
+#include "core/contact_params.hpp"
+#include "core/errors.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "reference/contacts.hpp"
+
+namespace jampack::app {
+namespace {
+
+struct ForcesArgs {
+  std::string input, case_file, output, kernel = "reference";
+  long frame = -1;
+};
+
+void run_forces(const ForcesArgs& a, Provenance prov) {
+  if (a.kernel != "reference")
+    throw InputError(fmt::format(
+        "--kernel '{}': only 'reference' exists so far (the fast contact kernel is issue 3's next "
+        "step)",
+        a.kernel));
+  const Scene scene = read_scene(a.case_file);
+  io::ReadOptions ro;
+  ro.frame = a.frame;
+  Snapshot s = io::read_snapshot(a.input, ro);
+  prov.set_input(a.input);
+  Particles& p = s.particles;
+  const std::size_t n = p.size();
+  if (!p.has_radius()) p.radius.assign(n, 0.5 * scene.particles.diameter);
+  if (!p.has_velocity()) p.velocity.assign(3 * n, 0.0);
+  if (!p.has_omega()) p.omega.assign(3 * n, 0.0);
+  // Mass of a sphere: 4/3 pi R^3 rho, rho per particle from the file (LAMMPS data files carry it)
+  // or the case's [particles] density.
+  std::vector<double> mass(n);
+  for (std::size_t i = 0; i < n; ++i)
+    mass[i] = 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3) *
+              (p.has_density() ? p.density[i] : scene.particles.density);
+  reference::HistoryMap history;  // zero springs: the forces of a first contact step (LAMMPS setup)
+  const auto f = reference::contact_forces(s.box, p, mass, scene.interaction, history, scene.dt,
+                                           false);
+  // Stress (LAMMPS compute pressure with temp/sphere): P = (K + W) / V with
+  // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2), W the pair virial.
+  Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
+    const Eigen::Vector3d w(p.omega[3 * i], p.omega[3 * i + 1], p.omega[3 * i + 2]);
+    K += mass[i] * v * v.transpose() + 0.4 * mass[i] * p.radius[i] * p.radius[i] * w * w.transpose();
+  }
+  const Eigen::Matrix3d P = (K + f.virial) / s.box.volume();
+  prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
+  prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
+                                   a.kernel, f.n_contacts));
+  prov.extra.push_back(fmt::format(
+      "pair virial W (rows a, columns b; W_ab = sum r_a F_b): {:.17g} {:.17g} {:.17g} / {:.17g} "
+      "{:.17g} {:.17g} / {:.17g} {:.17g} {:.17g}",
+      f.virial(0, 0), f.virial(0, 1), f.virial(0, 2), f.virial(1, 0), f.virial(1, 1),
+      f.virial(1, 2), f.virial(2, 0), f.virial(2, 1), f.virial(2, 2)));
+  prov.extra.push_back(fmt::format(
+      "pressure tensor (K + W)/V, K with rotation (temp/sphere): xx {:.17g} yy {:.17g} zz {:.17g} "
+      "xy {:.17g} xz {:.17g} yz {:.17g}; P = {:.17g}",
+      P(0, 0), P(1, 1), P(2, 2), P(0, 1), P(0, 2), P(1, 2), P.trace() / 3));
+  std::string out = prov.as_comment_lines() + "id,fx,fy,fz,tx,ty,tz\n";
+  for (std::size_t i = 0; i < n; ++i)
+    out += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", p.id[i],
+                       f.force[3 * i], f.force[3 * i + 1], f.force[3 * i + 2], f.torque[3 * i],
+                       f.torque[3 * i + 1], f.torque[3 * i + 2]);
+  write_text_file_atomically(a.output, out);
+  fmt::print("jampack forces: N = {}, contacts = {}, P = {:.6g} -> {}\n", n, f.n_contacts,
+             P.trace() / 3, a.output);
+}
+
+}  // namespace
+
+void add_forces_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<ForcesArgs>();
+  CLI::App* c = app.add_subcommand(
+      "forces",
+      "Per-particle contact force and torque of one configuration, with the springs at zero (the\n"
+      "first step of a contact, as LAMMPS's setup), for the contact law of a case file.\n"
+      "Velocities and angular velocities come from the file (LAMMPS data Velocities section or\n"
+      "H5MD). Output CSV: id,fx,fy,fz,tx,ty,tz; the pair virial and the pressure tensor\n"
+      "(translational + rotational kinetic part, as LAMMPS temp/sphere) in # lines.");
+  c->add_option("input", args->input, "LAMMPS data file, dump, H5MD or extended XYZ")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("--case", args->case_file, "scene file (TOML) with [interaction], [run]")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("-o,--output", args->output, "CSV output")->required();
+  c->add_option("--kernel", args->kernel, "reference (all pairs); fast is not written yet")
+      ->default_val("reference");
+  c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)");
+  c->callback([args, provenance] { run_forces(*args, provenance); });
+}
+
+}  // namespace jampack::app
