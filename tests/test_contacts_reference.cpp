@@ -182,4 +182,53 @@ BOOST_AUTO_TEST_CASE(twisting_torque_saturates_at_mu_t_F_n) {
   BOOST_TEST(f.torque[3] == law.mu_twist * 0.01, boost::test_tools::tolerance(1e-12));
 }
 
+BOOST_AUTO_TEST_CASE(undamped_elastic_system_conserves_energy_over_a_million_steps) {
+  // 24 frictionless, undamped spheres in a periodic box, colliding many times. Velocity Verlet is
+  // symplectic for the smooth part of the Hooke potential; the kinks at contact onset cost an
+  // O(dt^2) error per collision, so the energy error stays bounded (no drift) at
+  // (omega dt)^2 ~ 1e-4 relative for omega dt = 0.014. Bound asserted: 1e-3 relative over 1e6 steps.
+  const Box box = Box::from_lammps(0, 4, 0, 4, 0, 4);
+  Snapshot s = compare::random_configuration(24, box, 21);
+  Particles& p = s.particles;
+  p.radius.assign(24, 0.5);
+  std::mt19937_64 rng(22);
+  std::normal_distribution<double> g(0, 0.05);
+  p.velocity.resize(72);
+  for (auto& v : p.velocity) v = g(rng);
+  p.omega.assign(72, 0.0);
+  InteractionParams law;
+  law.gamma_n = 0;
+  const std::vector<double> mass(24, 1.0);
+  const double dt = 0.01;
+  reference::HistoryMap history;
+  auto forces = [&](Particles& q, bool update) {
+    const auto f = reference::contact_forces(box, q, mass, law, history, dt, update);
+    q.force = f.force;
+    q.torque = f.torque;
+  };
+  // E = sum 1/2 m v^2 + sum_contacts 1/2 k delta^2 (no rotation: frictionless, no torques).
+  auto energy = [&] {
+    double e = 0;
+    for (std::size_t k = 0; k < 72; ++k) e += 0.5 * p.velocity[k] * p.velocity[k];
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const Eigen::Vector3d d = box.minimum_image(
+            Eigen::Vector3d(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]) -
+            Eigen::Vector3d(p.position[3 * j], p.position[3 * j + 1], p.position[3 * j + 2]));
+        const double delta = 1.0 - d.norm();
+        if (delta > 0) e += 0.5 * law.kn * delta * delta;
+      }
+    return e;
+  };
+  forces(p, false);
+  const double e0 = energy();
+  double worst = 0;
+  for (int step = 1; step <= 1000000; ++step) {
+    sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { forces(q, true); });
+    if (step % 1000 == 0) worst = std::max(worst, std::abs(energy() - e0) / e0);
+  }
+  BOOST_TEST_MESSAGE("energy error over 1e6 steps: max " << worst << " relative, E0 = " << e0);
+  BOOST_TEST(worst < 1e-3);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
