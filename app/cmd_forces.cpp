@@ -35,12 +35,7 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   if (!p.has_radius()) p.radius.assign(n, 0.5 * scene.particles.diameter);
   if (!p.has_velocity()) p.velocity.assign(3 * n, 0.0);
   if (!p.has_omega()) p.omega.assign(3 * n, 0.0);
-  // Mass of a sphere: 4/3 pi R^3 rho, rho per particle from the file (LAMMPS data files carry it)
-  // or the case's [particles] density.
-  std::vector<double> mass(n);
-  for (std::size_t i = 0; i < n; ++i)
-    mass[i] = 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3) *
-              (p.has_density() ? p.density[i] : scene.particles.density);
+  const std::vector<double> mass = sphere_masses(p, scene.particles.density);
   reference::HistoryMap history;  // zero springs: the forces of a first contact step (LAMMPS setup)
   const auto f = reference::contact_forces(s.box, p, mass, scene.interaction, history, scene.dt,
                                            false);

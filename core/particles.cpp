@@ -21,6 +21,16 @@ void Particles::resize(std::size_t n) {
   }
 }
 
+std::vector<double> sphere_masses(const Particles& p, double default_density) {
+  if (!p.has_radius())
+    throw InputError("sphere masses need radii; the input gave none (radius or diameter column)");
+  std::vector<double> m(p.size());
+  for (std::size_t i = 0; i < m.size(); ++i)
+    m[i] = 4.0 / 3.0 * 3.14159265358979323846 * p.radius[i] * p.radius[i] * p.radius[i] *
+           (p.has_density() ? p.density[i] : default_density);
+  return m;
+}
+
 void Particles::validate(const std::string& where) const {
   const std::size_t n = size();
   auto check_size = [&](const auto& v, std::size_t per, const char* name) {

@@ -36,6 +36,10 @@ struct Particles {
   void validate(const std::string& where) const;
 };
 
+// Sphere masses 4/3 pi R^3 rho, with rho per particle where the file gave densities (LAMMPS data
+// files do) and `default_density` otherwise. Needs radii.
+std::vector<double> sphere_masses(const Particles& particles, double default_density);
+
 // One frame: a box, its particles, and where it sits in a trajectory.
 struct Snapshot {
   Box box;

@@ -149,9 +149,7 @@ BOOST_DATA_TEST_CASE(step_zero_forces_and_torques_match_lammps_granular, bdata::
   const auto lmp = read_force_dump((dir / "forces.dump").string());
   BOOST_REQUIRE(lmp.size() == s.particles.size());
 
-  std::vector<double> mass(s.particles.size());
-  for (std::size_t i = 0; i < mass.size(); ++i)
-    mass[i] = 4.0 / 3.0 * M_PI * std::pow(s.particles.radius[i], 3) * s.particles.density[i];
+  const std::vector<double> mass = sphere_masses(s.particles, 0.0);
   reference::HistoryMap history;
   const auto f = reference::contact_forces(s.box, s.particles, mass, fc.law, history, 0.001, false);
   BOOST_REQUIRE(f.n_contacts > 100u);
@@ -220,9 +218,7 @@ BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
       fmt::format("cd '{}' && lmp -in in.traj -log none -screen none > lmp.out 2>&1", dir.string());
   BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "lmp failed; see " << dir / "lmp.out");
 
-  std::vector<double> mass(s.particles.size());
-  for (std::size_t i = 0; i < mass.size(); ++i)
-    mass[i] = 4.0 / 3.0 * M_PI * std::pow(s.particles.radius[i], 3) * s.particles.density[i];
+  const std::vector<double> mass = sphere_masses(s.particles, 0.0);
   Particles p = s.particles;
   reference::HistoryMap history;
   auto forces = [&](Particles& q, bool update) {
