@@ -18,17 +18,18 @@ std::vector<SqBin> bin_by_q(const QVectorSet& set, const std::vector<double>& S,
     double sq = 0, sS = 0, sS2 = 0;
     long n = 0;
   };
+  // Bin of |q|: centred on multiples of dq.
+  auto bin_of = [dq](double q) { return static_cast<long>(std::floor(q / dq + 0.5)); };
   std::map<long, Acc> acc;
   for (std::size_t i = 0; i < set.size(); ++i) {
-    auto& a = acc[static_cast<long>(std::floor(set.q_norm[i] / dq + 0.5))];
+    auto& a = acc[bin_of(set.q_norm[i])];
     a.sq += set.q_norm[i];
     a.sS += S[i];
     a.n += 1;
   }
-  for (auto& [b, a] : acc) a.sS2 = 0;
   // Second pass for a numerically stable variance about the bin mean.
   for (std::size_t i = 0; i < set.size(); ++i) {
-    auto& a = acc[static_cast<long>(std::floor(set.q_norm[i] / dq + 0.5))];
+    auto& a = acc[bin_of(set.q_norm[i])];
     const double d = S[i] - a.sS / a.n;
     a.sS2 += d * d;
   }
