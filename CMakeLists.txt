@@ -46,14 +46,14 @@ target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sinc
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
-add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp)
+add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp fast/contacts.cpp)
 target_compile_options(jampack_fast PRIVATE -fno-math-errno)  # lets sqrt vectorise; IEEE results unchanged
 target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_OMP_LIBRARY}
   GSL::gsl OpenMP::OpenMP_CXX)
 
 # ---- compare: the gate between the twins ----
 add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp compare/test_configurations.cpp
-  compare/error_sweep.cpp)
+  compare/error_sweep.cpp compare/contacts_compare.cpp)
 target_link_libraries(jampack_compare PUBLIC jampack_reference jampack_fast)
 
 # ---- app: the jampack command line ----
@@ -81,6 +81,7 @@ jampack_test(test_box unit)
 jampack_test(test_io unit)
 jampack_test(test_structure_factor unit)
 jampack_test(test_compare_sq compare)
+jampack_test(test_compare_contacts compare)
 jampack_test(test_cli unit)
 jampack_test(test_contact_params unit)
 jampack_test(test_contacts_reference unit)

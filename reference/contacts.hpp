@@ -8,7 +8,7 @@
 // The pair history (tangential spring xi, rolling spring xi_r, twist angle xi_tw) is stored from
 // i's side and erased when the pair separates.
 //
-// Twin: fast/contacts.hpp (cell list + Verlet list, issue 3 — not yet written). Gate: compare/.
+// Twin: fast/contacts.hpp (cell list + Verlet list). Gate: compare/contacts_compare.hpp.
 #pragma once
 #include <Eigen/Dense>
 #include <cstdint>
@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/box.hpp"
+#include "core/contact_forces.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
 
@@ -29,14 +30,7 @@ struct PairHistory {
 };
 using HistoryMap = std::map<std::pair<std::int64_t, std::int64_t>, PairHistory>;
 
-struct ContactForces {
-  std::vector<double> force;   // x,y,z per particle
-  std::vector<double> torque;  // x,y,z per particle
-  std::vector<int> contacts;   // contact number per particle
-  // Pair virial W_ab = sum_pairs (r_ij)_a (F_ij)_b (no symmetrisation; torques do not enter).
-  Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
-  std::size_t n_contacts = 0;
-};
+using jampack::ContactForces;
 
 // Forces and torques of every contact. Needs particles.radius, .velocity, .omega and `mass`
 // (one per particle). With update_history the springs advance by one step dt (as in every LAMMPS

@@ -1,0 +1,327 @@
+#include "compare/contacts_compare.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <numeric>
+#include <random>
+
+#include "core/errors.hpp"
+#include "fast/contacts.hpp"
+#include "reference/contacts.hpp"
+#include "sim/verlet.hpp"
+
+namespace jampack::compare {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double max_abs(const std::vector<double>& a) {
+  double m = 0;
+  for (double x : a) m = std::max(m, std::abs(x));
+  return m;
+}
+
+// max_i |a_i - b_i| / max(max|a|, tiny)
+double relative_error(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  const double scale = max_abs(a);
+  return scale > 0 ? d / scale : d;
+}
+
+// Paper parameters (shared/lammps/in.jam, cases/jam_all0.3.toml).
+InteractionParams hooke() {
+  InteractionParams p;
+  p.kn = 1.0;
+  p.damping = Damping::mass_velocity;
+  p.gamma_n = 0.5;
+  return p;
+}
+InteractionParams with_sliding(InteractionParams p) {
+  p.tangential = Tangential::linear_history;
+  p.kt = 2.0 / 7.0;
+  p.xgamma_t = 0.5;
+  p.mu_s = 0.3;
+  return p;
+}
+InteractionParams with_rolling(InteractionParams p) {
+  p.rolling = Rolling::sds;
+  p.k_roll = 2.0 / 7.0;
+  p.gamma_roll = 0.125;
+  p.mu_roll = 0.3;
+  return p;
+}
+InteractionParams with_twisting(InteractionParams p) {
+  p.twisting = Twisting::sds;
+  p.k_twist = 0.017857142857142856;
+  p.gamma_twist = 0.0078125;
+  p.mu_twist = 0.075;
+  return p;
+}
+
+}  // namespace
+
+std::vector<NamedLaw> standard_laws() {
+  std::vector<NamedLaw> c;
+  c.push_back({"normal (mass_velocity)", hooke()});
+  InteractionParams v = hooke();
+  v.damping = Damping::velocity;
+  c.push_back({"normal (velocity)", v});
+  InteractionParams ve = hooke();
+  ve.damping = Damping::viscoelastic;
+  ve.limit_damping = true;
+  c.push_back({"normal (viscoelastic, limit_damping)", ve});
+  InteractionParams e = hooke();
+  e.damping = Damping::coeff_restitution;
+  e.restitution = 0.5;
+  c.push_back({"normal (coeff_restitution)", e});
+  c.push_back({"+ sliding (linear_history)", with_sliding(hooke())});
+  InteractionParams nh = with_sliding(hooke());
+  nh.tangential = Tangential::linear_nohistory;
+  c.push_back({"+ sliding (linear_nohistory)", nh});
+  c.push_back({"+ sliding + rolling", with_rolling(with_sliding(hooke()))});
+  c.push_back({"+ sliding + twisting (sds)", with_twisting(with_sliding(hooke()))});
+  InteractionParams mar = with_sliding(hooke());
+  mar.twisting = Twisting::marshall;
+  c.push_back({"+ sliding + twisting (marshall)", mar});
+  c.push_back({"all (mu_s = mu_r = mu_t = 0.3)", with_twisting(with_rolling(with_sliding(hooke())))});
+  return c;
+}
+
+Snapshot dense_random_spheres(const DenseConfigSpec& spec) {
+  std::mt19937_64 rng(spec.seed);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, spec.speed / std::sqrt(3.0));
+  Snapshot s;
+  Particles& p = s.particles;
+  p.resize(spec.n);
+  p.radius.resize(spec.n);
+  double volume = 0;
+  for (auto& r : p.radius) {
+    r = 0.5 * spec.diameter * (1 + spec.polydispersity * (2 * uni(rng) - 1));
+    volume += 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  const double L = std::cbrt(volume / spec.phi);  // cell volume L^3 whatever the tilt
+  s.box = Box::from_lammps(0, L, 0, L, 0, L, spec.tilt * L, -spec.tilt * L, spec.tilt * L);
+  const double min_d = spec.min_separation * spec.diameter;
+  for (std::size_t i = 0; i < spec.n; ++i) {
+    Eigen::Vector3d x;
+    for (int attempt = 0;; ++attempt) {
+      if (attempt > 100000)
+        throw NumericalError("dense_random_spheres: cannot place the spheres at this separation");
+      x = s.box.to_cartesian(Eigen::Vector3d(uni(rng), uni(rng), uni(rng)));
+      bool ok = true;
+      for (std::size_t j = 0; j < i && ok; ++j) {
+        const Eigen::Vector3d xj(p.position[3 * j], p.position[3 * j + 1], p.position[3 * j + 2]);
+        ok = s.box.minimum_image(x - xj).norm() >= min_d;
+      }
+      if (ok) break;
+    }
+    for (int c = 0; c < 3; ++c) p.position[3 * i + c] = x(c);
+  }
+  // Every third particle by a lattice vector: positions outside the cell, as after integration.
+  std::uniform_int_distribution<int> shift(-1, 1);
+  for (std::size_t i = 0; i < spec.n; i += 3) {
+    const Eigen::Vector3d d = s.box.matrix() * Eigen::Vector3d(shift(rng), shift(rng), shift(rng));
+    for (int c = 0; c < 3; ++c) p.position[3 * i + c] += d(c);
+  }
+  p.density.assign(spec.n, spec.density);
+  p.velocity.resize(3 * spec.n);
+  p.omega.resize(3 * spec.n);
+  for (auto& v : p.velocity) v = gauss(rng);
+  for (auto& w : p.omega) w = gauss(rng) / (0.5 * spec.diameter);
+  p.force.assign(3 * spec.n, 0.0);
+  p.torque.assign(3 * spec.n, 0.0);
+  return s;
+}
+
+ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<double>& mass,
+                                         const InteractionParams& law, int threads) {
+  ContactComparison c;
+  reference::HistoryMap history;
+  auto t0 = Clock::now();
+  const ContactForces ref = reference::contact_forces(s.box, s.particles, mass, law, history, 0.0, false);
+  c.seconds_reference = seconds_since(t0);
+  fast::ContactKernel kernel(law, 0.1 * *std::max_element(s.particles.radius.begin(), s.particles.radius.end()),
+                             threads);
+  ContactForces fst;
+  t0 = Clock::now();
+  kernel.compute(s.box, s.particles, mass, 0.0, false, fst);
+  c.seconds_fast = seconds_since(t0);
+  c.contacts_reference = ref.n_contacts;
+  c.contacts_fast = fst.n_contacts;
+  c.same_contact_set = ref.contacts == fst.contacts && ref.n_contacts == fst.n_contacts;
+  if (c.same_contact_set) {
+    // Same pairs, not only the same counts: the fast kernel's touching pairs are its history keys.
+    const auto records = kernel.history();
+    std::size_t k = 0;
+    for (const auto& [key, h] : history) {
+      if (k >= records.size() || records[k].id_i != key.first || records[k].id_j != key.second) {
+        c.same_contact_set = false;
+        break;
+      }
+      ++k;
+    }
+    c.same_contact_set = c.same_contact_set && k == records.size();
+  }
+  c.force_error = relative_error(ref.force, fst.force);
+  c.torque_error = relative_error(ref.torque, fst.torque);
+  const double vscale = ref.virial.cwiseAbs().maxCoeff();
+  c.virial_error = (ref.virial - fst.virial).cwiseAbs().maxCoeff() / (vscale > 0 ? vscale : 1.0);
+  return c;
+}
+
+TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<double>& mass,
+                                          const InteractionParams& law, double dt, long steps,
+                                          double skin, int threads, long resort_every) {
+  TrajectoryComparison t;
+  t.steps = steps;
+  Particles pr = s.particles, pf = s.particles;
+  std::vector<double> mass_f = mass;
+  reference::HistoryMap history;
+  fast::ContactKernel kernel(law, skin, threads);
+  ContactForces fr, ff;
+  bool update = false;  // the first force call of a run does not advance the springs (LAMMPS setup)
+  auto ref_forces = [&](Particles& q) {
+    fr = reference::contact_forces(s.box, q, mass, law, history, dt, update);
+    q.force = fr.force;
+    q.torque = fr.torque;
+  };
+  auto fast_forces = [&](Particles& q) {
+    kernel.compute(s.box, q, mass_f, dt, update, ff);
+    q.force = ff.force;
+    q.torque = ff.torque;
+  };
+  // pf's order differs from pr's after a re-sort: compare through the id -> index map.
+  const std::size_t n = pr.size();
+  std::vector<std::size_t> where(n);
+  std::iota(where.begin(), where.end(), 0);
+  auto contacts_agree = [&] {
+    for (std::size_t i = 0; i < n; ++i)
+      if (fr.contacts[i] != ff.contacts[where[i]]) return false;
+    return true;
+  };
+  std::mt19937_64 rng(7);
+  double v_scale = max_abs(pr.velocity), w_scale = max_abs(pr.omega);  // largest during the run
+  auto t0 = Clock::now();
+  ref_forces(pr);
+  t.seconds_reference += seconds_since(t0);
+  t0 = Clock::now();
+  fast_forces(pf);
+  t.seconds_fast += seconds_since(t0);
+  t.same_contact_sets = contacts_agree();
+  update = true;
+  for (long step = 0; step < steps; ++step) {
+    t0 = Clock::now();
+    sim::velocity_verlet_step(pr, mass, dt, ref_forces);
+    t.seconds_reference += seconds_since(t0);
+    v_scale = std::max(v_scale, max_abs(pr.velocity));
+    w_scale = std::max(w_scale, max_abs(pr.omega));
+    if (resort_every > 0 && (step + 1) % resort_every == 0) {
+      // A random permutation stands in for a spatial sort: the kernel must follow by id.
+      std::vector<std::size_t> perm(n);
+      std::iota(perm.begin(), perm.end(), 0);
+      std::shuffle(perm.begin(), perm.end(), rng);
+      Particles q = pf;
+      std::vector<double> mq(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::size_t from = perm[k];
+        q.id[k] = pf.id[from];
+        q.type[k] = pf.type[from];
+        q.radius[k] = pf.radius[from];
+        q.density[k] = pf.density[from];
+        mq[k] = mass_f[from];
+        for (int c = 0; c < 3; ++c) {
+          q.position[3 * k + c] = pf.position[3 * from + c];
+          q.velocity[3 * k + c] = pf.velocity[3 * from + c];
+          q.omega[3 * k + c] = pf.omega[3 * from + c];
+          q.force[3 * k + c] = pf.force[3 * from + c];
+          q.torque[3 * k + c] = pf.torque[3 * from + c];
+        }
+      }
+      pf = std::move(q);
+      mass_f = std::move(mq);
+      std::map<std::int64_t, std::size_t> index_of_id;
+      for (std::size_t k = 0; k < n; ++k) index_of_id[pf.id[k]] = k;
+      for (std::size_t i = 0; i < n; ++i) where[i] = index_of_id.at(pr.id[i]);
+    }
+    t0 = Clock::now();
+    sim::velocity_verlet_step(pf, mass_f, dt, fast_forces);
+    t.seconds_fast += seconds_since(t0);
+    t.same_contact_sets = t.same_contact_sets && contacts_agree();
+  }
+  double dx = 0, dv = 0, dw = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t a = 3 * i + c, b = 3 * where[i] + c;
+      dx = std::max(dx, std::abs(pr.position[a] - pf.position[b]));
+      dv = std::max(dv, std::abs(pr.velocity[a] - pf.velocity[b]));
+      dw = std::max(dw, std::abs(pr.omega[a] - pf.omega[b]));
+    }
+  const double size = 2 * *std::max_element(pr.radius.begin(), pr.radius.end());
+  t.position_error = dx / size;
+  t.velocity_error = dv / std::max(v_scale, 1e-300);
+  t.omega_error = dw / std::max(w_scale, 1e-300);
+  // Springs, pair by pair.
+  const auto records = kernel.history();
+  double dh = 0, hscale = 0;
+  std::size_t matched = 0;
+  for (const auto& r : records) {
+    auto it = history.find({r.id_i, r.id_j});
+    if (it == history.end()) continue;
+    ++matched;
+    for (int c = 0; c < 3; ++c) {
+      dh = std::max({dh, std::abs(it->second.xi(c) - r.xi[c]), std::abs(it->second.xi_roll(c) - r.xi_roll[c])});
+      hscale = std::max({hscale, std::abs(it->second.xi(c)), std::abs(it->second.xi_roll(c))});
+    }
+    dh = std::max(dh, std::abs(it->second.xi_twist - r.xi_twist));
+    hscale = std::max(hscale, std::abs(it->second.xi_twist));
+  }
+  if (matched != records.size() || matched != history.size()) t.same_contact_sets = false;
+  t.history_error = hscale > 0 ? dh / hscale : dh;
+  t.list_builds = kernel.builds();
+  return t;
+}
+
+KernelCheck check_contact_kernel(const InteractionParams& law, const ParticleParams& particles,
+                                 double dt, std::size_t n, long steps, int threads) {
+  DenseConfigSpec spec;
+  spec.n = n;
+  spec.diameter = particles.diameter;
+  spec.density = particles.density;
+  spec.phi = 0.64;
+  spec.tilt = 0.3;
+  spec.polydispersity = 0.2;
+  spec.min_separation = 0.7;
+  spec.speed = 0.05 * particles.diameter * std::sqrt(law.kn / particles.mass());
+  spec.seed = 2026;
+  const Snapshot s = dense_random_spheres(spec);
+  const std::vector<double> mass = sphere_masses(s.particles, particles.density);
+  KernelCheck k;
+  k.forces = compare_contact_forces(s, mass, law, threads);
+  k.trajectory = compare_trajectories(s, mass, law, dt, steps, 0.1 * particles.diameter, threads, 0);
+  auto fail = [&](const std::string& what) {
+    throw NumericalError(fmt::format(
+        "the fast contact kernel disagrees with the reference on a {}-particle sample of this "
+        "scene: {}; not using it",
+        n, what));
+  };
+  if (!k.forces.same_contact_set) fail("different contact sets at step 0");
+  if (k.forces.force_error > 1e-12) fail(fmt::format("force error {:.3g} > 1e-12", k.forces.force_error));
+  if (k.forces.torque_error > 1e-12) fail(fmt::format("torque error {:.3g} > 1e-12", k.forces.torque_error));
+  if (k.forces.virial_error > 1e-12) fail(fmt::format("virial error {:.3g} > 1e-12", k.forces.virial_error));
+  if (!k.trajectory.same_contact_sets) fail("different contact sets during the trajectory");
+  for (auto [name, e] : {std::pair{"position", k.trajectory.position_error},
+                         std::pair{"velocity", k.trajectory.velocity_error},
+                         std::pair{"angular velocity", k.trajectory.omega_error}})
+    if (!(e <= 1e-9)) fail(fmt::format("{} error {:.3g} > 1e-9 after {} steps", name, e, steps));
+  return k;
+}
+
+}  // namespace jampack::compare

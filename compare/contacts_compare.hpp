@@ -1,0 +1,94 @@
+// The contact-kernel gate: reference/contacts (all pairs, history map) against fast/contacts
+// (cell + Verlet list) on the same inputs.
+//
+// What must agree, and why these tolerances:
+//  - the contact set (which pairs touch; contact number per particle): exactly;
+//  - forces, torques, virial of one evaluation: within 1e-12 of the largest |value| of that
+//    quantity in the configuration. The two kernels evaluate the same expression per pair and
+//    differ only in the minimum-image arithmetic (x_i - x_j + H n against H round(H^-1 d)) and
+//    in the order of the per-particle sums, both rounding-level (~1e-16 relative per term, a few
+//    tens of terms per particle);
+//  - trajectories (velocity Verlet, the same steps): positions within 1e-9 diameters, velocities
+//    and angular velocities within 1e-9 of their largest value during the run. The per-step
+//    difference is rounding (~1e-16), but a many-body granular flow is chaotic and amplifies it:
+//    measured on 150 hot dense spheres (rms speed 0.2, phi 0.55) the difference doubles about
+//    every 100-150 steps, 1e-16 -> 5e-12 at 1000 steps -> 1e-9 at ~3000 -> 1e-5 at 10^4. So the
+//    10^4-step criterion is applied to a dissipative relaxation (over-compressed spheres at rest
+//    relaxing under damping, where nearby trajectories converge: 5e-11 after 10^4 steps), and
+//    hot flows are compared over 1000 steps. Nothing tighter is meaningful for two codes that
+//    sum forces in different orders.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/contact_params.hpp"
+#include "core/particles.hpp"
+
+namespace jampack::compare {
+
+struct NamedLaw {
+  std::string name;
+  InteractionParams law;
+};
+// Every feature set and damping model: normal only (4 damping models, limit_damping), + sliding
+// (history, no history), + rolling, + twisting (sds, marshall), everything.
+std::vector<NamedLaw> standard_laws();
+
+// Dense random spheres: volume fraction phi (center distances >= min_separation times the mean
+// diameter, so overlaps are large but centres never coincide), diameters uniform in
+// d (1 +- polydispersity), a triclinic box with tilt factors `tilt` times the edge (|tilt| <= 1/2),
+// velocities and angular velocities normal with rms `speed`, and every third particle moved by a
+// random lattice vector (positions not wrapped, as an integrator leaves them).
+struct DenseConfigSpec {
+  std::size_t n = 200;
+  double phi = 0.64;
+  double diameter = 1.0;
+  double density = 1.9098593171027440;  // unit mass for d = 1
+  double polydispersity = 0.0;
+  double tilt = 0.0;
+  double min_separation = 0.5;
+  double speed = 0.1;
+  std::uint64_t seed = 1;
+};
+Snapshot dense_random_spheres(const DenseConfigSpec& spec);
+
+struct ContactComparison {
+  std::size_t contacts_reference = 0, contacts_fast = 0;
+  bool same_contact_set = false;
+  double force_error = 0, torque_error = 0, virial_error = 0;   // relative to the largest value
+  double seconds_reference = 0, seconds_fast = 0;               // one evaluation
+};
+
+// One evaluation from zero history (a first contact step, LAMMPS setup), both kernels.
+ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<double>& mass,
+                                         const InteractionParams& law, int threads = 0);
+
+struct TrajectoryComparison {
+  long steps = 0;
+  bool same_contact_sets = true;  // at every step
+  double position_error = 0;      // max |dx| / diameter scale
+  double velocity_error = 0, omega_error = 0;  // relative to the largest |v|, |w| during the run
+  double history_error = 0;       // max |d xi| relative to the largest |xi| at the end
+  double seconds_reference = 0, seconds_fast = 0;
+  std::size_t list_builds = 0;
+};
+
+// `steps` velocity-Verlet steps of both kernels from the same state; `resort_every` > 0 permutes
+// the fast run's particle arrays every so many steps (a spatial re-sort; history must follow).
+TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<double>& mass,
+                                          const InteractionParams& law, double dt, long steps,
+                                          double skin, int threads = 0, long resort_every = 0);
+
+// The check the production runs call before they use the fast kernel on a large packing: a few
+// hundred dense random spheres built from the scene's parameters, one evaluation and `steps`
+// steps compared. Throws NumericalError naming the failing quantity if the kernels disagree.
+struct KernelCheck {
+  ContactComparison forces;
+  TrajectoryComparison trajectory;
+};
+KernelCheck check_contact_kernel(const InteractionParams& law, const ParticleParams& particles,
+                                 double dt, std::size_t n = 300, long steps = 1000,
+                                 int threads = 0);
+
+}  // namespace jampack::compare

@@ -1,0 +1,19 @@
+// The result of one contact-force evaluation, shared by the reference and fast kernels so that
+// compare/ can set them side by side.
+#pragma once
+#include <Eigen/Dense>
+#include <cstddef>
+#include <vector>
+
+namespace jampack {
+
+struct ContactForces {
+  std::vector<double> force;   // x,y,z per particle
+  std::vector<double> torque;  // x,y,z per particle
+  std::vector<int> contacts;   // contact number per particle
+  // Pair virial W_ab = sum_pairs (r_ij)_a (F_ij)_b (no symmetrisation; torques do not enter).
+  Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
+  std::size_t n_contacts = 0;
+};
+
+}  // namespace jampack

@@ -1,0 +1,108 @@
+// Fast granular contact forces: cell list + Verlet list with a skin, OpenMP, deterministic.
+// The same law as reference/contacts.hpp (LAMMPS `pair_style granular`, dem-model.md §1), the
+// same conventions (pair (i, j) with i the smaller id, r_ij = x_i - x_j, forces on i, history
+// stored from i's side), a different algorithm:
+//
+// Neighbour list. Fractional coordinates s = H^-1 (x - origin), wrapped into [0,1)^3, are binned
+// into n_a = floor(w_a / r_list) cells per axis (w_a the perpendicular width, r_list =
+// 2 R_max + skin). A pair closer than r_list differs by |ds_a| <= |r| / w_a < 1/n_a, so it lies in
+// adjacent cells, and (since w_a >= 2 r_list is required) its minimum image is the rounded
+// fractional difference: no 27-image search. Each pair stores the integer image shift n with
+// r_ij = x_i - x_j + H n, valid until the next build whatever the integrator does to the
+// positions between builds. The list is rebuilt when a particle has moved more than skin/2 since
+// the last build (then no pair can have come closer than R_i + R_j unnoticed), when the box or the
+// particle count changes, or on request.
+//
+// History. Springs live beside their list entry (arrays allocated only for the enabled slots:
+// a frictionless scene has none). At a rebuild they are carried over by particle id, so they
+// survive list rebuilds and any re-ordering of the particle arrays (spatial sorting) between
+// calls; a pair that is in the list but not touching has zero springs, as in the reference.
+//
+// Threads without races, and bitwise reproducible for any thread count: the cell layers along
+// the third lattice direction are grouped into K slabs (K even, each >= one cell, i.e. >= r_list
+// thick), and every pair is owned by the slab of one of its particles such that its two
+// particles lie in the owner slab or the next one. Slabs of one parity are then disjoint in
+// what they write; they run in parallel, the two parities one after the other, and each slab's
+// pairs are summed in a fixed order. Virial and contact counts are summed per slab, then over
+// slabs in order.
+//
+// Twin: reference/contacts.hpp. Gate: compare/contacts_compare.hpp.
+#pragma once
+#include <Eigen/Dense>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/contact_forces.hpp"
+#include "core/contact_params.hpp"
+#include "core/particles.hpp"
+
+namespace jampack::fast {
+
+// One contact's springs by particle ids (id_i < id_j), for checkpoints and for comparing with the
+// reference's history map.
+struct HistoryRecord {
+  std::int64_t id_i = 0, id_j = 0;
+  double xi[3] = {0, 0, 0};       // tangential spring, length
+  double xi_roll[3] = {0, 0, 0};  // rolling spring, length
+  double xi_twist = 0;            // twist angle, radians
+};
+
+class ContactKernel {
+ public:
+  // skin: neighbour-list skin in length units (> 0); threads: 0 = OpenMP's default.
+  ContactKernel(const InteractionParams& law, double skin, int threads = 0);
+
+  // Forces, torques, contact numbers and pair virial of every contact, into `out` (resized).
+  // Needs radius, velocity, omega and one mass per particle. With update_history the springs
+  // advance by dt (every LAMMPS force call but the first of a run); without, they are read only.
+  // Throws InputError if the box is too small for the list cutoff.
+  void compute(const Box& box, const Particles& particles, const std::vector<double>& mass,
+               double dt, bool update_history, ContactForces& out);
+
+  // Springs of the pairs that were touching at the last compute, sorted by (id_i, id_j).
+  std::vector<HistoryRecord> history() const;
+  // Replaces the history (e.g. from a checkpoint); taken over at the next compute, which rebuilds.
+  void set_history(std::vector<HistoryRecord> records);
+  void request_rebuild() { rebuild_requested_ = true; }
+
+  std::size_t builds() const { return builds_; }
+  std::size_t list_pairs() const { return pair_i_.size(); }
+  // Bytes held by the list, history and cell arrays (for the benchmark's bytes per particle).
+  std::size_t bytes() const;
+  const InteractionParams& law() const { return law_; }
+
+ private:
+  void build(const Box& box, const Particles& p);
+  bool needs_build(const Box& box, const Particles& p) const;
+  template <Tangential T, bool Rolling, Twisting Tw>
+  void pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
+                   bool update_history, ContactForces& out);
+
+  InteractionParams law_;
+  Features features_;
+  double skin_;
+  int threads_;
+  bool rebuild_requested_ = true;
+  std::size_t builds_ = 0;
+
+  // State at the last build.
+  Eigen::Matrix3d built_H_ = Eigen::Matrix3d::Zero();
+  std::vector<double> built_position_;
+  std::vector<std::int64_t> built_id_;
+
+  // The list: pair p joins particle indices pair_i_[p] (smaller id) and pair_j_[p], image shift
+  // pair_shift_[3p..3p+2]; pairs of slab k are [slab_begin_[k], slab_begin_[k+1]).
+  std::vector<std::uint32_t> pair_i_, pair_j_;
+  std::vector<std::int32_t> pair_shift_;
+  std::vector<std::size_t> slab_begin_;
+  std::vector<std::uint8_t> touching_;
+  // History per pair, only for the enabled slots.
+  std::vector<double> xi_, xi_roll_, xi_twist_;
+  // History waiting to be attached at the next build (from set_history or the previous list).
+  std::vector<HistoryRecord> pending_;
+  bool pending_set_ = false;
+};
+
+}  // namespace jampack::fast

@@ -1,0 +1,183 @@
+// The contact-kernel gate (compare/contacts_compare.hpp): fast/contacts against
+// reference/contacts on dense random overlapping spheres, every feature set; trajectories with
+// history across list rebuilds and re-ordering; bitwise determinism for 1 and 2 threads.
+#define BOOST_TEST_MODULE compare_contacts
+#include <boost/test/data/test_case.hpp>
+#include <boost/test/unit_test.hpp>
+#include <string>
+
+#include "compare/contacts_compare.hpp"
+#include "core/errors.hpp"
+#include "fast/contacts.hpp"
+#include "sim/verlet.hpp"
+
+using namespace jampack;
+namespace bdata = boost::unit_test::data;
+
+namespace {
+
+// phi 0.55 with the largest legal tilts and 30 % polydispersity; phi 0.70 monodisperse, tilted
+// the other way; both with a third of the particles outside the cell.
+compare::DenseConfigSpec spec_for(int k) {
+  compare::DenseConfigSpec s;
+  s.n = 250;
+  if (k == 0) {
+    s.phi = 0.55;
+    s.tilt = 0.5;
+    s.polydispersity = 0.3;
+    s.seed = 11;
+  } else {
+    s.phi = 0.70;
+    s.tilt = -0.45;
+    s.polydispersity = 0.0;
+    s.min_separation = 0.6;
+    s.seed = 12;
+  }
+  return s;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(compare_contacts)
+
+BOOST_DATA_TEST_CASE(one_evaluation_agrees_for_every_feature_set,
+                     bdata::xrange(static_cast<int>(compare::standard_laws().size())) * bdata::xrange(2),
+                     law_index, config) {
+  const auto named = compare::standard_laws()[law_index];
+  const Snapshot s = compare::dense_random_spheres(spec_for(config));
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const auto c = compare::compare_contact_forces(s, mass, named.law, 2);
+  BOOST_TEST_INFO(named.name << ", configuration " << config);
+  BOOST_TEST(c.contacts_reference > 3 * s.particles.size() / 2);  // dense: > 3 contacts per sphere
+  BOOST_TEST(c.same_contact_set);
+  BOOST_TEST(c.force_error <= 1e-12);
+  BOOST_TEST(c.torque_error <= 1e-12);
+  BOOST_TEST(c.virial_error <= 1e-12);
+}
+
+// Over-compressed dense spheres at rest (phi 0.70, large tilt, 30 % polydisperse) relaxing under
+// damping: a dissipative flow, where rounding differences do not grow (compare/contacts_compare.hpp).
+compare::DenseConfigSpec relaxing_spec() {
+  compare::DenseConfigSpec spec = spec_for(0);
+  spec.n = 150;
+  spec.phi = 0.70;
+  spec.min_separation = 0.8;
+  spec.speed = 0.0;
+  return spec;
+}
+
+InteractionParams law_named(const std::string& name) {
+  for (const auto& n : compare::standard_laws())
+    if (n.name == name) return n.law;
+  throw std::runtime_error("no law " + name);
+}
+
+BOOST_DATA_TEST_CASE(ten_thousand_steps_with_history_agree, bdata::xrange(2), k) {
+  const char* names[] = {"+ sliding (linear_history)", "all (mu_s = mu_r = mu_t = 0.3)"};
+  const Snapshot s = compare::dense_random_spheres(relaxing_spec());
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const auto t = compare::compare_trajectories(s, mass, law_named(names[k]), 0.02, 10000, 0.1, 2, 0);
+  BOOST_TEST_INFO(names[k]);
+  BOOST_TEST(t.same_contact_sets);
+  BOOST_TEST(t.list_builds > 1);  // springs crossed list rebuilds
+  BOOST_TEST(t.position_error <= 1e-9);
+  BOOST_TEST(t.velocity_error <= 1e-9);
+  BOOST_TEST(t.omega_error <= 1e-9);
+  BOOST_TEST(t.history_error <= 1e-9);
+}
+
+// A hot dense flow for every feature set over 1000 steps (chaotic beyond that: see the header).
+BOOST_DATA_TEST_CASE(thousand_steps_of_a_hot_flow_agree_for_every_feature_set,
+                     bdata::xrange(static_cast<int>(compare::standard_laws().size())), law_index) {
+  const auto named = compare::standard_laws()[law_index];
+  compare::DenseConfigSpec spec = spec_for(0);
+  spec.n = 150;
+  spec.min_separation = 0.8;
+  spec.speed = 0.2;
+  const Snapshot s = compare::dense_random_spheres(spec);
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const auto t = compare::compare_trajectories(s, mass, named.law, 0.02, 1000, 0.1, 2, 0);
+  BOOST_TEST_INFO(named.name);
+  BOOST_TEST(t.same_contact_sets);
+  BOOST_TEST(t.list_builds > 10);
+  BOOST_TEST(t.position_error <= 1e-9);
+  BOOST_TEST(t.velocity_error <= 1e-9);
+  BOOST_TEST(t.omega_error <= 1e-9);
+  BOOST_TEST(t.history_error <= 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(history_follows_the_particles_when_their_arrays_are_reordered) {
+  const Snapshot s = compare::dense_random_spheres(relaxing_spec());
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const auto t = compare::compare_trajectories(s, mass, law_named("all (mu_s = mu_r = mu_t = 0.3)"),
+                                               0.02, 3000, 0.1, 2, 37);
+  BOOST_TEST(t.same_contact_sets);
+  BOOST_TEST(t.position_error <= 1e-9);
+  BOOST_TEST(t.omega_error <= 1e-9);
+  BOOST_TEST(t.history_error <= 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(one_and_two_threads_give_bitwise_identical_trajectories) {
+  compare::DenseConfigSpec spec;
+  spec.n = 2000;
+  spec.phi = 0.62;
+  spec.tilt = 0.3;
+  spec.polydispersity = 0.2;
+  spec.min_separation = 0.8;
+  spec.speed = 0.2;
+  const Snapshot s = compare::dense_random_spheres(spec);
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const InteractionParams law = compare::standard_laws().back().law;
+  auto run = [&](int threads) {
+    Particles p = s.particles;
+    fast::ContactKernel kernel(law, 0.1, threads);
+    ContactForces f;
+    bool update = false;
+    auto forces = [&](Particles& q) {
+      kernel.compute(s.box, q, mass, 0.02, update, f);
+      q.force = f.force;
+      q.torque = f.torque;
+    };
+    forces(p);
+    update = true;
+    for (int step = 0; step < 1000; ++step) sim::velocity_verlet_step(p, mass, 0.02, forces);
+    BOOST_TEST(kernel.builds() > 1);
+    return std::make_pair(p, f.virial);
+  };
+  const auto [p1, w1] = run(1);
+  const auto [p2, w2] = run(2);
+  BOOST_TEST(p1.position == p2.position);
+  BOOST_TEST(p1.velocity == p2.velocity);
+  BOOST_TEST(p1.omega == p2.omega);
+  BOOST_TEST((w1 == w2));
+}
+
+BOOST_AUTO_TEST_CASE(a_box_too_small_for_the_cutoff_is_refused_with_the_widths) {
+  compare::DenseConfigSpec spec;
+  spec.n = 8;
+  spec.phi = 0.3;
+  const Snapshot s = compare::dense_random_spheres(spec);  // L ~ 2.4 < 2 (1 + skin)
+  const auto mass = sphere_masses(s.particles, 1.0);
+  fast::ContactKernel kernel(compare::standard_laws()[0].law, 0.3);
+  ContactForces f;
+  try {
+    kernel.compute(s.box, s.particles, mass, 0.01, false, f);
+    BOOST_FAIL("no error");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    BOOST_TEST(what.find("box too small") != std::string::npos);
+    BOOST_TEST(what.find("perpendicular width") != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(library_check_passes_for_the_paper_scene_and_reports_both_kernels) {
+  const Scene scene = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_all0.3.toml");
+  const auto k = compare::check_contact_kernel(scene.interaction, scene.particles, scene.dt, 300, 500, 2);
+  BOOST_TEST(k.forces.same_contact_set);
+  BOOST_TEST(k.forces.contacts_reference > 300u);
+  BOOST_TEST(k.trajectory.position_error <= 1e-9);
+  BOOST_TEST(k.trajectory.seconds_fast > 0);
+  BOOST_TEST(k.trajectory.seconds_reference > 0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
