@@ -58,7 +58,7 @@ target_link_libraries(jampack_compare PUBLIC jampack_reference jampack_fast)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 

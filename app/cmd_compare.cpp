@@ -8,7 +8,9 @@
 #include "app/commands.hpp"
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
+#include "compare/contacts_compare.hpp"
 #include "compare/error_sweep.hpp"
+#include "core/contact_params.hpp"
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
 #include "core/errors.hpp"
@@ -100,6 +102,82 @@ void run_sweep(const CompareSqArgs& a) {
   }
 }
 
+struct CompareContactsArgs {
+  std::string case_file;
+  long steps = 1000;
+  int threads = 0;
+};
+
+// The contact gate: every feature set on two dense random configurations (one evaluation), a hot
+// flow for `steps` steps, and a 10^4-step damped relaxation with all friction slots; or, with
+// --case, the library check on a sample of that scene.
+void run_contacts_gate(const CompareContactsArgs& a) {
+  int failures = 0;
+  auto verdict = [&](bool ok) {
+    failures += !ok;
+    return ok ? "ok" : "FAILED";
+  };
+  if (!a.case_file.empty()) {
+    const Scene scene = read_scene(a.case_file);
+    const auto k = compare::check_contact_kernel(scene.interaction, scene.particles, scene.dt, 300,
+                                                 a.steps, a.threads);
+    fmt::print("{}: 300 spheres, contacts {} (same set), |dF| {:.2g} |dT| {:.2g} |dW| {:.2g}; "
+               "{} steps: |dx| {:.2g} |dv| {:.2g} |dw| {:.2g}; time ref {:.3f} s, fast {:.3f} s\n",
+               a.case_file, k.forces.contacts_reference, k.forces.force_error, k.forces.torque_error,
+               k.forces.virial_error, a.steps, k.trajectory.position_error,
+               k.trajectory.velocity_error, k.trajectory.omega_error, k.trajectory.seconds_reference,
+               k.trajectory.seconds_fast);
+    fmt::print("the fast contact kernel agrees with the reference on this scene\n");
+    return;
+  }
+  const compare::DenseConfigSpec configs[] = {
+      [] { compare::DenseConfigSpec s; s.n = 250; s.phi = 0.55; s.tilt = 0.5; s.polydispersity = 0.3; s.seed = 11; return s; }(),
+      [] { compare::DenseConfigSpec s; s.n = 250; s.phi = 0.70; s.tilt = -0.45; s.min_separation = 0.6; s.seed = 12; return s; }()};
+  const char* config_names[] = {"phi 0.55, tilt 0.5, 30% polydisperse", "phi 0.70, tilt -0.45, monodisperse"};
+  fmt::print("one evaluation from zero springs (tolerance 1e-12 of the largest value):\n");
+  for (const auto& named : compare::standard_laws())
+    for (int k = 0; k < 2; ++k) {
+      const Snapshot s = compare::dense_random_spheres(configs[k]);
+      const auto mass = sphere_masses(s.particles, configs[k].density);
+      const auto c = compare::compare_contact_forces(s, mass, named.law, a.threads);
+      const bool ok = c.same_contact_set && c.force_error <= 1e-12 && c.torque_error <= 1e-12 &&
+                      c.virial_error <= 1e-12;
+      fmt::print("  {:<38} {:<38} contacts {:>4} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  ref "
+                 "{:.2e} s fast {:.2e} s  {}\n",
+                 named.name, config_names[k], c.contacts_reference,
+                 c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
+                 c.virial_error, c.seconds_reference, c.seconds_fast, verdict(ok));
+    }
+  fmt::print("trajectories (positions / diameter, velocities and spins / their largest value; "
+             "tolerance 1e-9):\n");
+  compare::DenseConfigSpec hot = configs[0];
+  hot.n = 150;
+  hot.min_separation = 0.8;
+  hot.speed = 0.2;
+  compare::DenseConfigSpec relax = hot;
+  relax.phi = 0.70;
+  relax.speed = 0.0;
+  auto trajectory = [&](const std::string& what, const compare::DenseConfigSpec& spec,
+                        const InteractionParams& law, long steps) {
+    const Snapshot s = compare::dense_random_spheres(spec);
+    const auto mass = sphere_masses(s.particles, spec.density);
+    const auto t = compare::compare_trajectories(s, mass, law, 0.02, steps, 0.1, a.threads, 0);
+    const bool ok = t.same_contact_sets && t.position_error <= 1e-9 && t.velocity_error <= 1e-9 &&
+                    t.omega_error <= 1e-9 && t.history_error <= 1e-9;
+    fmt::print("  {:<58} {:>6} steps {:>4} list builds |dx| {:8.2g} |dv| {:8.2g} |dw| {:8.2g} "
+               "|dxi| {:8.2g}  ref {:.2f} s fast {:.2f} s  {}\n",
+               what, steps, t.list_builds, t.position_error, t.velocity_error, t.omega_error,
+               t.history_error, t.seconds_reference, t.seconds_fast, verdict(ok));
+  };
+  for (const auto& named : compare::standard_laws())
+    trajectory("hot flow, " + named.name, hot, named.law, a.steps);
+  trajectory("damped relaxation, " + compare::standard_laws().back().name, relax,
+             compare::standard_laws().back().law, 10000);
+  if (failures)
+    throw CheckFailed(fmt::format("{} contact comparison(s) exceeded their tolerance", failures));
+  fmt::print("all contact comparisons within tolerance\n");
+}
+
 }  // namespace
 
 void add_compare_command(CLI::App& app, const Provenance& provenance) {
@@ -133,6 +211,18 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
     else
       run_sweep(*args);
   });
+  auto cargs = std::make_shared<CompareContactsArgs>();
+  CLI::App* contacts = cmp->add_subcommand(
+      "contacts",
+      "Contact forces: fast (cell + Verlet list) against reference (all pairs). Without --case,\n"
+      "every feature set on dense random overlapping spheres (phi 0.55 and 0.70, large tilts,\n"
+      "polydisperse, particles across the boundaries): contact sets identical, forces, torques,\n"
+      "virial within 1e-12; trajectories within 1e-9. With --case, the check that `jampack nve`\n"
+      "runs on a 300-sphere sample of that scene. Exit 5 if anything disagrees.");
+  contacts->add_option("--case", cargs->case_file, "check this scene only")->check(CLI::ExistingFile);
+  contacts->add_option("--steps", cargs->steps, "steps of the hot-flow trajectories")->default_val(1000);
+  contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (0: all)")->default_val(0);
+  contacts->callback([cargs] { run_contacts_gate(*cargs); });
 }
 
 }  // namespace jampack::app

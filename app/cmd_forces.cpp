@@ -9,7 +9,7 @@
 #include "core/contact_params.hpp"
 #include "core/errors.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "reference/contacts.hpp"
+#include "app/dem_state.hpp"
 
 namespace jampack::app {
 namespace {
@@ -17,40 +17,25 @@ namespace {
 struct ForcesArgs {
   std::string input, case_file, output, kernel = "reference";
   long frame = -1;
+  double skin = 0;
+  int threads = 0;
 };
 
 void run_forces(const ForcesArgs& a, Provenance prov) {
-  if (a.kernel != "reference")
-    throw InputError(fmt::format(
-        "--kernel '{}': only 'reference' exists so far (the fast contact kernel is issue 3's next "
-        "step)",
-        a.kernel));
-  const Scene scene = read_scene(a.case_file);
-  io::ReadOptions ro;
-  ro.frame = a.frame;
-  Snapshot s = io::read_snapshot(a.input, ro);
+  DemState d = load_dem_state(a.input, a.frame, a.case_file);
   prov.set_input(a.input);
-  Particles& p = s.particles;
+  const Snapshot& s = d.snapshot;
+  const Particles& p = s.particles;
   const std::size_t n = p.size();
-  if (!p.has_radius()) p.radius.assign(n, 0.5 * scene.particles.diameter);
-  if (!p.has_velocity()) p.velocity.assign(3 * n, 0.0);
-  if (!p.has_omega()) p.omega.assign(3 * n, 0.0);
-  const std::vector<double> mass = sphere_masses(p, scene.particles.density);
-  reference::HistoryMap history;  // zero springs: the forces of a first contact step (LAMMPS setup)
-  const auto f = reference::contact_forces(s.box, p, mass, scene.interaction, history, scene.dt,
-                                           false);
-  // Stress (LAMMPS compute pressure with temp/sphere): P = (K + W) / V with
-  // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2), W the pair virial.
-  Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
-    const Eigen::Vector3d w(p.omega[3 * i], p.omega[3 * i + 1], p.omega[3 * i + 2]);
-    K += mass[i] * v * v.transpose() + 0.4 * mass[i] * p.radius[i] * p.radius[i] * w * w.transpose();
-  }
-  const Eigen::Matrix3d P = (K + f.virial) / s.box.volume();
+  // Zero springs: the forces of a first contact step (LAMMPS setup).
+  auto engine = make_contact_engine(a.kernel, d.scene.interaction,
+                                    a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter, a.threads);
+  ContactForces f;
+  engine->compute(s, d.mass, d.scene.dt, false, f);
+  const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
-                                   a.kernel, f.n_contacts));
+                                   engine->description(), f.n_contacts));
   prov.extra.push_back(fmt::format(
       "pair virial W (rows a, columns b; W_ab = sum r_a F_b): {:.17g} {:.17g} {:.17g} / {:.17g} "
       "{:.17g} {:.17g} / {:.17g} {:.17g} {:.17g}",
@@ -88,8 +73,11 @@ void add_forces_command(CLI::App& app, const Provenance& provenance) {
       ->required()
       ->check(CLI::ExistingFile);
   c->add_option("-o,--output", args->output, "CSV output")->required();
-  c->add_option("--kernel", args->kernel, "reference (all pairs); fast is not written yet")
+  c->add_option("--kernel", args->kernel,
+                "reference (all pairs, O(N^2): the audit default) or fast (cell + Verlet list)")
       ->default_val("reference");
+  c->add_option("--skin", args->skin, "fast kernel: neighbour-list skin (length; default 0.1 diameter)");
+  c->add_option("--threads", args->threads, "fast kernel: OpenMP threads (0: all)")->default_val(0);
   c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)");
   c->callback([args, provenance] { run_forces(*args, provenance); });
 }

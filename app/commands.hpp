@@ -11,5 +11,6 @@ void add_sq_command(CLI::App& app, const Provenance& provenance);
 void add_convert_command(CLI::App& app, const Provenance& provenance);
 void add_compare_command(CLI::App& app, const Provenance& provenance);
 void add_forces_command(CLI::App& app, const Provenance& provenance);
+void add_nve_command(CLI::App& app, const Provenance& provenance);
 
 }  // namespace jampack::app

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   app::add_convert_command(app, provenance);
   app::add_compare_command(app, provenance);
   app::add_forces_command(app, provenance);
+  app::add_nve_command(app, provenance);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -14,6 +14,8 @@ struct ContactForces {
   // Pair virial W_ab = sum_pairs (r_ij)_a (F_ij)_b (no symmetrisation; torques do not enter).
   Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
   std::size_t n_contacts = 0;
+  // Largest overlap relative to the smaller radius, max delta / min(R_i, R_j): the blow-up signal.
+  double max_overlap_ratio = 0;
 };
 
 }  // namespace jampack

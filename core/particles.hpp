@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/box.hpp"
+#include "core/contact_history.hpp"
 
 namespace jampack {
 
@@ -48,6 +49,9 @@ struct Snapshot {
   double time = 0.0;
   // Which directions are periodic (LAMMPS 'pp'); a poured bed is periodic in x and y only.
   std::array<bool, 3> periodic{true, true, true};
+  // Contact springs of a DEM state (jampack nve writes them; H5MD /jampack/contact_history).
+  // Empty for plain configurations: every contact then starts with zero springs.
+  std::vector<ContactHistoryRecord> contact_history;
 };
 
 }  // namespace jampack

@@ -313,11 +313,13 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   const int K = static_cast<int>(slab_begin_.size()) - 1;
   std::vector<Eigen::Matrix3d> slab_virial(K, Eigen::Matrix3d::Zero());
   std::vector<std::size_t> slab_contacts(K, 0);
+  std::vector<double> slab_overlap(K, 0.0);
   const InteractionParams& law = law_;
 
   auto slab = [&](int k) {
     Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
     std::size_t contacts = 0;
+    double overlap = 0;
     for (std::size_t q = slab_begin_[k]; q < slab_begin_[k + 1]; ++q) {
       const std::uint32_t i = pair_i_[q], j = pair_j_[q];
       const Vec shift(pair_shift_[3 * q], pair_shift_[3 * q + 1], pair_shift_[3 * q + 2]);
@@ -446,9 +448,11 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       ++Z_out[i];
       ++Z_out[j];
       ++contacts;
+      overlap = std::max(overlap, delta / std::min(Ri, Rj));
     }
     slab_virial[k] = virial;
     slab_contacts[k] = contacts;
+    slab_overlap[k] = overlap;
   };
 
   for (int parity = 0; parity < 2; ++parity) {
@@ -459,6 +463,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   for (int k = 0; k < K; ++k) {
     out.virial += slab_virial[k];
     out.n_contacts += slab_contacts[k];
+    out.max_overlap_ratio = std::max(out.max_overlap_ratio, slab_overlap[k]);
   }
 }
 
@@ -474,6 +479,7 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   out.contacts.assign(n, 0);
   out.virial.setZero();
   out.n_contacts = 0;
+  out.max_overlap_ratio = 0;
   // The one runtime -> compile-time dispatch on the feature set.
   auto with_twist = [&]<Tangential T, bool Rl>() {
     switch (law_.twisting) {

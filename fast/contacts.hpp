@@ -35,19 +35,13 @@
 
 #include "core/box.hpp"
 #include "core/contact_forces.hpp"
+#include "core/contact_history.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
 
 namespace jampack::fast {
 
-// One contact's springs by particle ids (id_i < id_j), for checkpoints and for comparing with the
-// reference's history map.
-struct HistoryRecord {
-  std::int64_t id_i = 0, id_j = 0;
-  double xi[3] = {0, 0, 0};       // tangential spring, length
-  double xi_roll[3] = {0, 0, 0};  // rolling spring, length
-  double xi_twist = 0;            // twist angle, radians
-};
+using HistoryRecord = ContactHistoryRecord;
 
 class ContactKernel {
  public:

@@ -1,5 +1,6 @@
 #include "reference/contacts.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace jampack::reference {
@@ -162,6 +163,7 @@ ContactForces contact_forces(const Box& box, const Particles& p, const std::vect
       ++out.contacts[i];
       ++out.contacts[j];
       ++out.n_contacts;
+      out.max_overlap_ratio = std::max(out.max_overlap_ratio, delta / std::min(Ri, Rj));
     }
   return out;
 }

@@ -3,6 +3,8 @@
 //   v += dt/2 F/m,  w += dt/2 tau/I  (I = 2/5 m R^2),  x += dt v,  forces,  second half-kick.
 // The force computation is a parameter (reference or fast contact kernel, later with walls and
 // gravity); it must fill particles.force and particles.torque from the current state.
+// The particle loops are element-wise (OpenMP, no reductions), so any thread count gives the
+// same bits.
 #pragma once
 #include <vector>
 
@@ -13,9 +15,10 @@ namespace jampack::sim {
 template <class ComputeForces>
 void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double dt,
                           ComputeForces&& compute_forces) {
-  const std::size_t n = p.size();
+  const long n = static_cast<long>(p.size());
   auto half_kick = [&] {
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (long i = 0; i < n; ++i) {
       const double inv_m = 1.0 / mass[i];
       const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
       for (int c = 0; c < 3; ++c) {
@@ -25,7 +28,8 @@ void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double 
     }
   };
   half_kick();
-  for (std::size_t k = 0; k < 3 * n; ++k) p.position[k] += dt * p.velocity[k];
+#pragma omp parallel for schedule(static) if (n > 20000)
+  for (long k = 0; k < 3 * n; ++k) p.position[k] += dt * p.velocity[k];
   compute_forces(p);
   half_kick();
 }

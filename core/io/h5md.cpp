@@ -1,6 +1,7 @@
 #include "core/io/h5md.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -130,6 +131,41 @@ std::string author_name() {
   return "unknown";
 }
 
+// /jampack/contact_history (the frame written): pairs [P][2] int64 (id_i < id_j), tangential
+// [P][3], rolling [P][3] double (spring lengths), twisting [P] double (radians). Contiguous.
+constexpr const char* history_path = "/jampack/contact_history";
+
+void plain_dataset(const Writer& w, hid_t parent, const char* name, hid_t file_type,
+                   hid_t memory_type, const std::vector<hsize_t>& dims, const void* data) {
+  const std::string path = std::string(history_path) + "/" + name;
+  SpaceHandle space(w.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), path));
+  PropertyHandle dcpl(w.check(H5Pcreate(H5P_DATASET_CREATE), path));
+  w.check(H5Pset_obj_track_times(dcpl.get(), false), path);
+  DatasetHandle d(w.check(H5Dcreate2(parent, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT), path));
+  w.check(H5Dwrite(d.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path);
+}
+
+void write_contact_history(const Writer& w, hid_t jampack_group,
+                           const std::vector<ContactHistoryRecord>& h) {
+  GroupHandle g = w.group(jampack_group, "contact_history", history_path);
+  const hsize_t n = h.size();
+  std::vector<std::int64_t> pairs(2 * n);
+  std::vector<double> xi(3 * n), roll(3 * n), twist(n);
+  for (hsize_t k = 0; k < n; ++k) {
+    pairs[2 * k] = h[k].id_i;
+    pairs[2 * k + 1] = h[k].id_j;
+    for (int c = 0; c < 3; ++c) {
+      xi[3 * k + c] = h[k].xi[c];
+      roll[3 * k + c] = h[k].xi_roll[c];
+    }
+    twist[k] = h[k].xi_twist;
+  }
+  plain_dataset(w, g.get(), "pairs", H5T_STD_I64LE, H5T_NATIVE_INT64, {n, 2}, pairs.data());
+  plain_dataset(w, g.get(), "tangential", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, xi.data());
+  plain_dataset(w, g.get(), "rolling", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, roll.data());
+  plain_dataset(w, g.get(), "twisting", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, twist.data());
+}
+
 void write_contents(const Writer& w, const Snapshot& s, const Provenance& provenance) {
   const hid_t file = w.file();
   {
@@ -180,6 +216,8 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
   doubles("radius", p.radius, 1);
   doubles("density", p.density, 1);
   doubles("omega", p.omega, 3);
+  doubles("force", p.force, 3);
+  doubles("torque", p.torque, 3);
 
   GroupHandle jampack = w.group(file, "jampack", "/jampack");
   const std::pair<const char*, const std::string*> attributes[] = {
@@ -192,6 +230,7 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
     w.string_attribute(jampack.get(), name, {*value}, true, "/jampack");
   if (!provenance.extra.empty())
     w.string_attribute(jampack.get(), "extra", provenance.extra, false, "/jampack");
+  if (!s.contact_history.empty()) write_contact_history(w, jampack.get(), s.contact_history);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -484,6 +523,36 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
   element("radius", H5T_NATIVE_DOUBLE, p.radius, 1);
   element("density", H5T_NATIVE_DOUBLE, p.density, 1);
   element("omega", H5T_NATIVE_DOUBLE, p.omega, 3);
+  element("force", H5T_NATIVE_DOUBLE, p.force, 3);
+  element("torque", H5T_NATIVE_DOUBLE, p.torque, 3);
+  if (r.exists(history_path)) {
+    std::vector<std::int64_t> pairs;
+    std::vector<double> xi, roll, twist;
+    const std::string base = history_path;
+    const auto pd = r.read(base + "/pairs", -1, H5T_NATIVE_INT64, pairs);
+    if (pd.size() != 2 || pd[1] != 2) r.fail(base + "/pairs", fmt::format("expected [P][2], found {}", shape(pd)));
+    const hsize_t P = pd[0];
+    const auto xd = r.read(base + "/tangential", -1, H5T_NATIVE_DOUBLE, xi);
+    const auto rd = r.read(base + "/rolling", -1, H5T_NATIVE_DOUBLE, roll);
+    const auto td = r.read(base + "/twisting", -1, H5T_NATIVE_DOUBLE, twist);
+    if (xd != std::vector<hsize_t>{P, 3}) r.fail(base + "/tangential", fmt::format("expected [{}][3], found {}", P, shape(xd)));
+    if (rd != std::vector<hsize_t>{P, 3}) r.fail(base + "/rolling", fmt::format("expected [{}][3], found {}", P, shape(rd)));
+    if (td != std::vector<hsize_t>{P}) r.fail(base + "/twisting", fmt::format("expected [{}], found {}", P, shape(td)));
+    s.contact_history.resize(P);
+    for (hsize_t k = 0; k < P; ++k) {
+      auto& c = s.contact_history[k];
+      c.id_i = pairs[2 * k];
+      c.id_j = pairs[2 * k + 1];
+      if (!(c.id_i < c.id_j)) r.fail(base + "/pairs", fmt::format("row {}: expected id_i < id_j, found {} {}", k, c.id_i, c.id_j));
+      for (int a = 0; a < 3; ++a) {
+        c.xi[a] = xi[3 * k + a];
+        c.xi_roll[a] = roll[3 * k + a];
+      }
+      c.xi_twist = twist[k];
+      if (!std::isfinite(c.xi_twist) || !std::isfinite(c.xi[0] + c.xi[1] + c.xi[2] + c.xi_roll[0] + c.xi_roll[1] + c.xi_roll[2]))
+        r.fail(base, fmt::format("row {}: a spring is NaN or infinite", k));
+    }
+  }
   return s;
 }
 

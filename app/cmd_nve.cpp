@@ -1,0 +1,144 @@
+// jampack nve: K velocity-Verlet steps (LAMMPS fix nve/sphere) of a DEM state under the contact
+// law of a case file; writes the final state with its contact springs and forces (H5MD), so that
+// a run continued from it is bit-for-bit the run that did not stop.
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <memory>
+#include <omp.h>
+
+#include "app/commands.hpp"
+#include "app/dem_state.hpp"
+#include "compare/contacts_compare.hpp"
+#include "core/errors.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "sim/verlet.hpp"
+
+namespace jampack::app {
+namespace {
+
+struct NveArgs {
+  std::string input, case_file, output, kernel = "fast";
+  long frame = -1, steps = 0;
+  double skin = 0, max_overlap = 0.5;
+  int threads = 0;
+  bool no_check = false;
+};
+
+// A state that has left the model's range: non-finite numbers, or an overlap beyond the given
+// fraction of the smaller radius (dt too large for the stiffness, or a scene far from its
+// design). Stops the run with what and where.
+void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap, long step,
+                   double dt) {
+  const Particles& p = s.particles;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double x = p.position[3 * i + c], v = p.velocity[3 * i + c], w = p.omega[3 * i + c],
+                   F = p.force[3 * i + c];
+      if (!std::isfinite(x) || !std::isfinite(v) || !std::isfinite(w) || !std::isfinite(F))
+        throw NumericalError(fmt::format(
+            "blow-up at step {}: particle id {} has a non-finite position, velocity, spin or "
+            "force; reduce dt (now {}) or check the contact parameters",
+            step, p.id[i], dt));
+    }
+  if (f.max_overlap_ratio > max_overlap)
+    throw NumericalError(fmt::format(
+        "blow-up at step {}: an overlap reached {:.3g} of the smaller radius (limit --max-overlap "
+        "{}); reduce dt (now {}) or raise the stiffness, or raise --max-overlap if the scene "
+        "starts that overlapped",
+        step, f.max_overlap_ratio, max_overlap, dt));
+}
+
+void run_nve(const NveArgs& a, Provenance prov) {
+  if (a.steps < 0) throw InputError(fmt::format("--steps {}: expected a count >= 0", a.steps));
+  if (!(a.max_overlap > 0)) throw InputError("--max-overlap: expected a positive fraction of the radius");
+  const io::Format out_format = io::format_from_path(a.output);
+  DemState d = load_dem_state(a.input, a.frame, a.case_file);
+  prov.set_input(a.input);
+  Snapshot& s = d.snapshot;
+  Particles& p = s.particles;
+  const std::size_t n = p.size();
+  const double dt = d.scene.dt;
+  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const double skin = a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter;
+  if (a.kernel == "fast" && !a.no_check) {
+    // The gate, on a sample of this scene, before the fast kernel touches the real packing.
+    const auto k = compare::check_contact_kernel(d.scene.interaction, d.scene.particles, dt, 300,
+                                                 1000, threads);
+    fmt::print(stderr,
+               "contact-kernel check (300 spheres of this scene, 1000 steps): same contacts, "
+               "|dF| <= {:.2g}, |dx| <= {:.2g} diameters\n",
+               k.forces.force_error, k.trajectory.position_error);
+  }
+  auto engine = make_contact_engine(a.kernel, d.scene.interaction, skin, threads);
+  const bool restart = !s.contact_history.empty();
+  if (restart) engine->set_history(s.contact_history);
+  ContactForces f;
+  auto forces = [&](Particles& q, bool update) {
+    engine->compute(s, d.mass, dt, update, f);
+    std::swap(q.force, f.force);
+    std::swap(q.torque, f.torque);
+  };
+  // LAMMPS's setup: forces of the current state, springs not advanced. A state written by jampack
+  // nve carries its forces and springs: then the setup is skipped so that a continued run equals
+  // an uninterrupted one bit for bit.
+  const bool have_forces = restart && p.force.size() == 3 * n;
+  if (!have_forces) forces(p, false);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long step = 1; step <= a.steps; ++step) {
+    sim::velocity_verlet_step(p, d.mass, dt, [&](Particles& q) { forces(q, true); });
+    check_blow_up(s, f, a.max_overlap, step, dt);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  s.step += a.steps;
+  s.time += a.steps * dt;
+  s.contact_history = engine->history();
+  if (!s.contact_history.empty() && out_format != io::Format::h5md)
+    throw InputError(fmt::format(
+        "{}: only H5MD (.h5) keeps the {} contact springs of the final state; use an .h5 output",
+        a.output, s.contact_history.size()));
+  const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
+  prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
+  prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
+                                   s.step - a.steps, engine->description()));
+  io::write_snapshot(a.output, out_format, s, prov);
+  const double rate = seconds > 0 ? static_cast<double>(n) * a.steps / seconds : 0.0;
+  fmt::print("jampack nve: N = {}, {} steps in {:.3f} s = {:.4g} particle-steps/s ({} threads, {}); "
+             "contacts {}, P = {:.6g} -> {}\n",
+             n, a.steps, seconds, rate, threads, engine->description(), f.n_contacts, P.trace() / 3,
+             a.output);
+}
+
+}  // namespace
+
+void add_nve_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<NveArgs>();
+  CLI::App* c = app.add_subcommand(
+      "nve",
+      "K velocity-Verlet steps (LAMMPS fix nve/sphere) of a configuration under the contact law\n"
+      "of a case file, in its periodic (triclinic) box. Writes the final state; in H5MD with the\n"
+      "contact springs and forces, so that `jampack nve` on that file continues the run exactly.\n"
+      "Prints particle-steps per second. Before the fast kernel is used, it is checked against\n"
+      "the reference on 300 spheres of the same scene (skip with --no-check).");
+  c->add_option("input", args->input, "LAMMPS data file, dump, H5MD or extended XYZ")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("--case", args->case_file, "scene file (TOML) with [interaction], [particles], [run]")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("--steps", args->steps, "number of steps")->required();
+  c->add_option("-o,--output", args->output, "final state (.h5 keeps the springs)")->required();
+  c->add_option("--kernel", args->kernel, "fast (cell + Verlet list) or reference (all pairs)")
+      ->default_val("fast");
+  c->add_option("--threads", args->threads, "OpenMP threads (0: all)")->default_val(0);
+  c->add_option("--skin", args->skin, "neighbour-list skin (length; default 0.1 diameter)");
+  c->add_option("--max-overlap", args->max_overlap,
+                "stop if an overlap exceeds this fraction of the smaller radius")
+      ->default_val(0.5);
+  c->add_option("--frame", args->frame, "frame index of INPUT (0-based; negative from the end)");
+  c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
+  c->callback([args, provenance] { run_nve(*args, provenance); });
+}
+
+}  // namespace jampack::app
