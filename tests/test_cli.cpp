@@ -213,11 +213,105 @@ BOOST_AUTO_TEST_CASE(forces_of_a_lammps_jammed_packing_give_its_pressure_and_bal
   }
   BOOST_TEST(std::abs(P - 1e-5) < 1e-3 * 1e-5);
   // Bad requests.
-  BOOST_TEST(run("forces " + packing + " --case " + case_file + " --kernel fast -o " + (tmp / "g.csv")).status == 2);
+  // The fast kernel gives the same forces (rounding level: different summation order).
+  BOOST_REQUIRE(run("forces " + packing + " --case " + case_file + " --kernel fast -o " + (tmp / "g.csv")).status == 0);
+  const Table g = read_csv(tmp / "g.csv");
+  BOOST_REQUIRE(g.rows.size() == t.rows.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < t.rows.size(); ++i)
+    for (int c = 0; c < 7; ++c) worst = std::max(worst, std::abs(g.rows[i][c] - t.rows[i][c]));
+  // Absolute, in units of k_n sigma (both 1 here): an overlap of ~1e-5 sigma is the difference of
+  // coordinates of ~20 sigma, so each kernel's forces carry a rounding error ~1e-15 k_n sigma
+  // whatever the summation order; a relative criterion on 1e-5 forces would be meaningless.
+  BOOST_TEST(worst <= 1e-12);
+  BOOST_TEST(run("forces " + packing + " --case " + case_file + " --kernel quick -o " + (tmp / "g.csv")).status == 2);
   { std::ofstream(tmp / "bad.toml") << "[interaction]\nkn = 1\nmu = 0.3\n[run]\ndt = 0.03\n"; }
   const Result bad = run("forces " + packing + " --case " + (tmp / "bad.toml") + " -o " + (tmp / "g.csv"));
   BOOST_TEST(bad.status == 2);
   BOOST_TEST(bad.output.find("[interaction] mu is not a known key") != std::string::npos);
+}
+
+// Reads one dataset of an H5MD file through h5py into text, one number per line.
+std::vector<double> h5_values(const std::string& file, const std::string& dataset) {
+  const std::string out = file + ".values.txt";
+  const std::string cmd = std::string(JAMPACK_PYTHON) +
+                          " -c \"import h5py, numpy; numpy.savetxt('" + out + "', numpy.ravel(h5py.File('" +
+                          file + "')['" + dataset + "'][()]), fmt='%.17g')\"";
+  BOOST_REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream f(out);
+  std::vector<double> v;
+  double x;
+  while (f >> x) v.push_back(x);
+  return v;
+}
+
+BOOST_AUTO_TEST_CASE(nve_continued_from_its_own_output_equals_the_uninterrupted_run) {
+  TempDir tmp;
+  const std::string case_file = std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_all0.3.toml";
+  const std::string base = "nve " + packing + " --case " + case_file;
+  const Result whole = run(base + " --steps 60 --threads 2 -o " + (tmp / "whole.h5"));
+  BOOST_TEST_MESSAGE(whole.output);
+  BOOST_REQUIRE(whole.status == 0);
+  BOOST_TEST(whole.output.find("particle-steps/s") != std::string::npos);
+  BOOST_TEST(whole.output.find("contact-kernel check") != std::string::npos);
+  BOOST_REQUIRE(run(base + " --steps 25 --no-check --threads 1 -o " + (tmp / "half.h5")).status == 0);
+  BOOST_REQUIRE(run("nve " + (tmp / "half.h5") + " --case " + case_file +
+                    " --steps 35 --no-check --threads 2 -o " + (tmp / "rest.h5")).status == 0);
+  for (const char* d : {"particles/all/position/value", "particles/all/velocity/value",
+                        "particles/all/omega/value", "particles/all/force/value",
+                        "jampack/contact_history/pairs", "jampack/contact_history/tangential",
+                        "jampack/contact_history/rolling", "jampack/contact_history/twisting"}) {
+    BOOST_TEST_INFO(d);
+    const auto a = h5_values(tmp / "whole.h5", d), b = h5_values(tmp / "rest.h5", d);
+    BOOST_TEST(a.size() > 0u);
+    BOOST_TEST(a == b);  // bit for bit (%.17g)
+  }
+  // The reference kernel runs the same physics: positions agree to rounding after 60 steps.
+  BOOST_REQUIRE(run(base + " --steps 60 --kernel reference -o " + (tmp / "ref.h5")).status == 0);
+  const auto xf = h5_values(tmp / "whole.h5", "particles/all/position/value");
+  const auto xr = h5_values(tmp / "ref.h5", "particles/all/position/value");
+  BOOST_REQUIRE(xf.size() == xr.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < xf.size(); ++i) worst = std::max(worst, std::abs(xf[i] - xr[i]));
+  BOOST_TEST(worst < 1e-12);
+  // Springs would be lost in a LAMMPS data file: refused, naming the file.
+  const Result lossy = run(base + " --steps 2 --no-check -o " + (tmp / "out.data"));
+  BOOST_TEST(lossy.status == 2);
+  BOOST_TEST(lossy.output.find("only H5MD") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(nve_refuses_an_unstable_dt_and_stops_a_blow_up) {
+  TempDir tmp;
+  // dt beyond 2/omega of the normal mode (omega^2 = 2 k_n / m = 2): refused before any step.
+  { std::ofstream(tmp / "fast.toml") << "[interaction]\nkn = 1.0\ngamma_n = 0.5\n[particles]\ndiameter = 1.0\n"
+                                         "density = 1.909859317102744\n[run]\ndt = 1.5\n"; }
+  const Result unstable = run("nve " + packing + " --case " + (tmp / "fast.toml") + " --steps 10 -o " + (tmp / "x.h5"));
+  BOOST_TEST(unstable.status == 2);
+  BOOST_TEST(unstable.output.find("stability limit") != std::string::npos);
+  BOOST_TEST(!std::filesystem::exists(tmp / "x.h5"));
+  // A legal dt but spheres thrown together at speed 3: overlaps beyond half a radius stop the run.
+  { std::ofstream(tmp / "soft.toml") << "[interaction]\nkn = 1.0\ndamping = \"velocity\"\ngamma_n = 0.0\n[particles]\n"
+                                         "diameter = 1.0\ndensity = 1.909859317102744\n[run]\ndt = 0.05\n"; }
+  {
+    std::ofstream f(tmp / "pair.data");
+    f << "two spheres\n\n2 atoms\n1 atom types\n\n0 10 xlo xhi\n0 10 ylo yhi\n0 10 zlo zhi\n\n"
+         "Atoms # sphere\n\n1 1 1.0 1.909859317102744 4.0 5 5\n2 1 1.0 1.909859317102744 6.0 5 5\n\n"
+         "Velocities\n\n1 1.5 0 0 0 0 0\n2 -1.5 0 0 0 0 0\n";
+  }
+  const Result blow = run("nve " + (tmp / "pair.data") + " --case " + (tmp / "soft.toml") +
+                          " --steps 400 --kernel reference -o " + (tmp / "y.h5"));
+  BOOST_TEST_MESSAGE(blow.output);
+  BOOST_TEST(blow.status == 3);
+  BOOST_TEST(blow.output.find("blow-up at step") != std::string::npos);
+  BOOST_TEST(!std::filesystem::exists(tmp / "y.h5"));
+}
+
+BOOST_AUTO_TEST_CASE(compare_contacts_checks_a_scene) {
+  const Result r = run("compare contacts --case " + std::string(JAMPACK_SOURCE_DIR) +
+                       "/cases/jam_mus0.3.toml --steps 300");
+  BOOST_TEST_MESSAGE(r.output);
+  BOOST_TEST(r.status == 0);
+  BOOST_TEST(r.output.find("agrees with the reference") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
