@@ -1,6 +1,7 @@
 // jampack nve: K velocity-Verlet steps (LAMMPS fix nve/sphere) of a DEM state under the contact
 // law of a case file; writes the final state with its contact springs and forces (H5MD), so that
 // a run continued from it is bit-for-bit the run that did not stop.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
@@ -12,6 +13,7 @@
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "sim/spatial_sort.hpp"
 #include "sim/verlet.hpp"
 
 namespace jampack::app {
@@ -74,8 +76,17 @@ void run_nve(const NveArgs& a, Provenance prov) {
   auto engine = make_contact_engine(a.kernel, d.scene.interaction, skin, threads);
   const bool restart = !s.contact_history.empty();
   if (restart) engine->set_history(s.contact_history);
+  // The list of the run this state came from, if it was written with the same skin: then the
+  // continued run rebuilds exactly that list (and re-sorts at exactly the same steps).
+  if (restart && !s.list_reference_position.empty() && s.list_skin == skin)
+    engine->set_list_reference(s.list_reference_position);
+  double r_max = 0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
   ContactForces f;
   auto forces = [&](Particles& q, bool update) {
+    // Before every list build from current positions: re-order the particles by cell (cache
+    // locality; the springs follow by id). A function of the state only, so deterministic.
+    if (engine->will_rebuild_from_current(s)) sim::permute(q, d.mass, sim::cell_order(s.box, q, 2 * r_max + skin));
     engine->compute(s, d.mass, dt, update, f);
     std::swap(q.force, f.force);
     std::swap(q.torque, f.torque);
@@ -94,6 +105,8 @@ void run_nve(const NveArgs& a, Provenance prov) {
   s.step += a.steps;
   s.time += a.steps * dt;
   s.contact_history = engine->history();
+  s.list_reference_position = engine->list_reference();
+  s.list_skin = s.list_reference_position.empty() ? 0.0 : skin;
   if (!s.contact_history.empty() && out_format != io::Format::h5md)
     throw InputError(fmt::format(
         "{}: only H5MD (.h5) keeps the {} contact springs of the final state; use an .h5 output",

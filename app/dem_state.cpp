@@ -88,6 +88,15 @@ class FastEngine : public ContactEngine {
   void compute(const Snapshot& s, const std::vector<double>& mass, double dt, bool update,
                ContactForces& out) override {
     kernel_.compute(s.box, s.particles, mass, dt, update, out);
+    reference_pending_ = false;
+  }
+  bool will_rebuild_from_current(const Snapshot& s) const override {
+    return !reference_pending_ && kernel_.will_rebuild(s.box, s.particles);
+  }
+  std::vector<double> list_reference() const override { return kernel_.list_reference_positions(); }
+  void set_list_reference(std::vector<double> x) override {
+    kernel_.set_list_reference(std::move(x));
+    reference_pending_ = true;
   }
   std::vector<ContactHistoryRecord> history() const override { return kernel_.history(); }
   void set_history(const std::vector<ContactHistoryRecord>& h) override { kernel_.set_history(h); }
@@ -98,6 +107,7 @@ class FastEngine : public ContactEngine {
  private:
   fast::ContactKernel kernel_;
   double skin_;
+  bool reference_pending_ = false;
 };
 
 }  // namespace

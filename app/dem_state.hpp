@@ -32,6 +32,12 @@ class ContactEngine {
   virtual std::vector<ContactHistoryRecord> history() const = 0;
   virtual void set_history(const std::vector<ContactHistoryRecord>& h) = 0;
   virtual std::string description() const = 0;
+  // Fast kernel only (the reference keeps no list): whether the next compute rebuilds the list
+  // from the current positions (then the caller may re-sort the particles first), and the list
+  // reference positions a checkpoint records.
+  virtual bool will_rebuild_from_current(const Snapshot&) const { return false; }
+  virtual std::vector<double> list_reference() const { return {}; }
+  virtual void set_list_reference(std::vector<double>) {}
 };
 // kernel: "reference" or "fast" (InputError otherwise); skin in length units (fast only).
 std::unique_ptr<ContactEngine> make_contact_engine(const std::string& kernel,

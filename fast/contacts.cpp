@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 
 #include "core/errors.hpp"
 
@@ -43,7 +44,7 @@ ContactKernel::ContactKernel(const InteractionParams& law, double skin, int thre
 }
 
 std::size_t ContactKernel::bytes() const {
-  return pair_i_.capacity() * 4 + pair_j_.capacity() * 4 + pair_shift_.capacity() * 4 +
+  return pair_i_.capacity() * 4 + pair_j_.capacity() * 4 + pair_offset_.capacity() * 8 +
          touching_.capacity() + (xi_.capacity() + xi_roll_.capacity() + xi_twist_.capacity()) * 8 +
          built_position_.capacity() * 8 + built_id_.capacity() * 8 + slab_begin_.capacity() * 8;
 }
@@ -108,6 +109,11 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   const std::size_t n = p.size();
   if (n >= std::numeric_limits<std::uint32_t>::max())
     throw ResourceError(fmt::format("{} particles exceed the contact list's 32-bit indices", n));
+  // Positions that define the list: the current ones, or those of the build a checkpoint recorded.
+  if (!reference_positions_.empty() && reference_positions_.size() != 3 * n)
+    throw InputError(fmt::format("neighbour-list reference positions: {} values for {} particles",
+                                 reference_positions_.size(), n));
+  const std::vector<double>& xb = reference_positions_.empty() ? p.position : reference_positions_;
   double r_max = 0;
   for (double r : p.radius) r_max = std::max(r_max, r);
   const double r_list = 2 * r_max + skin_;
@@ -130,7 +136,7 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   const Eigen::Matrix3d& Hinv = box.inverse();
 #pragma omp parallel for num_threads(threads_) schedule(static)
   for (long i = 0; i < static_cast<long>(n); ++i) {
-    const Vec f = Hinv * (load3(p.position.data(), i) - box.origin());
+    const Vec f = Hinv * (load3(xb.data(), i) - box.origin());
     int c[3];
     for (int a = 0; a < 3; ++a) {
       double fl = std::floor(f(a));
@@ -236,12 +242,15 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   const std::size_t n_pairs = slab_begin_[K];
   pair_i_.resize(n_pairs);
   pair_j_.resize(n_pairs);
-  pair_shift_.resize(3 * n_pairs);
+  pair_offset_.resize(3 * n_pairs);
   for (int k = 0; k < K; ++k) {
     std::copy(slab_pairs[k].i.begin(), slab_pairs[k].i.end(), pair_i_.begin() + slab_begin_[k]);
     std::copy(slab_pairs[k].j.begin(), slab_pairs[k].j.end(), pair_j_.begin() + slab_begin_[k]);
-    std::copy(slab_pairs[k].shift.begin(), slab_pairs[k].shift.end(),
-              pair_shift_.begin() + 3 * slab_begin_[k]);
+    for (std::size_t q = 0; q < slab_pairs[k].i.size(); ++q) {
+      const std::int32_t* n_img = &slab_pairs[k].shift[3 * q];
+      const Vec offset = H * Vec(n_img[0], n_img[1], n_img[2]);  // H n, exact for n = 0
+      store3(pair_offset_.data(), slab_begin_[k] + q, offset);
+    }
   }
   touching_.assign(n_pairs, 0);
   xi_.assign(features_.tangential_history ? 3 * n_pairs : 0, 0.0);
@@ -289,7 +298,8 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   }
   pending_.clear();
   built_H_ = H;
-  built_position_ = p.position;
+  built_position_ = xb;
+  reference_positions_.clear();
   built_id_ = p.id;
   rebuild_requested_ = false;
   ++builds_;
@@ -301,7 +311,6 @@ template <Tangential T, bool Rolling, Twisting Tw>
 void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                                 double dt, bool update_history, ContactForces& out) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
-  const Eigen::Matrix3d& H = box.matrix();
   const double* x = p.position.data();
   const double* v = p.velocity.data();
   const double* w = p.omega.data();
@@ -322,11 +331,14 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     double overlap = 0;
     for (std::size_t q = slab_begin_[k]; q < slab_begin_[k + 1]; ++q) {
       const std::uint32_t i = pair_i_[q], j = pair_j_[q];
-      const Vec shift(pair_shift_[3 * q], pair_shift_[3 * q + 1], pair_shift_[3 * q + 2]);
-      const Vec r_ij = load3(x, i) - load3(x, j) + H * shift;
-      const double r = r_ij.norm();
+      const Vec r_ij = load3(x, i) - load3(x, j) + load3(pair_offset_.data(), q);
       const double Ri = R[i], Rj = R[j];
-      if (!(r < Ri + Rj)) {
+      const double r2 = r_ij.squaredNorm(), touch = Ri + Rj;
+      // Separated: r^2 clearly above (R_i + R_j)^2 (no sqrt), or, near the edge, the reference's
+      // exact test !(r < R_i + R_j) so that both kernels find the same contacts.
+      const bool apart = r2 > touch * touch * (1 + 8 * std::numeric_limits<double>::epsilon());
+      const double r = apart ? 0.0 : std::sqrt(r2);
+      if (apart || !(r < touch)) {
         if (touching_[q]) {
           touching_[q] = 0;
           if constexpr (T == Tangential::linear_history) store3(xi_.data(), q, Vec::Zero());
@@ -473,7 +485,13 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   if (p.radius.size() != n || p.velocity.size() != 3 * n || p.omega.size() != 3 * n ||
       mass.size() != n)
     throw InputError("the fast contact kernel needs radius, velocity, omega and mass for every particle");
-  if (needs_build(box, p)) build(box, p);
+  if (needs_build(box, p)) {
+    const bool from_reference = !reference_positions_.empty();
+    build(box, p);
+    // A list rebuilt from a checkpoint's reference positions: if the uninterrupted run would
+    // have rebuilt from the current positions at this very call, do so too.
+    if (from_reference && needs_build(box, p)) build(box, p);
+  }
   out.force.assign(3 * n, 0.0);
   out.torque.assign(3 * n, 0.0);
   out.contacts.assign(n, 0);

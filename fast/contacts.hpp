@@ -60,6 +60,17 @@ class ContactKernel {
   // Replaces the history (e.g. from a checkpoint); taken over at the next compute, which rebuilds.
   void set_history(std::vector<HistoryRecord> records);
   void request_rebuild() { rebuild_requested_ = true; }
+  // Whether the next compute on this state rebuilds the list (the moment to re-sort particles).
+  bool will_rebuild(const Box& box, const Particles& p) const { return needs_build(box, p); }
+  // Positions at the last list build, and the skin: with the springs, what a checkpoint needs so
+  // that a restarted run rebuilds the identical list (same cells, slabs and pair order) and
+  // continues bit for bit. set_list_reference makes the next build use these positions.
+  const std::vector<double>& list_reference_positions() const { return built_position_; }
+  double skin() const { return skin_; }
+  void set_list_reference(std::vector<double> positions) {
+    reference_positions_ = std::move(positions);
+    rebuild_requested_ = true;
+  }
 
   std::size_t builds() const { return builds_; }
   std::size_t list_pairs() const { return pair_i_.size(); }
@@ -86,10 +97,11 @@ class ContactKernel {
   std::vector<double> built_position_;
   std::vector<std::int64_t> built_id_;
 
-  // The list: pair p joins particle indices pair_i_[p] (smaller id) and pair_j_[p], image shift
-  // pair_shift_[3p..3p+2]; pairs of slab k are [slab_begin_[k], slab_begin_[k+1]).
+  // The list: pair p joins particle indices pair_i_[p] (smaller id) and pair_j_[p], image offset
+  // pair_offset_[3p..3p+2] = H n (r_ij = x_i - x_j + H n); pairs of slab k are
+  // [slab_begin_[k], slab_begin_[k+1]).
   std::vector<std::uint32_t> pair_i_, pair_j_;
-  std::vector<std::int32_t> pair_shift_;
+  std::vector<double> pair_offset_;
   std::vector<std::size_t> slab_begin_;
   std::vector<std::uint8_t> touching_;
   // History per pair, only for the enabled slots.
@@ -97,6 +109,7 @@ class ContactKernel {
   // History waiting to be attached at the next build (from set_history or the previous list).
   std::vector<HistoryRecord> pending_;
   bool pending_set_ = false;
+  std::vector<double> reference_positions_;  // for the next build, if set (restart)
 };
 
 }  // namespace jampack::fast

@@ -260,7 +260,8 @@ BOOST_AUTO_TEST_CASE(nve_continued_from_its_own_output_equals_the_uninterrupted_
   for (const char* d : {"particles/all/position/value", "particles/all/velocity/value",
                         "particles/all/omega/value", "particles/all/force/value",
                         "jampack/contact_history/pairs", "jampack/contact_history/tangential",
-                        "jampack/contact_history/rolling", "jampack/contact_history/twisting"}) {
+                        "jampack/contact_history/rolling", "jampack/contact_history/twisting",
+                        "jampack/neighbour_list/reference_position"}) {
     BOOST_TEST_INFO(d);
     const auto a = h5_values(tmp / "whole.h5", d), b = h5_values(tmp / "rest.h5", d);
     BOOST_TEST(a.size() > 0u);
@@ -268,11 +269,19 @@ BOOST_AUTO_TEST_CASE(nve_continued_from_its_own_output_equals_the_uninterrupted_
   }
   // The reference kernel runs the same physics: positions agree to rounding after 60 steps.
   BOOST_REQUIRE(run(base + " --steps 60 --kernel reference -o " + (tmp / "ref.h5")).status == 0);
+  // (The fast run re-orders particles by cell before each list build: match them by id.)
   const auto xf = h5_values(tmp / "whole.h5", "particles/all/position/value");
   const auto xr = h5_values(tmp / "ref.h5", "particles/all/position/value");
+  const auto idf = h5_values(tmp / "whole.h5", "particles/all/id/value");
+  const auto idr = h5_values(tmp / "ref.h5", "particles/all/id/value");
   BOOST_REQUIRE(xf.size() == xr.size());
+  BOOST_REQUIRE(idf.size() == idr.size());
+  BOOST_TEST(idf != idr);  // re-sorted
+  std::map<double, std::size_t> row_of;
+  for (std::size_t i = 0; i < idr.size(); ++i) row_of[idr[i]] = i;
   double worst = 0;
-  for (std::size_t i = 0; i < xf.size(); ++i) worst = std::max(worst, std::abs(xf[i] - xr[i]));
+  for (std::size_t i = 0; i < idf.size(); ++i)
+    for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(xf[3 * i + c] - xr[3 * row_of.at(idf[i]) + c]));
   BOOST_TEST(worst < 1e-12);
   // Springs would be lost in a LAMMPS data file: refused, naming the file.
   const Result lossy = run(base + " --steps 2 --no-check -o " + (tmp / "out.data"));

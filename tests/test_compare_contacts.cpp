@@ -4,6 +4,7 @@
 #define BOOST_TEST_MODULE compare_contacts
 #include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
+#include <algorithm>
 #include <string>
 
 #include "compare/contacts_compare.hpp"
@@ -150,6 +151,51 @@ BOOST_AUTO_TEST_CASE(one_and_two_threads_give_bitwise_identical_trajectories) {
   BOOST_TEST(p1.velocity == p2.velocity);
   BOOST_TEST(p1.omega == p2.omega);
   BOOST_TEST((w1 == w2));
+}
+
+// A checkpoint (state, forces, springs, list reference positions) continued by a new kernel
+// equals the uninterrupted run bit for bit, in a hot flow whose list is rebuilt many times.
+BOOST_AUTO_TEST_CASE(a_run_continued_from_a_checkpoint_is_bitwise_the_uninterrupted_run) {
+  compare::DenseConfigSpec spec = spec_for(0);
+  spec.n = 400;
+  spec.min_separation = 0.8;
+  spec.speed = 0.3;
+  const Snapshot s = compare::dense_random_spheres(spec);
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const InteractionParams law = compare::standard_laws().back().law;
+  const double dt = 0.02;
+  auto advance = [&](fast::ContactKernel& kernel, Particles& p, long steps, bool setup) {
+    ContactForces f;
+    auto forces = [&](Particles& q, bool update) {
+      kernel.compute(s.box, q, mass, dt, update, f);
+      q.force = f.force;
+      q.torque = f.torque;
+    };
+    if (setup) forces(p, false);
+    for (long k = 0; k < steps; ++k)
+      sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { forces(q, true); });
+  };
+  Particles whole = s.particles;
+  fast::ContactKernel a(law, 0.1, 2);
+  advance(a, whole, 300, true);
+  BOOST_TEST(a.builds() > 5);
+  Particles part = s.particles;
+  fast::ContactKernel b(law, 0.1, 1);
+  advance(b, part, 120, true);
+  fast::ContactKernel c(law, 0.1, 2);  // a new process: only what a checkpoint holds
+  c.set_history(b.history());
+  c.set_list_reference(b.list_reference_positions());
+  advance(c, part, 180, false);
+  BOOST_TEST(whole.position == part.position);
+  BOOST_TEST(whole.velocity == part.velocity);
+  BOOST_TEST(whole.omega == part.omega);
+  const auto ha = a.history(), hc = c.history();
+  BOOST_REQUIRE(ha.size() == hc.size());
+  bool same = true;
+  for (std::size_t k = 0; k < ha.size(); ++k)
+    same = same && ha[k].id_i == hc[k].id_i && ha[k].id_j == hc[k].id_j &&
+           std::equal(ha[k].xi, ha[k].xi + 3, hc[k].xi) && ha[k].xi_twist == hc[k].xi_twist;
+  BOOST_TEST(same);
 }
 
 BOOST_AUTO_TEST_CASE(a_box_too_small_for_the_cutoff_is_refused_with_the_widths) {

@@ -137,7 +137,7 @@ constexpr const char* history_path = "/jampack/contact_history";
 
 void plain_dataset(const Writer& w, hid_t parent, const char* name, hid_t file_type,
                    hid_t memory_type, const std::vector<hsize_t>& dims, const void* data) {
-  const std::string path = std::string(history_path) + "/" + name;
+  const std::string path = std::string("/jampack/") + name;
   SpaceHandle space(w.check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), path));
   PropertyHandle dcpl(w.check(H5Pcreate(H5P_DATASET_CREATE), path));
   w.check(H5Pset_obj_track_times(dcpl.get(), false), path);
@@ -231,6 +231,15 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
   if (!provenance.extra.empty())
     w.string_attribute(jampack.get(), "extra", provenance.extra, false, "/jampack");
   if (!s.contact_history.empty()) write_contact_history(w, jampack.get(), s.contact_history);
+  if (!s.list_reference_position.empty()) {
+    GroupHandle g = w.group(jampack.get(), "neighbour_list", "/jampack/neighbour_list");
+    const hsize_t n_ref = s.list_reference_position.size() / 3;
+    SpaceHandle one(w.check(H5Screate(H5S_SCALAR), "/jampack/neighbour_list"));
+    AttributeHandle a(w.check(H5Acreate2(g.get(), "skin", H5T_IEEE_F64LE, one.get(), H5P_DEFAULT, H5P_DEFAULT), "/jampack/neighbour_list@skin"));
+    w.check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &s.list_skin), "/jampack/neighbour_list@skin");
+    plain_dataset(w, g.get(), "reference_position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n_ref, 3},
+                  s.list_reference_position.data());
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -525,6 +534,14 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
   element("omega", H5T_NATIVE_DOUBLE, p.omega, 3);
   element("force", H5T_NATIVE_DOUBLE, p.force, 3);
   element("torque", H5T_NATIVE_DOUBLE, p.torque, 3);
+  if (r.exists("/jampack/neighbour_list/reference_position")) {
+    const std::string object = "/jampack/neighbour_list/reference_position";
+    const auto d = r.read(object, -1, H5T_NATIVE_DOUBLE, s.list_reference_position);
+    if (d != std::vector<hsize_t>{n, 3}) r.fail(object, fmt::format("expected [{}][3], found {}", n, shape(d)));
+    AttributeHandle a(H5Aopen_by_name(r.file(), "/jampack/neighbour_list", "skin", H5P_DEFAULT, H5P_DEFAULT));
+    if (!a.valid() || H5Aread(a.get(), H5T_NATIVE_DOUBLE, &s.list_skin) < 0 || !(s.list_skin > 0))
+      r.fail("/jampack/neighbour_list@skin", "expected a positive number");
+  }
   if (r.exists(history_path)) {
     std::vector<std::int64_t> pairs;
     std::vector<double> xi, roll, twist;

@@ -1,0 +1,59 @@
+#include "sim/spatial_sort.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace jampack::sim {
+
+std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size) {
+  const std::size_t n = p.size();
+  const Eigen::Vector3d widths = box.perpendicular_widths();
+  long nc[3];
+  for (int a = 0; a < 3; ++a)
+    nc[a] = std::max(1L, static_cast<long>(std::floor(widths(a) / cell_size)));
+  std::vector<std::size_t> key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d s = box.to_fractional(
+        Eigen::Vector3d(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]));
+    long c[3];
+    for (int a = 0; a < 3; ++a) {
+      const double w = s(a) - std::floor(s(a));
+      c[a] = std::min(nc[a] - 1, static_cast<long>(w * nc[a]));
+    }
+    key[i] = static_cast<std::size_t>((c[2] * nc[1] + c[1]) * nc[0] + c[0]);
+  }
+  const std::size_t cells = static_cast<std::size_t>(nc[0] * nc[1] * nc[2]);
+  std::vector<std::size_t> begin(cells + 1, 0);
+  for (std::size_t k : key) ++begin[k + 1];
+  for (std::size_t c = 0; c < cells; ++c) begin[c + 1] += begin[c];
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[begin[key[i]]++] = i;
+  return order;
+}
+
+namespace {
+template <class T>
+void apply(std::vector<T>& v, const std::vector<std::size_t>& order, std::size_t per) {
+  if (v.empty()) return;
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    for (std::size_t c = 0; c < per; ++c) out[per * k + c] = v[per * order[k] + c];
+  v.swap(out);
+}
+}  // namespace
+
+void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order) {
+  apply(p.id, order, 1);
+  apply(p.type, order, 1);
+  apply(p.position, order, 3);
+  apply(p.radius, order, 1);
+  apply(p.density, order, 1);
+  apply(p.image, order, 3);
+  apply(p.velocity, order, 3);
+  apply(p.omega, order, 3);
+  apply(p.force, order, 3);
+  apply(p.torque, order, 3);
+  apply(mass, order, 1);
+}
+
+}  // namespace jampack::sim

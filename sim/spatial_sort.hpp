@@ -1,0 +1,20 @@
+// Spatial re-ordering of the particle arrays for cache locality: particles in the same cell of
+// the fractional grid (cells about `cell_size` wide, third axis slowest) become neighbours in
+// memory, so the contact kernel's pair loop reads nearby entries. A stable counting sort: the
+// result depends only on the positions and the current order, never on the thread count.
+// Contact history is keyed by particle id (fast/contacts.hpp), so it follows the particles.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "core/particles.hpp"
+
+namespace jampack::sim {
+
+// The permutation: new index k holds old particle order[k].
+std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size);
+
+// Applies `order` to every per-particle array of p (those present) and to `mass`.
+void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order);
+
+}  // namespace jampack::sim
