@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Contact-mechanics throughput: `jampack nve` against LAMMPS on the same packing, replication and
+# step count, measured in the same run (issue 3, BENCHMARKS.md).
+#
+#   bash compare/bench/bench_contacts.sh [BUILD_DIR] [WORK_DIR]   (defaults: build, /tmp/jampack_bench_contacts)
+#   REPS="2 4 6" REPEATS=3 bash compare/bench/bench_contacts.sh     (rep 2, 4, 6: N = 32k, 256k, 864k)
+#
+# Input: the LAMMPS-jammed packing cases/packings/jam_N4000_mus0.3.data.gz (phi = 0.584) replicated
+# rep^3 times; 2000 steps of velocity Verlet (fix nve/sphere), dt 0.03, neighbour skin 0.3 for
+# both codes. Feature sets: mu_s = 0 (cases/jam_mus0.toml), mu_s = 0.3 (cases/jam_mus0.3.toml),
+# mu_s = mu_r = mu_t = 0.3 (cases/jam_all0.3.toml); LAMMPS styles granular and gran/hooke/history
+# (compare/bench/in.bench_contacts; gran/hooke/history has no rolling or twisting).
+# Each line: the median particle-steps/s over REPEATS runs, peak resident memory per particle
+# (GNU time; for LAMMPS the sum of the ranks' "Per MPI rank memory" report), and the command.
+set -euo pipefail
+build=${1:-build}
+work=${2:-/tmp/jampack_bench_contacts}
+reps=${REPS:-"2 4"}
+repeats=${REPEATS:-3}
+src=$(cd "$(dirname "$0")/../.." && pwd)
+jp=$(cd "$build" && pwd)/jampack
+mk=$(cd "$build" && pwd)/make_sq_input
+mkdir -p "$work"
+cd "$work"
+[ -f jam_N4000_mus0.3.data ] || zcat "$src/cases/packings/jam_N4000_mus0.3.data.gz" > jam_N4000_mus0.3.data
+have_lmp=1
+command -v lmp > /dev/null && command -v mpirun > /dev/null || have_lmp=0
+
+echo "# $(date -u +%F) $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); 2000 steps, skin 0.3"
+echo "# feature    N        engine                       workers  Mparticle-steps/s (median of $repeats)  bytes/particle"
+
+median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+
+jampack_case() {  # feature rep threads
+  local feature=$1 rep=$2 threads=$3 rates=() mem=0 n=0 out
+  local case_file="$src/cases/jam_$feature.toml"
+  local cmd="$jp nve jam_rep$rep.h5 --case $case_file --steps 2000 --skin 0.3 --threads $threads --no-check -o out.h5"
+  for ((r = 0; r < repeats; r++)); do
+    out=$( { /usr/bin/time -f 'maxrss_kb %M' $cmd; } 2>&1 )
+    rates+=("$(echo "$out" | sed -n 's/.* = \([0-9.e+]*\) particle-steps\/s.*/\1/p')")
+    mem=$(echo "$out" | sed -n 's/^maxrss_kb \([0-9]*\)/\1/p')
+    n=$(echo "$out" | sed -n 's/.*N = \([0-9]*\),.*/\1/p')
+  done
+  local med
+  med=$(printf '%s\n' "${rates[@]}" | median)
+  printf '%-12s %-8s %-28s %-8s %-40s %s\n' "$feature" "$n" "jampack fast" "$threads" \
+    "$(awk -v r="$med" 'BEGIN{printf "%.2f", r/1e6}')" "$(awk -v m="$mem" -v n="$n" 'BEGIN{printf "%.0f", m*1024/n}')"
+  echo "    command: (cd $work && $cmd)"
+}
+
+lammps_case() {  # feature rep ranks style
+  local feature=$1 rep=$2 ranks=$3 style=$4 rates=() mem=0 n=0 mus=0.3
+  [ "$feature" = mus0 ] && mus=0.0
+  local cmd="mpirun --allow-run-as-root --oversubscribe -np $ranks lmp -in $src/compare/bench/in.bench_contacts -var data jam_N4000_mus0.3.data -var rep $rep -var style $style -var mus $mus -log log.bench -screen none"
+  for ((r = 0; r < repeats; r++)); do
+    $cmd > /dev/null
+    local loop
+    loop=$(grep -m1 '^Loop time' log.bench)
+    local t atoms
+    t=$(echo "$loop" | awk '{print $4}')
+    atoms=$(echo "$loop" | awk '{print $(NF-1)}')
+    n=$atoms
+    rates+=("$(awk -v n="$atoms" -v t="$t" 'BEGIN{print n*2000/t}')")
+    mem=$(grep -m1 'Per MPI rank memory' log.bench | awk -v p="$ranks" '{print $(NF-3)*p}')
+  done
+  local med
+  med=$(printf '%s\n' "${rates[@]}" | median)
+  printf '%-12s %-8s %-28s %-8s %-40s %s\n' "$feature" "$n" "LAMMPS $style" "$ranks" \
+    "$(awk -v r="$med" 'BEGIN{printf "%.2f", r/1e6}')" "$(awk -v m="$mem" -v n="$n" 'BEGIN{printf "%.0f", m*1048576/n}')"
+  echo "    command: (cd $work && $cmd)"
+}
+
+for rep in $reps; do
+  [ -f "jam_rep$rep.h5" ] || "$mk" replicate jam_N4000_mus0.3.data "$rep" "$rep" "$rep" "jam_rep$rep.h5" > /dev/null
+  for feature in mus0 mus0.3 all0.3; do
+    for threads in 1 2; do jampack_case "$feature" "$rep" "$threads"; done
+    if [ "$have_lmp" = 1 ]; then
+      for ranks in 1 2; do
+        if [ "$feature" = all0.3 ]; then
+          lammps_case "$feature" "$rep" "$ranks" granular_all
+        else
+          lammps_case "$feature" "$rep" "$ranks" granular
+          lammps_case "$feature" "$rep" "$ranks" gran
+        fi
+      done
+    fi
+  done
+done
+[ "$have_lmp" = 1 ] || echo "# lmp or mpirun not found: LAMMPS rows skipped (install the Debian package lammps)"
