@@ -33,6 +33,13 @@ struct NveArgs {
 void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap, long step,
                    double dt) {
   const Particles& p = s.particles;
+  const long n = static_cast<long>(p.size());
+  bool finite = true;
+#pragma omp parallel for reduction(&& : finite) schedule(static)
+  for (long k = 0; k < 3 * n; ++k)
+    finite = finite && std::isfinite(p.position[k]) && std::isfinite(p.velocity[k]) &&
+             std::isfinite(p.omega[k]) && std::isfinite(p.force[k]);
+  if (!finite)  // find the first culprit for the message
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int c = 0; c < 3; ++c) {
       const double x = p.position[3 * i + c], v = p.velocity[3 * i + c], w = p.omega[3 * i + c],

@@ -492,9 +492,14 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
     // have rebuilt from the current positions at this very call, do so too.
     if (from_reference && needs_build(box, p)) build(box, p);
   }
-  out.force.assign(3 * n, 0.0);
-  out.torque.assign(3 * n, 0.0);
-  out.contacts.assign(n, 0);
+  out.force.resize(3 * n);
+  out.torque.resize(3 * n);
+  out.contacts.resize(n);
+#pragma omp parallel for num_threads(threads_) schedule(static)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    for (int c = 0; c < 3; ++c) out.force[3 * i + c] = out.torque[3 * i + c] = 0.0;
+    out.contacts[i] = 0;
+  }
   out.virial.setZero();
   out.n_contacts = 0;
   out.max_overlap_ratio = 0;
