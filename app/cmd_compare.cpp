@@ -103,7 +103,7 @@ void run_sweep(const CompareSqArgs& a) {
 }
 
 struct CompareContactsArgs {
-  std::string case_file;
+  std::string case_file, dt_sweep;
   long steps = 1000;
   int threads = 0;
 };
@@ -111,7 +111,28 @@ struct CompareContactsArgs {
 // The contact gate: every feature set on two dense random configurations (one evaluation), a hot
 // flow for `steps` steps, and a 10^4-step damped relaxation with all friction slots; or, with
 // --case, the library check on a sample of that scene.
+void run_dt_sweep(const CompareContactsArgs& a) {
+  const InteractionParams law = a.case_file.empty() ? compare::standard_laws().back().law
+                                                    : read_scene(a.case_file).interaction;
+  const std::vector<double> factors{10, 20, 40, 80, 160};
+  const double total_time = 30;
+  const auto rows = compare::dt_error_sweep(law, total_time, factors, 400, a.threads);
+  std::string csv = fmt::format(
+      "# jampack compare contacts --dt-sweep: 400 dense spheres relaxing (phi 0.70), time {}, "
+      "fast kernel; error against dt = t_c/{}/16\n# law: {}\n",
+      total_time, factors.back(), a.case_file.empty() ? compare::standard_laws().back().name : a.case_file);
+  csv += "dt,dt_over_tc,steps,max_position_error_diameters,max_velocity_error,seconds\n";
+  for (const auto& r : rows) {
+    csv += fmt::format("{:.6g},{:.6g},{},{:.6g},{:.6g},{:.6g}\n", r.dt, r.dt_over_tc, r.steps,
+                       r.position_error, r.velocity_error, r.seconds);
+    fmt::print("dt = t_c/{:<5g} {:>7} steps  |dx| {:9.3g} diameters  |dv| {:9.3g}  {:.3f} s\n",
+               1 / r.dt_over_tc, r.steps, r.position_error, r.velocity_error, r.seconds);
+  }
+  write_text_file_atomically(a.dt_sweep, csv);
+}
+
 void run_contacts_gate(const CompareContactsArgs& a) {
+  if (!a.dt_sweep.empty()) return run_dt_sweep(a);
   int failures = 0;
   auto verdict = [&](bool ok) {
     failures += !ok;
@@ -220,6 +241,8 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
       "virial within 1e-12; trajectories within 1e-9. With --case, the check that `jampack nve`\n"
       "runs on a 300-sphere sample of that scene. Exit 5 if anything disagrees.");
   contacts->add_option("--case", cargs->case_file, "check this scene only")->check(CLI::ExistingFile);
+  contacts->add_option("--dt-sweep", cargs->dt_sweep,
+                       "write time-step error against run time (CSV) here instead of the gate");
   contacts->add_option("--steps", cargs->steps, "steps of the hot-flow trajectories")->default_val(1000);
   contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (0: all)")->default_val(0);
   contacts->callback([cargs] { run_contacts_gate(*cargs); });

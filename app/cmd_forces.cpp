@@ -19,6 +19,7 @@ struct ForcesArgs {
   long frame = -1;
   double skin = 0;
   int threads = 0;
+  bool stress = false;
 };
 
 void run_forces(const ForcesArgs& a, Provenance prov) {
@@ -30,6 +31,7 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   // Zero springs: the forces of a first contact step (LAMMPS setup).
   auto engine = make_contact_engine(a.kernel, d.scene.interaction,
                                     a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter, a.threads);
+  engine->set_per_particle_virial(a.stress);
   ContactForces f;
   engine->compute(s, d.mass, d.scene.dt, false, f);
   const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
@@ -45,11 +47,19 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
       "pressure tensor (K + W)/V, K with rotation (temp/sphere): xx {:.17g} yy {:.17g} zz {:.17g} "
       "xy {:.17g} xz {:.17g} yz {:.17g}; P = {:.17g}",
       P(0, 0), P(1, 1), P(2, 2), P(0, 1), P(0, 2), P(1, 2), P.trace() / 3));
-  std::string out = prov.as_comment_lines() + "id,fx,fy,fz,tx,ty,tz\n";
-  for (std::size_t i = 0; i < n; ++i)
-    out += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", p.id[i],
+  std::string out = prov.as_comment_lines() + "id,fx,fy,fz,tx,ty,tz";
+  if (a.stress) out += ",z,wxx,wxy,wxz,wyx,wyy,wyz,wzx,wzy,wzz";
+  out += "\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    out += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", p.id[i],
                        f.force[3 * i], f.force[3 * i + 1], f.force[3 * i + 2], f.torque[3 * i],
                        f.torque[3 * i + 1], f.torque[3 * i + 2]);
+    if (a.stress) {
+      out += fmt::format(",{}", f.contacts[i]);
+      for (int k = 0; k < 9; ++k) out += fmt::format(",{:.17g}", f.particle_virial[9 * i + k]);
+    }
+    out += "\n";
+  }
   write_text_file_atomically(a.output, out);
   fmt::print("jampack forces: N = {}, contacts = {}, P = {:.6g} -> {}\n", n, f.n_contacts,
              P.trace() / 3, a.output);
@@ -79,6 +89,10 @@ void add_forces_command(CLI::App& app, const Provenance& provenance) {
   c->add_option("--skin", args->skin, "fast kernel: neighbour-list skin (length; default 0.1 diameter)");
   c->add_option("--threads", args->threads, "fast kernel: OpenMP threads (0: all)")->default_val(0);
   c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)");
+  c->add_flag("--stress", args->stress,
+              "add the contact number z and the per-particle pair virial W_i = 1/2 sum_j r_ij F_ij^T\n"
+              "(columns wxx..wzz, force x length; sum over particles = the virial in the # lines;\n"
+              "divide by a particle volume for a local stress)");
   c->callback([args, provenance] { run_forces(*args, provenance); });
 }
 

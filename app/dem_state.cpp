@@ -47,8 +47,10 @@ class ReferenceEngine : public ContactEngine {
   explicit ReferenceEngine(const InteractionParams& law) : law_(law) {}
   void compute(const Snapshot& s, const std::vector<double>& mass, double dt, bool update,
                ContactForces& out) override {
-    out = reference::contact_forces(s.box, s.particles, mass, law_, history_, dt, update);
+    out = reference::contact_forces(s.box, s.particles, mass, law_, history_, dt, update,
+                                    per_particle_virial_);
   }
+  void set_per_particle_virial(bool on) override { per_particle_virial_ = on; }
   std::vector<ContactHistoryRecord> history() const override {
     std::vector<ContactHistoryRecord> out;
     for (const auto& [key, h] : history_) {
@@ -79,6 +81,7 @@ class ReferenceEngine : public ContactEngine {
  private:
   InteractionParams law_;
   reference::HistoryMap history_;
+  bool per_particle_virial_ = false;
 };
 
 class FastEngine : public ContactEngine {
@@ -94,6 +97,7 @@ class FastEngine : public ContactEngine {
     return !reference_pending_ && kernel_.will_rebuild(s.box, s.particles);
   }
   std::vector<double> list_reference() const override { return kernel_.list_reference_positions(); }
+  void set_per_particle_virial(bool on) override { kernel_.set_per_particle_virial(on); }
   void set_list_reference(std::vector<double> x) override {
     kernel_.set_list_reference(std::move(x));
     reference_pending_ = true;

@@ -32,6 +32,8 @@ class ContactEngine {
   virtual std::vector<ContactHistoryRecord> history() const = 0;
   virtual void set_history(const std::vector<ContactHistoryRecord>& h) = 0;
   virtual std::string description() const = 0;
+  // Also fill ContactForces::particle_virial.
+  virtual void set_per_particle_virial(bool on) = 0;
   // Fast kernel only (the reference keeps no list): whether the next compute rebuilds the list
   // from the current positions (then the caller may re-sort the particles first), and the list
   // reference positions a checkpoint records.

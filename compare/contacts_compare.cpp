@@ -146,10 +146,11 @@ ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<do
   ContactComparison c;
   reference::HistoryMap history;
   auto t0 = Clock::now();
-  const ContactForces ref = reference::contact_forces(s.box, s.particles, mass, law, history, 0.0, false);
+  const ContactForces ref = reference::contact_forces(s.box, s.particles, mass, law, history, 0.0, false, true);
   c.seconds_reference = seconds_since(t0);
   fast::ContactKernel kernel(law, 0.1 * *std::max_element(s.particles.radius.begin(), s.particles.radius.end()),
                              threads);
+  kernel.set_per_particle_virial(true);
   ContactForces fst;
   t0 = Clock::now();
   kernel.compute(s.box, s.particles, mass, 0.0, false, fst);
@@ -174,6 +175,13 @@ ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<do
   c.torque_error = relative_error(ref.torque, fst.torque);
   const double vscale = ref.virial.cwiseAbs().maxCoeff();
   c.virial_error = (ref.virial - fst.virial).cwiseAbs().maxCoeff() / (vscale > 0 ? vscale : 1.0);
+  c.particle_virial_error = relative_error(ref.particle_virial, fst.particle_virial);
+  // The per-particle virials add up to the total (both kernels).
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) sum(a, b) += fst.particle_virial[9 * i + 3 * a + b];
+  c.particle_virial_sum_error = (sum - fst.virial).cwiseAbs().maxCoeff() / (vscale > 0 ? vscale : 1.0);
   return c;
 }
 
@@ -287,6 +295,60 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
   t.history_error = hscale > 0 ? dh / hscale : dh;
   t.list_builds = kernel.builds();
   return t;
+}
+
+std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double total_time,
+                                       const std::vector<double>& tc_factors, std::size_t n,
+                                       int threads) {
+  DenseConfigSpec spec;
+  spec.n = n;
+  spec.phi = 0.70;
+  spec.tilt = 0.3;
+  spec.polydispersity = 0.2;
+  spec.min_separation = 0.8;
+  spec.speed = 0.0;
+  spec.seed = 5;
+  const Snapshot s0 = dense_random_spheres(spec);
+  const std::vector<double> mass = sphere_masses(s0.particles, spec.density);
+  // Contact time of two mean spheres (m_eff = m/2); viscoelastic damping is taken undamped here.
+  const double m = *std::min_element(mass.begin(), mass.end());
+  InteractionParams linear = law;
+  if (linear.damping == Damping::viscoelastic) linear.damping = Damping::velocity, linear.gamma_n = 0;
+  const double t_c = linear_contact(law.kn, normal_gamma(linear, 0.5 * m), 0.5 * m).contact_time;
+  auto run = [&](double dt, double* seconds) {
+    Particles p = s0.particles;
+    fast::ContactKernel kernel(law, 0.1 * spec.diameter, threads);
+    ContactForces f;
+    bool update = false;
+    auto forces = [&](Particles& q) {
+      kernel.compute(s0.box, q, mass, dt, update, f);
+      std::swap(q.force, f.force);
+      std::swap(q.torque, f.torque);
+    };
+    const auto t0 = Clock::now();
+    forces(p);
+    update = true;
+    const long steps = std::lround(total_time / dt);
+    for (long k = 0; k < steps; ++k) sim::velocity_verlet_step(p, mass, dt, forces);
+    if (seconds) *seconds = seconds_since(t0);
+    return p;
+  };
+  const double finest = *std::max_element(tc_factors.begin(), tc_factors.end());
+  const Particles truth = run(t_c / finest / 16, nullptr);
+  std::vector<DtErrorRow> rows;
+  for (double f : tc_factors) {
+    DtErrorRow r;
+    r.dt = t_c / f;
+    r.dt_over_tc = 1 / f;
+    r.steps = std::lround(total_time / r.dt);
+    const Particles p = run(r.dt, &r.seconds);
+    r.position_error = relative_error(truth.position, p.position) * max_abs(truth.position) / spec.diameter;
+    r.velocity_error = 0;
+    for (std::size_t k = 0; k < p.velocity.size(); ++k)
+      r.velocity_error = std::max(r.velocity_error, std::abs(p.velocity[k] - truth.velocity[k]));
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 KernelCheck check_contact_kernel(const InteractionParams& law, const ParticleParams& particles,

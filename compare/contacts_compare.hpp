@@ -57,6 +57,8 @@ struct ContactComparison {
   std::size_t contacts_reference = 0, contacts_fast = 0;
   bool same_contact_set = false;
   double force_error = 0, torque_error = 0, virial_error = 0;   // relative to the largest value
+  double particle_virial_error = 0;      // per-particle virials, relative to the largest entry
+  double particle_virial_sum_error = 0;  // |sum_i W_i - W| relative to the largest entry of W
   double seconds_reference = 0, seconds_fast = 0;               // one evaluation
 };
 
@@ -90,5 +92,20 @@ struct KernelCheck {
 KernelCheck check_contact_kernel(const InteractionParams& law, const ParticleParams& particles,
                                  double dt, std::size_t n = 300, long steps = 1000,
                                  int threads = 0);
+
+// Time-step error against run time: the fast kernel integrates the same state to the same time T
+// with dt = t_c / f for each factor f, and the error is the largest position difference
+// (diameters) from a run at the smallest dt / 16. On a damped relaxation (dense random spheres at
+// rest, phi 0.70), where trajectories converge rather than diverge, so the error is the
+// integrator's and not chaos.
+struct DtErrorRow {
+  double dt = 0, dt_over_tc = 0;
+  long steps = 0;
+  double position_error = 0, velocity_error = 0;
+  double seconds = 0;
+};
+std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double total_time,
+                                       const std::vector<double>& tc_factors, std::size_t n = 400,
+                                       int threads = 0);
 
 }  // namespace jampack::compare

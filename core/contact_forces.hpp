@@ -13,6 +13,10 @@ struct ContactForces {
   std::vector<int> contacts;   // contact number per particle
   // Pair virial W_ab = sum_pairs (r_ij)_a (F_ij)_b (no symmetrisation; torques do not enter).
   Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
+  // Per-particle virial, only when asked for (9 per particle, row-major W_ab): each contact gives
+  // half of r_ij F_ij^T to each of its two particles (LAMMPS compute stress/atom's pair part,
+  // without its minus sign), so the sum over particles is `virial`. Units force x length.
+  std::vector<double> particle_virial;
   std::size_t n_contacts = 0;
   // Largest overlap relative to the smaller radius, max delta / min(R_i, R_j): the blow-up signal.
   double max_overlap_ratio = 0;

@@ -319,6 +319,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   double* F_out = out.force.data();
   double* T_out = out.torque.data();
   int* Z_out = out.contacts.data();
+  double* PV = per_particle_virial_ ? out.particle_virial.data() : nullptr;
   const int K = static_cast<int>(slab_begin_.size()) - 1;
   std::vector<Eigen::Matrix3d> slab_virial(K, Eigen::Matrix3d::Zero());
   std::vector<std::size_t> slab_contacts(K, 0);
@@ -456,7 +457,14 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
           T_out[3 * j + c] += tau_j(c);
         }
       }
-      virial += r_ij * F.transpose();
+      const Eigen::Matrix3d W = r_ij * F.transpose();
+      virial += W;
+      if (PV)
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) {
+            PV[9 * i + 3 * a + b] += 0.5 * W(a, b);
+            PV[9 * j + 3 * a + b] += 0.5 * W(a, b);
+          }
       ++Z_out[i];
       ++Z_out[j];
       ++contacts;
@@ -500,6 +508,10 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
     for (int c = 0; c < 3; ++c) out.force[3 * i + c] = out.torque[3 * i + c] = 0.0;
     out.contacts[i] = 0;
   }
+  if (per_particle_virial_)
+    out.particle_virial.assign(9 * n, 0.0);
+  else
+    out.particle_virial.clear();
   out.virial.setZero();
   out.n_contacts = 0;
   out.max_overlap_ratio = 0;

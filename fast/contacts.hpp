@@ -60,6 +60,8 @@ class ContactKernel {
   // Replaces the history (e.g. from a checkpoint); taken over at the next compute, which rebuilds.
   void set_history(std::vector<HistoryRecord> records);
   void request_rebuild() { rebuild_requested_ = true; }
+  // Also compute ContactForces::particle_virial (off by default: the dynamics do not need it).
+  void set_per_particle_virial(bool on) { per_particle_virial_ = on; }
   // Whether the next compute on this state rebuilds the list (the moment to re-sort particles).
   bool will_rebuild(const Box& box, const Particles& p) const { return needs_build(box, p); }
   // Positions at the last list build, and the skin: with the springs, what a checkpoint needs so
@@ -90,6 +92,7 @@ class ContactKernel {
   double skin_;
   int threads_;
   bool rebuild_requested_ = true;
+  bool per_particle_virial_ = false;
   std::size_t builds_ = 0;
 
   // State at the last build.

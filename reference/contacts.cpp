@@ -27,12 +27,13 @@ void rotate_into_tangent_plane(Vec& spring, const Vec& n, double k, double f_cri
 
 ContactForces contact_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                              const InteractionParams& law, HistoryMap& history, double dt,
-                             bool update_history) {
+                             bool update_history, bool per_particle_virial) {
   const std::size_t n = p.size();
   ContactForces out;
   out.force.assign(3 * n, 0.0);
   out.torque.assign(3 * n, 0.0);
   out.contacts.assign(n, 0);
+  if (per_particle_virial) out.particle_virial.assign(9 * n, 0.0);
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a + 1; b < n; ++b) {
       // i is the smaller id (the side the history is stored from).
@@ -159,7 +160,14 @@ ContactForces contact_forces(const Box& box, const Particles& p, const std::vect
         out.torque[3 * i + c] += tau_i(c);
         out.torque[3 * j + c] += tau_j(c);
       }
-      out.virial += r_ij * F.transpose();
+      const Eigen::Matrix3d W = r_ij * F.transpose();
+      out.virial += W;
+      if (per_particle_virial)
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) {
+            out.particle_virial[9 * i + 3 * r + c] += 0.5 * W(r, c);
+            out.particle_virial[9 * j + 3 * r + c] += 0.5 * W(r, c);
+          }
       ++out.contacts[i];
       ++out.contacts[j];
       ++out.n_contacts;

@@ -35,8 +35,10 @@ using jampack::ContactForces;
 // Forces and torques of every contact. Needs particles.radius, .velocity, .omega and `mass`
 // (one per particle). With update_history the springs advance by one step dt (as in every LAMMPS
 // force call but the first of a run); without, they are read only.
+// With per_particle_virial, also fills ContactForces::particle_virial.
 ContactForces contact_forces(const Box& box, const Particles& particles,
                              const std::vector<double>& mass, const InteractionParams& law,
-                             HistoryMap& history, double dt, bool update_history);
+                             HistoryMap& history, double dt, bool update_history,
+                             bool per_particle_virial = false);
 
 }  // namespace jampack::reference

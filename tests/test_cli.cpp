@@ -225,6 +225,29 @@ BOOST_AUTO_TEST_CASE(forces_of_a_lammps_jammed_packing_give_its_pressure_and_bal
   // whatever the summation order; a relative criterion on 1e-5 forces would be meaningless.
   BOOST_TEST(worst <= 1e-12);
   BOOST_TEST(run("forces " + packing + " --case " + case_file + " --kernel quick -o " + (tmp / "g.csv")).status == 2);
+  // --stress: contact numbers and per-particle virials that add up to the global ones.
+  BOOST_REQUIRE(run("forces " + packing + " --case " + case_file + " --kernel fast --stress -o " + (tmp / "s.csv")).status == 0);
+  const Table st = read_csv(tmp / "s.csv");
+  BOOST_TEST(st.header == "id,fx,fy,fz,tx,ty,tz,z,wxx,wxy,wxz,wyx,wyy,wyz,wzx,wzy,wzz");
+  double W[9] = {}, z_sum = 0;
+  for (const auto& row : st.rows) {
+    z_sum += row[7];
+    for (int k = 0; k < 9; ++k) W[k] += row[8 + k];
+  }
+  double W_total[9] = {}, contacts = 0;
+  for (const auto& c : st.comments) {
+    if (auto at = c.find("W_ab = sum r_a F_b): "); at != std::string::npos) {
+      std::string rest = c.substr(at + 21);
+      for (char& ch : rest)
+        if (ch == '/') ch = ' ';
+      std::istringstream in(rest);
+      for (double& w : W_total) in >> w;
+    }
+    if (auto at = c.find("; contacts: "); at != std::string::npos) contacts = std::stod(c.substr(at + 12));
+  }
+  BOOST_TEST(contacts > 1000);
+  BOOST_TEST(z_sum == 2 * contacts);
+  for (int k = 0; k < 9; ++k) BOOST_TEST(std::abs(W[k] - W_total[k]) <= 1e-12 * std::abs(W_total[0]));
   { std::ofstream(tmp / "bad.toml") << "[interaction]\nkn = 1\nmu = 0.3\n[run]\ndt = 0.03\n"; }
   const Result bad = run("forces " + packing + " --case " + (tmp / "bad.toml") + " -o " + (tmp / "g.csv"));
   BOOST_TEST(bad.status == 2);

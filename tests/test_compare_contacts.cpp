@@ -54,6 +54,8 @@ BOOST_DATA_TEST_CASE(one_evaluation_agrees_for_every_feature_set,
   BOOST_TEST(c.force_error <= 1e-12);
   BOOST_TEST(c.torque_error <= 1e-12);
   BOOST_TEST(c.virial_error <= 1e-12);
+  BOOST_TEST(c.particle_virial_error <= 1e-12);
+  BOOST_TEST(c.particle_virial_sum_error <= 1e-12);
 }
 
 // Over-compressed dense spheres at rest (phi 0.70, large tilt, 30 % polydisperse) relaxing under
