@@ -10,6 +10,7 @@
 #include "app/output.hpp"
 #include "compare/contacts_compare.hpp"
 #include "compare/error_sweep.hpp"
+#include "core/binning.hpp"
 #include "core/contact_params.hpp"
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
@@ -52,7 +53,7 @@ void run_gate(const CompareSqArgs& a) {
     io::ReadOptions ro;
     ro.frame = a.frame;
     const Snapshot s = io::read_snapshot(a.input, ro);
-    const double q_max = a.q_max > 0 ? a.q_max : 2 * 3.14159265358979 * 1.25;
+    const double q_max = a.q_max > 0 ? a.q_max : default_q_max(s.box, s.particles.size(), 3);
     cases.push_back({a.input, fractional_points(s.box, s.particles),
                      half_space_vectors(s.box, q_max)});
   }

@@ -53,4 +53,13 @@ double default_bin_width(const Box& box, int dims) {
   return 2 * std::numbers::pi / lmax;
 }
 
+// Default q_max: 1.6 times 2 pi rho^{1/3}, past the primary peak and its first minimum in a dense
+// packing (q sigma ~ 7 and ~10 at phi = 0.6 for unit diameter), lowered on large boxes so that no
+// Miller index exceeds 127 (a fine grid of at most ~512^3, 1 GB); --qmax and --fold go further.
+double default_q_max(const Box& box, std::size_t n, int dims) {
+  const double rho = n / (dims == 3 ? box.volume() : box.lx() * box.ly());
+  const double q_peak = 1.6 * 2 * std::numbers::pi * std::pow(rho, 1.0 / dims);
+  return std::min(q_peak, 127 * default_bin_width(box, dims));
+}
+
 }  // namespace jampack

@@ -25,4 +25,8 @@ std::vector<SqBin> bin_by_q(const QVectorSet& set, const std::vector<double>& S,
 // Default bin width: one reciprocal spacing, 2 pi / L_max (L_max the longest edge in use).
 double default_bin_width(const Box& box, int dims);
 
+// Default q_max of `jampack sq` and `jampack compare sq`: 1.6 x 2 pi rho^(1/d), capped at Miller
+// index 127 (see binning.cpp).
+double default_q_max(const Box& box, std::size_t n, int dims);
+
 }  // namespace jampack
