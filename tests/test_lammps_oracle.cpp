@@ -16,6 +16,7 @@
 
 #include "compare/test_configurations.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "fast/contacts.hpp"
 #include "reference/contacts.hpp"
 #include "sim/verlet.hpp"
 
@@ -171,6 +172,21 @@ BOOST_DATA_TEST_CASE(step_zero_forces_and_torques_match_lammps_granular, bdata::
                              << (scale_t > 0 ? worst_t / scale_t : 0.0));
   BOOST_TEST(worst_f <= 1e-10 * scale_f);
   BOOST_TEST(worst_t <= 1e-10 * std::max(scale_t, 1e-300));
+  // The fast kernel against LAMMPS directly (it is gated against the reference too).
+  fast::ContactKernel kernel(fc.law, 0.1, 2);
+  ContactForces g;
+  kernel.compute(s.box, s.particles, mass, 0.001, false, g);
+  BOOST_TEST(g.n_contacts == f.n_contacts);
+  double worst_gf = 0, worst_gt = 0;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const auto& l = lmp.at(s.particles.id[i]);
+    for (int c = 0; c < 3; ++c) {
+      worst_gf = std::max(worst_gf, std::abs(g.force[3 * i + c] - l[c]));
+      worst_gt = std::max(worst_gt, std::abs(g.torque[3 * i + c] - l[3 + c]));
+    }
+  }
+  BOOST_TEST(worst_gf <= 1e-10 * scale_f);
+  BOOST_TEST(worst_gt <= 1e-10 * std::max(scale_t, 1e-300));
   fs::remove_all(dir);
 }
 
@@ -229,6 +245,19 @@ BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
   forces(p, false);  // LAMMPS setup: springs not advanced
   for (int k = 0; k < steps; ++k)
     sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { forces(q, true); });
+  // The same run with the fast kernel (list rebuilds, slab-parity threads).
+  Particles pf = s.particles;
+  fast::ContactKernel kernel(fc.law, 0.1, 2);
+  ContactForces ff;
+  auto fast_forces = [&](Particles& q, bool update) {
+    kernel.compute(s.box, q, mass, dt, update, ff);
+    q.force = ff.force;
+    q.torque = ff.torque;
+  };
+  fast_forces(pf, false);
+  for (int k = 0; k < steps; ++k)
+    sim::velocity_verlet_step(pf, mass, dt, [&](Particles& q) { fast_forces(q, true); });
+  BOOST_TEST(kernel.builds() > 1);
 
   // Final state from the LAMMPS dump: id, unwrapped x, v, omega.
   std::ifstream f(dir / "final.dump");
@@ -248,10 +277,13 @@ BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
     if (ss) lmp[id] = v;
   }
   BOOST_REQUIRE(lmp.size() == p.size());
-  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0;
+  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0, dx_fast = 0, dv_fast = 0, dw_fast = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const auto& l = lmp.at(p.id[i]);
     for (int c = 0; c < 3; ++c) {
+      dx_fast = std::max(dx_fast, std::abs(pf.position[3 * i + c] - l[c]));
+      dv_fast = std::max(dv_fast, std::abs(pf.velocity[3 * i + c] - l[3 + c]));
+      dw_fast = std::max(dw_fast, std::abs(pf.omega[3 * i + c] - l[6 + c]));
       dx = std::max(dx, std::abs(p.position[3 * i + c] - l[c]));
       dv = std::max(dv, std::abs(p.velocity[3 * i + c] - l[3 + c]));
       dw = std::max(dw, std::abs(p.omega[3 * i + c] - l[6 + c]));
@@ -267,6 +299,10 @@ BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
   BOOST_TEST(dx <= 1e-9);
   BOOST_TEST(dv <= 1e-9 * vmax);
   BOOST_TEST(dw <= 1e-9 * wmax);
+  BOOST_TEST_MESSAGE("  fast kernel: max |dx| = " << dx_fast << ", max |dv|/max|v| = " << dv_fast / vmax);
+  BOOST_TEST(dx_fast <= 1e-9);
+  BOOST_TEST(dv_fast <= 1e-9 * vmax);
+  BOOST_TEST(dw_fast <= 1e-9 * wmax);
   fs::remove_all(dir);
 }
 
