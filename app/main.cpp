@@ -14,8 +14,10 @@ int main(int argc, char** argv) {
       "jampack " JAMPACK_VERSION " -- jammed packings of frictional spheres.\n\n"
       "Reads LAMMPS dumps and data files, H5MD and extended XYZ; computes the static structure\n"
       "factor S(q) on the reciprocal lattice of the (triclinic, periodic) box, with a direct-sum\n"
-      "reference and a non-uniform FFT that honours a stated absolute error.\n"
-      "Lengths are in the input's units; wavenumbers q in inverse input length.",
+      "reference and a non-uniform FFT that honours a stated absolute error; and runs the\n"
+      "granular contact law of LAMMPS pair_style granular (Hooke, sliding, rolling, twisting)\n"
+      "with an all-pairs reference and a cell/Verlet-list kernel checked against it (nve, forces).\n"
+      "Lengths, times and forces are in the input's units; wavenumbers q in inverse input length.",
       "jampack"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "jampack " JAMPACK_VERSION);
