@@ -152,33 +152,23 @@ void run_contacts_gate(const CompareContactsArgs& a) {
     fmt::print("the fast contact kernel agrees with the reference on this scene\n");
     return;
   }
-  const compare::DenseConfigSpec configs[] = {
-      [] { compare::DenseConfigSpec s; s.n = 250; s.phi = 0.55; s.tilt = 0.5; s.polydispersity = 0.3; s.seed = 11; return s; }(),
-      [] { compare::DenseConfigSpec s; s.n = 250; s.phi = 0.70; s.tilt = -0.45; s.min_separation = 0.6; s.seed = 12; return s; }()};
-  const char* config_names[] = {"phi 0.55, tilt 0.5, 30% polydisperse", "phi 0.70, tilt -0.45, monodisperse"};
   fmt::print("one evaluation from zero springs (tolerance 1e-12 of the largest value):\n");
   for (const auto& named : compare::standard_laws())
     for (int k = 0; k < 2; ++k) {
-      const Snapshot s = compare::dense_random_spheres(configs[k]);
-      const auto mass = sphere_masses(s.particles, configs[k].density);
+      const compare::DenseConfigSpec spec = compare::gate_config(k);
+      const Snapshot s = compare::dense_random_spheres(spec);
+      const auto mass = sphere_masses(s.particles, spec.density);
       const auto c = compare::compare_contact_forces(s, mass, named.law, a.threads);
       const bool ok = c.same_contact_set && c.force_error <= 1e-12 && c.torque_error <= 1e-12 &&
                       c.virial_error <= 1e-12;
       fmt::print("  {:<38} {:<38} contacts {:>4} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  ref "
                  "{:.2e} s fast {:.2e} s  {}\n",
-                 named.name, config_names[k], c.contacts_reference,
+                 named.name, compare::gate_config_name(k), c.contacts_reference,
                  c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
                  c.virial_error, c.seconds_reference, c.seconds_fast, verdict(ok));
     }
   fmt::print("trajectories (positions / diameter, velocities and spins / their largest value; "
              "tolerance 1e-9):\n");
-  compare::DenseConfigSpec hot = configs[0];
-  hot.n = 150;
-  hot.min_separation = 0.8;
-  hot.speed = 0.2;
-  compare::DenseConfigSpec relax = hot;
-  relax.phi = 0.70;
-  relax.speed = 0.0;
   auto trajectory = [&](const std::string& what, const compare::DenseConfigSpec& spec,
                         const InteractionParams& law, long steps) {
     const Snapshot s = compare::dense_random_spheres(spec);
@@ -192,8 +182,8 @@ void run_contacts_gate(const CompareContactsArgs& a) {
                t.history_error, t.seconds_reference, t.seconds_fast, verdict(ok));
   };
   for (const auto& named : compare::standard_laws())
-    trajectory("hot flow, " + named.name, hot, named.law, a.steps);
-  trajectory("damped relaxation, " + compare::standard_laws().back().name, relax,
+    trajectory("hot flow, " + named.name, compare::hot_flow_spec(), named.law, a.steps);
+  trajectory("damped relaxation, " + compare::standard_laws().back().name, compare::relaxation_spec(),
              compare::standard_laws().back().law, 10000);
   if (failures)
     throw CheckFailed(fmt::format("{} contact comparison(s) exceeded their tolerance", failures));

@@ -11,6 +11,7 @@
 #include "core/errors.hpp"
 #include "fast/contacts.hpp"
 #include "reference/contacts.hpp"
+#include "sim/spatial_sort.hpp"
 #include "sim/verlet.hpp"
 
 namespace jampack::compare {
@@ -27,10 +28,15 @@ double max_abs(const std::vector<double>& a) {
   return m;
 }
 
-// max_i |a_i - b_i| / max(max|a|, tiny)
-double relative_error(const std::vector<double>& a, const std::vector<double>& b) {
+double max_abs_difference(const std::vector<double>& a, const std::vector<double>& b) {
   double d = 0;
   for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+// max_i |a_i - b_i| / max|a| (absolute if a is all zero)
+double relative_error(const std::vector<double>& a, const std::vector<double>& b) {
+  const double d = max_abs_difference(a, b);
   const double scale = max_abs(a);
   return scale > 0 ? d / scale : d;
 }
@@ -92,6 +98,42 @@ std::vector<NamedLaw> standard_laws() {
   c.push_back({"+ sliding + twisting (marshall)", mar});
   c.push_back({"all (mu_s = mu_r = mu_t = 0.3)", with_twisting(with_rolling(with_sliding(hooke())))});
   return c;
+}
+
+DenseConfigSpec gate_config(int k) {
+  DenseConfigSpec s;
+  s.n = 250;
+  if (k == 0) {
+    s.phi = 0.55;
+    s.tilt = 0.5;
+    s.polydispersity = 0.3;
+    s.seed = 11;
+  } else {
+    s.phi = 0.70;
+    s.tilt = -0.45;
+    s.min_separation = 0.6;
+    s.seed = 12;
+  }
+  return s;
+}
+
+std::string gate_config_name(int k) {
+  return k == 0 ? "phi 0.55, tilt 0.5, 30% polydisperse" : "phi 0.70, tilt -0.45, monodisperse";
+}
+
+DenseConfigSpec hot_flow_spec() {
+  DenseConfigSpec s = gate_config(0);
+  s.n = 150;
+  s.min_separation = 0.8;
+  s.speed = 0.2;
+  return s;
+}
+
+DenseConfigSpec relaxation_spec() {
+  DenseConfigSpec s = hot_flow_spec();
+  s.phi = 0.70;
+  s.speed = 0.0;
+  return s;
 }
 
 Snapshot dense_random_spheres(const DenseConfigSpec& spec) {
@@ -236,25 +278,7 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
       std::vector<std::size_t> perm(n);
       std::iota(perm.begin(), perm.end(), 0);
       std::shuffle(perm.begin(), perm.end(), rng);
-      Particles q = pf;
-      std::vector<double> mq(n);
-      for (std::size_t k = 0; k < n; ++k) {
-        const std::size_t from = perm[k];
-        q.id[k] = pf.id[from];
-        q.type[k] = pf.type[from];
-        q.radius[k] = pf.radius[from];
-        q.density[k] = pf.density[from];
-        mq[k] = mass_f[from];
-        for (int c = 0; c < 3; ++c) {
-          q.position[3 * k + c] = pf.position[3 * from + c];
-          q.velocity[3 * k + c] = pf.velocity[3 * from + c];
-          q.omega[3 * k + c] = pf.omega[3 * from + c];
-          q.force[3 * k + c] = pf.force[3 * from + c];
-          q.torque[3 * k + c] = pf.torque[3 * from + c];
-        }
-      }
-      pf = std::move(q);
-      mass_f = std::move(mq);
+      sim::permute(pf, mass_f, perm);
       std::map<std::int64_t, std::size_t> index_of_id;
       for (std::size_t k = 0; k < n; ++k) index_of_id[pf.id[k]] = k;
       for (std::size_t i = 0; i < n; ++i) where[i] = index_of_id.at(pr.id[i]);
@@ -310,7 +334,8 @@ std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double tota
   spec.seed = 5;
   const Snapshot s0 = dense_random_spheres(spec);
   const std::vector<double> mass = sphere_masses(s0.particles, spec.density);
-  // Contact time of two mean spheres (m_eff = m/2); viscoelastic damping is taken undamped here.
+  // Contact time of two of the lightest spheres (m_eff = m/2); viscoelastic damping is taken
+  // undamped here.
   const double m = *std::min_element(mass.begin(), mass.end());
   InteractionParams linear = law;
   if (linear.damping == Damping::viscoelastic) linear.damping = Damping::velocity, linear.gamma_n = 0;
@@ -342,10 +367,8 @@ std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double tota
     r.dt_over_tc = 1 / f;
     r.steps = std::lround(total_time / r.dt);
     const Particles p = run(r.dt, &r.seconds);
-    r.position_error = relative_error(truth.position, p.position) * max_abs(truth.position) / spec.diameter;
-    r.velocity_error = 0;
-    for (std::size_t k = 0; k < p.velocity.size(); ++k)
-      r.velocity_error = std::max(r.velocity_error, std::abs(p.velocity[k] - truth.velocity[k]));
+    r.position_error = max_abs_difference(truth.position, p.position) / spec.diameter;
+    r.velocity_error = max_abs_difference(truth.velocity, p.velocity);
     rows.push_back(r);
   }
   return rows;

@@ -53,6 +53,15 @@ struct DenseConfigSpec {
 };
 Snapshot dense_random_spheres(const DenseConfigSpec& spec);
 
+// The gate's standard configurations, shared by `jampack compare contacts` and its CTest suite:
+// 0: phi 0.55, tilt 0.5, 30 % polydisperse; 1: phi 0.70, tilt -0.45, monodisperse (250 spheres).
+DenseConfigSpec gate_config(int k);
+std::string gate_config_name(int k);
+// The two trajectory cases: 150 hot dense spheres (gate_config(0), rms speed 0.2), chaotic beyond
+// ~1000 steps; the same over-compressed to phi 0.70 at rest, a damped relaxation for 10^4 steps.
+DenseConfigSpec hot_flow_spec();
+DenseConfigSpec relaxation_spec();
+
 struct ContactComparison {
   std::size_t contacts_reference = 0, contacts_fast = 0;
   bool same_contact_set = false;

@@ -43,13 +43,7 @@ ContactKernel::ContactKernel(const InteractionParams& law, double skin, int thre
     throw InputError(fmt::format("neighbour-list skin = {} must be a positive length", skin));
 }
 
-std::size_t ContactKernel::bytes() const {
-  return pair_i_.capacity() * 4 + pair_j_.capacity() * 4 + pair_offset_.capacity() * 8 +
-         touching_.capacity() + (xi_.capacity() + xi_roll_.capacity() + xi_twist_.capacity()) * 8 +
-         built_position_.capacity() * 8 + built_id_.capacity() * 8 + slab_begin_.capacity() * 8;
-}
-
-std::vector<HistoryRecord> ContactKernel::history() const {
+std::vector<HistoryRecord> ContactKernel::touching_records() const {
   std::vector<HistoryRecord> out;
   for (std::size_t q = 0; q < pair_i_.size(); ++q) {
     if (!touching_[q]) continue;
@@ -63,6 +57,11 @@ std::vector<HistoryRecord> ContactKernel::history() const {
     if (!xi_twist_.empty()) r.xi_twist = xi_twist_[q];
     out.push_back(r);
   }
+  return out;
+}
+
+std::vector<HistoryRecord> ContactKernel::history() const {
+  std::vector<HistoryRecord> out = touching_records();
   std::sort(out.begin(), out.end(), [](const HistoryRecord& a, const HistoryRecord& b) {
     return a.id_i != b.id_i ? a.id_i < b.id_i : a.id_j < b.id_j;
   });
@@ -104,7 +103,7 @@ bool ContactKernel::needs_build(const Box& box, const Particles& p) const {
 }
 
 void ContactKernel::build(const Box& box, const Particles& p) {
-  if (!pending_set_) pending_ = history();  // carry the old list's springs over by id
+  if (!pending_set_) pending_ = touching_records();  // carry the old list's springs over by id
   pending_set_ = false;
   const std::size_t n = p.size();
   if (n >= std::numeric_limits<std::uint32_t>::max())

@@ -59,7 +59,6 @@ class ContactKernel {
   std::vector<HistoryRecord> history() const;
   // Replaces the history (e.g. from a checkpoint); taken over at the next compute, which rebuilds.
   void set_history(std::vector<HistoryRecord> records);
-  void request_rebuild() { rebuild_requested_ = true; }
   // Also compute ContactForces::particle_virial (off by default: the dynamics do not need it).
   void set_per_particle_virial(bool on) { per_particle_virial_ = on; }
   // Whether the next compute on this state rebuilds the list (the moment to re-sort particles).
@@ -76,13 +75,11 @@ class ContactKernel {
 
   std::size_t builds() const { return builds_; }
   std::size_t list_pairs() const { return pair_i_.size(); }
-  // Bytes held by the list, history and cell arrays (for the benchmark's bytes per particle).
-  std::size_t bytes() const;
-  const InteractionParams& law() const { return law_; }
 
  private:
   void build(const Box& box, const Particles& p);
   bool needs_build(const Box& box, const Particles& p) const;
+  std::vector<HistoryRecord> touching_records() const;  // unsorted, list order
   template <Tangential T, bool Rolling, Twisting Tw>
   void pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
                    bool update_history, ContactForces& out);

@@ -98,14 +98,13 @@ inline long wrap_index(long i, long n) {
 // grid once, with periodic wrapping. Measured on a 2-core EPYC VM: 1.3-1.5x the rate of spreading
 // straight onto a 270^3 grid at w = 9.
 struct BinShape {
-  int dims;
   long b[3];   // cells per bin along x, y, z (b[2] = 1 in 2D)
   long nb[3];  // bins per axis (nb[2] = 1 in 2D)
   std::size_t count() const { return static_cast<std::size_t>(nb[0] * nb[1] * nb[2]); }
 };
 
 BinShape bin_shape(const GridShape& g) {
-  BinShape s{g.dims, {16, g.dims == 3 ? 4L : 8L, g.dims == 3 ? 4L : 1L}, {1, 1, 1}};
+  BinShape s{{16, g.dims == 3 ? 4L : 8L, g.dims == 3 ? 4L : 1L}, {1, 1, 1}};
   const long n[3] = {g.n1, g.n2, g.n3};
   for (int a = 0; a < 3; ++a) s.nb[a] = (n[a] + s.b[a] - 1) / s.b[a];
   return s;

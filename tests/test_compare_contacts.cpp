@@ -15,37 +15,15 @@
 using namespace jampack;
 namespace bdata = boost::unit_test::data;
 
-namespace {
-
-// phi 0.55 with the largest legal tilts and 30 % polydispersity; phi 0.70 monodisperse, tilted
-// the other way; both with a third of the particles outside the cell.
-compare::DenseConfigSpec spec_for(int k) {
-  compare::DenseConfigSpec s;
-  s.n = 250;
-  if (k == 0) {
-    s.phi = 0.55;
-    s.tilt = 0.5;
-    s.polydispersity = 0.3;
-    s.seed = 11;
-  } else {
-    s.phi = 0.70;
-    s.tilt = -0.45;
-    s.polydispersity = 0.0;
-    s.min_separation = 0.6;
-    s.seed = 12;
-  }
-  return s;
-}
-
-}  // namespace
-
 BOOST_AUTO_TEST_SUITE(compare_contacts)
 
+// compare::gate_config(0|1): phi 0.55 with the largest legal tilts and 30 % polydispersity;
+// phi 0.70 monodisperse, tilted the other way; both with a third of the particles outside the cell.
 BOOST_DATA_TEST_CASE(one_evaluation_agrees_for_every_feature_set,
                      bdata::xrange(static_cast<int>(compare::standard_laws().size())) * bdata::xrange(2),
                      law_index, config) {
   const auto named = compare::standard_laws()[law_index];
-  const Snapshot s = compare::dense_random_spheres(spec_for(config));
+  const Snapshot s = compare::dense_random_spheres(compare::gate_config(config));
   const auto mass = sphere_masses(s.particles, 1.0);
   const auto c = compare::compare_contact_forces(s, mass, named.law, 2);
   BOOST_TEST_INFO(named.name << ", configuration " << config);
@@ -58,26 +36,17 @@ BOOST_DATA_TEST_CASE(one_evaluation_agrees_for_every_feature_set,
   BOOST_TEST(c.particle_virial_sum_error <= 1e-12);
 }
 
-// Over-compressed dense spheres at rest (phi 0.70, large tilt, 30 % polydisperse) relaxing under
-// damping: a dissipative flow, where rounding differences do not grow (compare/contacts_compare.hpp).
-compare::DenseConfigSpec relaxing_spec() {
-  compare::DenseConfigSpec spec = spec_for(0);
-  spec.n = 150;
-  spec.phi = 0.70;
-  spec.min_separation = 0.8;
-  spec.speed = 0.0;
-  return spec;
-}
-
 InteractionParams law_named(const std::string& name) {
   for (const auto& n : compare::standard_laws())
     if (n.name == name) return n.law;
   throw std::runtime_error("no law " + name);
 }
 
+// compare::relaxation_spec(): over-compressed spheres at rest relaxing under damping, a
+// dissipative flow where rounding differences do not grow (compare/contacts_compare.hpp).
 BOOST_DATA_TEST_CASE(ten_thousand_steps_with_history_agree, bdata::xrange(2), k) {
   const char* names[] = {"+ sliding (linear_history)", "all (mu_s = mu_r = mu_t = 0.3)"};
-  const Snapshot s = compare::dense_random_spheres(relaxing_spec());
+  const Snapshot s = compare::dense_random_spheres(compare::relaxation_spec());
   const auto mass = sphere_masses(s.particles, 1.0);
   const auto t = compare::compare_trajectories(s, mass, law_named(names[k]), 0.02, 10000, 0.1, 2, 0);
   BOOST_TEST_INFO(names[k]);
@@ -93,11 +62,7 @@ BOOST_DATA_TEST_CASE(ten_thousand_steps_with_history_agree, bdata::xrange(2), k)
 BOOST_DATA_TEST_CASE(thousand_steps_of_a_hot_flow_agree_for_every_feature_set,
                      bdata::xrange(static_cast<int>(compare::standard_laws().size())), law_index) {
   const auto named = compare::standard_laws()[law_index];
-  compare::DenseConfigSpec spec = spec_for(0);
-  spec.n = 150;
-  spec.min_separation = 0.8;
-  spec.speed = 0.2;
-  const Snapshot s = compare::dense_random_spheres(spec);
+  const Snapshot s = compare::dense_random_spheres(compare::hot_flow_spec());
   const auto mass = sphere_masses(s.particles, 1.0);
   const auto t = compare::compare_trajectories(s, mass, named.law, 0.02, 1000, 0.1, 2, 0);
   BOOST_TEST_INFO(named.name);
@@ -110,7 +75,7 @@ BOOST_DATA_TEST_CASE(thousand_steps_of_a_hot_flow_agree_for_every_feature_set,
 }
 
 BOOST_AUTO_TEST_CASE(history_follows_the_particles_when_their_arrays_are_reordered) {
-  const Snapshot s = compare::dense_random_spheres(relaxing_spec());
+  const Snapshot s = compare::dense_random_spheres(compare::relaxation_spec());
   const auto mass = sphere_masses(s.particles, 1.0);
   const auto t = compare::compare_trajectories(s, mass, law_named("all (mu_s = mu_r = mu_t = 0.3)"),
                                                0.02, 3000, 0.1, 2, 37);
@@ -158,7 +123,7 @@ BOOST_AUTO_TEST_CASE(one_and_two_threads_give_bitwise_identical_trajectories) {
 // A checkpoint (state, forces, springs, list reference positions) continued by a new kernel
 // equals the uninterrupted run bit for bit, in a hot flow whose list is rebuilt many times.
 BOOST_AUTO_TEST_CASE(a_run_continued_from_a_checkpoint_is_bitwise_the_uninterrupted_run) {
-  compare::DenseConfigSpec spec = spec_for(0);
+  compare::DenseConfigSpec spec = compare::gate_config(0);
   spec.n = 400;
   spec.min_separation = 0.8;
   spec.speed = 0.3;
