@@ -41,20 +41,26 @@ target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HD
   OpenMP::OpenMP_CXX)
 
 # ---- reference: the definitions (direct sums, all pairs) ----
-add_library(jampack_reference STATIC reference/structure_factor.cpp reference/contacts.cpp)
+add_library(jampack_reference STATIC reference/structure_factor.cpp reference/contacts.cpp
+  reference/walls.cpp)
 target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sincos/round; IEEE results unchanged
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
-add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp fast/contacts.cpp)
+add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp fast/contacts.cpp
+  fast/walls.cpp)
 target_compile_options(jampack_fast PRIVATE -fno-math-errno)  # lets sqrt vectorise; IEEE results unchanged
 target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_OMP_LIBRARY}
   GSL::gsl OpenMP::OpenMP_CXX)
 
+# ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
+add_library(jampack_sim STATIC sim/scene_forces.cpp)
+target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
+
 # ---- compare: the gate between the twins ----
 add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp compare/test_configurations.cpp
   compare/error_sweep.cpp compare/contacts_compare.cpp)
-target_link_libraries(jampack_compare PUBLIC jampack_reference jampack_fast)
+target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp

@@ -29,15 +29,21 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   const Particles& p = s.particles;
   const std::size_t n = p.size();
   // Zero springs: the forces of a first contact step (LAMMPS setup).
-  auto engine = make_contact_engine(a.kernel, d.scene.interaction,
-                                    a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter, a.threads);
+  auto engine = sim::make_scene_forces(a.kernel, sim::SceneLaw(d.scene),
+                                       a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter, a.threads);
   engine->set_per_particle_virial(a.stress);
   ContactForces f;
-  engine->compute(s, d.mass, d.scene.dt, false, f);
+  engine->compute(s.box, s.particles, d.mass, d.scene.dt, false, f);
   const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
                                    engine->description(), f.n_contacts));
+  if (d.scene.walls.any() || d.scene.has_gravity())
+    prov.extra.push_back(fmt::format(
+        "forces include the walls ({} wall contacts, total wall force {:.17g} {:.17g} {:.17g}) and "
+        "gravity m g ({} {} {}); the virial below is the pairs' only",
+        f.n_wall_contacts, f.wall_force(0), f.wall_force(1), f.wall_force(2), d.scene.gravity[0],
+        d.scene.gravity[1], d.scene.gravity[2]));
   prov.extra.push_back(fmt::format(
       "pair virial W (rows a, columns b; W_ab = sum r_a F_b): {:.17g} {:.17g} {:.17g} / {:.17g} "
       "{:.17g} {:.17g} / {:.17g} {:.17g} {:.17g}",
@@ -72,7 +78,8 @@ void add_forces_command(CLI::App& app, const Provenance& provenance) {
   CLI::App* c = app.add_subcommand(
       "forces",
       "Per-particle contact force and torque of one configuration, with the springs at zero (the\n"
-      "first step of a contact, as LAMMPS's setup), for the contact law of a case file.\n"
+      "first step of a contact, as LAMMPS's setup), for the contact law of a case file (and its\n"
+      "flat walls and gravity, if it has them).\n"
       "Velocities and angular velocities come from the file (LAMMPS data Velocities section or\n"
       "H5MD). Output CSV: id,fx,fy,fz,tx,ty,tz; the pair virial and the pressure tensor\n"
       "(translational + rotational kinetic part, as LAMMPS temp/sphere) in # lines.");

@@ -73,16 +73,19 @@ void run_nve(const NveArgs& a, Provenance prov) {
   const double skin = a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter;
   if (a.kernel == "fast" && !a.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
-    const auto k = compare::check_contact_kernel(d.scene.interaction, d.scene.particles, dt, 300,
-                                                 1000, threads);
+    const auto k = compare::check_contact_kernel(sim::SceneLaw(d.scene), d.scene.particles, dt,
+                                                 300, 1000, threads);
     fmt::print(stderr,
                "contact-kernel check (300 spheres of this scene, 1000 steps): same contacts, "
                "|dF| <= {:.2g}, |dx| <= {:.2g} diameters\n",
                k.forces.force_error, k.trajectory.position_error);
   }
-  auto engine = make_contact_engine(a.kernel, d.scene.interaction, skin, threads);
-  const bool restart = !s.contact_history.empty();
-  if (restart) engine->set_history(s.contact_history);
+  auto engine = sim::make_scene_forces(a.kernel, sim::SceneLaw(d.scene), skin, threads);
+  const bool restart = !s.contact_history.empty() || !s.wall_history.empty();
+  if (restart) {
+    engine->set_history(s.contact_history);
+    engine->set_wall_history(s.wall_history);
+  }
   // The list of the run this state came from, if it was written with the same skin: then the
   // continued run rebuilds exactly that list (and re-sorts at exactly the same steps).
   if (restart && !s.list_reference_position.empty() && s.list_skin == skin)
@@ -93,8 +96,8 @@ void run_nve(const NveArgs& a, Provenance prov) {
   auto forces = [&](Particles& q, bool update) {
     // Before every list build from current positions: re-order the particles by cell (cache
     // locality; the springs follow by id). A function of the state only, so deterministic.
-    if (engine->will_rebuild_from_current(s)) sim::permute(q, d.mass, sim::cell_order(s.box, q, 2 * r_max + skin));
-    engine->compute(s, d.mass, dt, update, f);
+    if (engine->will_rebuild_from_current(s.box, q)) sim::permute(q, d.mass, sim::cell_order(s.box, q, 2 * r_max + skin));
+    engine->compute(s.box, q, d.mass, dt, update, f);
     std::swap(q.force, f.force);
     std::swap(q.torque, f.torque);
   };
@@ -112,22 +115,27 @@ void run_nve(const NveArgs& a, Provenance prov) {
   s.step += a.steps;
   s.time += a.steps * dt;
   s.contact_history = engine->history();
+  s.wall_history = engine->wall_history();
   s.list_reference_position = engine->list_reference();
   s.list_skin = s.list_reference_position.empty() ? 0.0 : skin;
-  if (!s.contact_history.empty() && out_format != io::Format::h5md)
+  if ((!s.contact_history.empty() || !s.wall_history.empty()) && out_format != io::Format::h5md)
     throw InputError(fmt::format(
         "{}: only H5MD (.h5) keeps the {} contact springs of the final state; use an .h5 output",
-        a.output, s.contact_history.size()));
+        a.output, s.contact_history.size() + s.wall_history.size()));
   const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
                                    s.step - a.steps, engine->description()));
   io::write_snapshot(a.output, out_format, s, prov);
   const double rate = seconds > 0 ? static_cast<double>(n) * a.steps / seconds : 0.0;
+  std::string walls;
+  if (d.scene.walls.any())
+    walls = fmt::format(", wall contacts {}, wall force ({:.6g}, {:.6g}, {:.6g})", f.n_wall_contacts,
+                        f.wall_force(0), f.wall_force(1), f.wall_force(2));
   fmt::print("jampack nve: N = {}, {} steps in {:.3f} s = {:.4g} particle-steps/s ({} threads, {}); "
-             "contacts {}, P = {:.6g} -> {}\n",
-             n, a.steps, seconds, rate, threads, engine->description(), f.n_contacts, P.trace() / 3,
-             a.output);
+             "contacts {}{}, P = {:.6g} -> {}\n",
+             n, a.steps, seconds, rate, threads, engine->description(), f.n_contacts, walls,
+             P.trace() / 3, a.output);
 }
 
 }  // namespace
@@ -137,14 +145,15 @@ void add_nve_command(CLI::App& app, const Provenance& provenance) {
   CLI::App* c = app.add_subcommand(
       "nve",
       "K velocity-Verlet steps (LAMMPS fix nve/sphere) of a configuration under the contact law\n"
-      "of a case file, in its periodic (triclinic) box. Writes the final state; in H5MD with the\n"
+      "of a case file, in its periodic (triclinic) box, or between the flat z walls and under the\n"
+      "gravity the case file gives. Writes the final state; in H5MD with the\n"
       "contact springs and forces, so that `jampack nve` on that file continues the run exactly.\n"
       "Prints particle-steps per second. Before the fast kernel is used, it is checked against\n"
       "the reference on 300 spheres of the same scene (skip with --no-check).");
   c->add_option("input", args->input, "LAMMPS data file, dump, H5MD or extended XYZ")
       ->required()
       ->check(CLI::ExistingFile);
-  c->add_option("--case", args->case_file, "scene file (TOML) with [interaction], [particles], [run]")
+  c->add_option("--case", args->case_file, "scene file (TOML) with [interaction], [particles], [run]; optional [walls], [gravity]")
       ->required()
       ->check(CLI::ExistingFile);
   c->add_option("--steps", args->steps, "number of steps")->required();

@@ -5,8 +5,6 @@
 
 #include "core/errors.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "fast/contacts.hpp"
-#include "reference/contacts.hpp"
 
 namespace jampack::app {
 
@@ -28,7 +26,11 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
   if (n > 0) {
     const std::size_t light = static_cast<std::size_t>(
         std::min_element(d.mass.begin(), d.mass.end()) - d.mass.begin());
-    const StabilityLimit lim = stability_limit(d.scene.interaction, d.mass[light], p.radius[light]);
+    StabilityLimit lim = stability_limit(d.scene.interaction, d.mass[light], p.radius[light]);
+    if (d.scene.walls.any()) {
+      const StabilityLimit wall = wall_stability_limit(d.scene.walls.law, d.mass[light], p.radius[light]);
+      if (wall.dt_max < lim.dt_max) lim = wall;
+    }
     if (d.scene.dt > lim.dt_max)
       throw InputError(fmt::format(
           "{}: [run] dt = {} exceeds the velocity-Verlet stability limit {:.6g} of the {} mode "
@@ -37,91 +39,22 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
           case_file, d.scene.dt, lim.dt_max, lim.mode, input, p.id[light], d.mass[light],
           p.radius[light]));
   }
+  if (d.scene.walls.any()) {
+    d.snapshot.periodic = {true, true, false};
+    const WallParams& w = d.scene.walls;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double z = p.position[3 * i + 2];
+      if ((w.lower && !(z > w.z_lower)) || (w.upper && !(z < w.z_upper)))
+        throw InputError(fmt::format(
+            "{}: particle id {} at z = {} is not between the walls of {} ({}); expected every "
+            "centre strictly inside",
+            input, p.id[i], z, case_file,
+            w.lower && w.upper ? fmt::format("zlo = {}, zhi = {}", w.z_lower, w.z_upper)
+            : w.lower          ? fmt::format("zlo = {}", w.z_lower)
+                               : fmt::format("zhi = {}", w.z_upper)));
+    }
+  }
   return d;
-}
-
-namespace {
-
-class ReferenceEngine : public ContactEngine {
- public:
-  explicit ReferenceEngine(const InteractionParams& law) : law_(law) {}
-  void compute(const Snapshot& s, const std::vector<double>& mass, double dt, bool update,
-               ContactForces& out) override {
-    out = reference::contact_forces(s.box, s.particles, mass, law_, history_, dt, update,
-                                    per_particle_virial_);
-  }
-  void set_per_particle_virial(bool on) override { per_particle_virial_ = on; }
-  std::vector<ContactHistoryRecord> history() const override {
-    std::vector<ContactHistoryRecord> out;
-    for (const auto& [key, h] : history_) {
-      ContactHistoryRecord r;
-      r.id_i = key.first;
-      r.id_j = key.second;
-      for (int c = 0; c < 3; ++c) {
-        r.xi[c] = h.xi(c);
-        r.xi_roll[c] = h.xi_roll(c);
-      }
-      r.xi_twist = h.xi_twist;
-      out.push_back(r);
-    }
-    return out;
-  }
-  void set_history(const std::vector<ContactHistoryRecord>& h) override {
-    history_.clear();
-    for (const auto& r : h) {
-      reference::PairHistory ph;
-      ph.xi = Eigen::Vector3d(r.xi[0], r.xi[1], r.xi[2]);
-      ph.xi_roll = Eigen::Vector3d(r.xi_roll[0], r.xi_roll[1], r.xi_roll[2]);
-      ph.xi_twist = r.xi_twist;
-      history_[{r.id_i, r.id_j}] = ph;
-    }
-  }
-  std::string description() const override { return "reference (all pairs, O(N^2))"; }
-
- private:
-  InteractionParams law_;
-  reference::HistoryMap history_;
-  bool per_particle_virial_ = false;
-};
-
-class FastEngine : public ContactEngine {
- public:
-  FastEngine(const InteractionParams& law, double skin, int threads)
-      : kernel_(law, skin, threads), skin_(skin) {}
-  void compute(const Snapshot& s, const std::vector<double>& mass, double dt, bool update,
-               ContactForces& out) override {
-    kernel_.compute(s.box, s.particles, mass, dt, update, out);
-    reference_pending_ = false;
-  }
-  bool will_rebuild_from_current(const Snapshot& s) const override {
-    return !reference_pending_ && kernel_.will_rebuild(s.box, s.particles);
-  }
-  std::vector<double> list_reference() const override { return kernel_.list_reference_positions(); }
-  void set_per_particle_virial(bool on) override { kernel_.set_per_particle_virial(on); }
-  void set_list_reference(std::vector<double> x) override {
-    kernel_.set_list_reference(std::move(x));
-    reference_pending_ = true;
-  }
-  std::vector<ContactHistoryRecord> history() const override { return kernel_.history(); }
-  void set_history(const std::vector<ContactHistoryRecord>& h) override { kernel_.set_history(h); }
-  std::string description() const override {
-    return fmt::format("fast (cell + Verlet list, skin {}, {} list builds)", skin_, kernel_.builds());
-  }
-
- private:
-  fast::ContactKernel kernel_;
-  double skin_;
-  bool reference_pending_ = false;
-};
-
-}  // namespace
-
-std::unique_ptr<ContactEngine> make_contact_engine(const std::string& kernel,
-                                                   const InteractionParams& law, double skin,
-                                                   int threads) {
-  if (kernel == "reference") return std::make_unique<ReferenceEngine>(law);
-  if (kernel == "fast") return std::make_unique<FastEngine>(law, skin, threads);
-  throw InputError(fmt::format("--kernel '{}': expected 'reference' or 'fast'", kernel));
 }
 
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,

@@ -9,6 +9,7 @@
 #include "core/contact_forces.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
+#include "sim/scene_forces.hpp"
 
 namespace jampack::app {
 
@@ -19,32 +20,10 @@ struct DemState {
 };
 
 // Reads both files; throws InputError naming the case file's [run] dt if it exceeds the stability
-// limit of the smallest sphere in the configuration.
+// limit of the smallest sphere in the configuration (pair and, with walls, wall modes), or naming
+// the input if a sphere's centre is not strictly between the walls. With walls the snapshot is
+// marked periodic in x and y only.
 DemState load_dem_state(const std::string& input, long frame, const std::string& case_file);
-
-// One interface over the two contact kernels (reference: all pairs; fast: cell + Verlet list).
-class ContactEngine {
- public:
-  virtual ~ContactEngine() = default;
-  // Forces, torques etc. of the current state into out; springs advance by dt if update.
-  virtual void compute(const Snapshot& s, const std::vector<double>& mass, double dt, bool update,
-                       ContactForces& out) = 0;
-  virtual std::vector<ContactHistoryRecord> history() const = 0;
-  virtual void set_history(const std::vector<ContactHistoryRecord>& h) = 0;
-  virtual std::string description() const = 0;
-  // Also fill ContactForces::particle_virial.
-  virtual void set_per_particle_virial(bool on) = 0;
-  // Fast kernel only (the reference keeps no list): whether the next compute rebuilds the list
-  // from the current positions (then the caller may re-sort the particles first), and the list
-  // reference positions a checkpoint records.
-  virtual bool will_rebuild_from_current(const Snapshot&) const { return false; }
-  virtual std::vector<double> list_reference() const { return {}; }
-  virtual void set_list_reference(std::vector<double>) {}
-};
-// kernel: "reference" or "fast" (InputError otherwise); skin in length units (fast only).
-std::unique_ptr<ContactEngine> make_contact_engine(const std::string& kernel,
-                                                   const InteractionParams& law, double skin,
-                                                   int threads);
 
 // Stress of a DEM state as LAMMPS `compute pressure` with `temp/sphere`: (K + W) / V with
 // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2) and W the pair virial.

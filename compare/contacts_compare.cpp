@@ -10,7 +10,6 @@
 
 #include "core/errors.hpp"
 #include "fast/contacts.hpp"
-#include "reference/contacts.hpp"
 #include "sim/spatial_sort.hpp"
 #include "sim/verlet.hpp"
 
@@ -136,6 +135,34 @@ DenseConfigSpec relaxation_spec() {
   return s;
 }
 
+DenseConfigSpec wall_config() {
+  DenseConfigSpec s;
+  s.n = 200;
+  s.phi = 0.55;
+  s.tilt = 0.3;
+  s.polydispersity = 0.2;
+  s.min_separation = 0.7;
+  s.speed = 0.1;
+  s.seed = 13;
+  s.walls = true;
+  return s;
+}
+
+sim::SceneLaw wall_scene(const InteractionParams& pair, const Snapshot& bed, bool frictional_walls) {
+  sim::SceneLaw law(pair);
+  law.walls.lower = law.walls.upper = true;
+  law.walls.z_lower = bed.box.zlo();
+  law.walls.z_upper = bed.box.zhi();
+  law.walls.law = pair;
+  if (!frictional_walls) {
+    law.walls.law.tangential = Tangential::none;
+    law.walls.law.rolling = Rolling::none;
+    law.walls.law.twisting = Twisting::none;
+  }
+  law.gravity = Eigen::Vector3d(0, 0, -0.05);
+  return law;
+}
+
 Snapshot dense_random_spheres(const DenseConfigSpec& spec) {
   std::mt19937_64 rng(spec.seed);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -157,11 +184,13 @@ Snapshot dense_random_spheres(const DenseConfigSpec& spec) {
     for (int attempt = 0;; ++attempt) {
       if (attempt > 100000)
         throw NumericalError("dense_random_spheres: cannot place the spheres at this separation");
-      x = s.box.to_cartesian(Eigen::Vector3d(uni(rng), uni(rng), uni(rng)));
+      const double margin = spec.walls ? 0.5 * min_d / L : 0.0;  // from each wall, fractional
+      x = s.box.to_cartesian(
+          Eigen::Vector3d(uni(rng), uni(rng), margin + (1 - 2 * margin) * uni(rng)));
       bool ok = true;
       for (std::size_t j = 0; j < i && ok; ++j) {
         const Eigen::Vector3d xj(p.position[3 * j], p.position[3 * j + 1], p.position[3 * j + 2]);
-        ok = s.box.minimum_image(x - xj).norm() >= min_d;
+        ok = s.box.minimum_image(x - xj, !spec.walls).norm() >= min_d;
       }
       if (ok) break;
     }
@@ -170,9 +199,12 @@ Snapshot dense_random_spheres(const DenseConfigSpec& spec) {
   // Every third particle by a lattice vector: positions outside the cell, as after integration.
   std::uniform_int_distribution<int> shift(-1, 1);
   for (std::size_t i = 0; i < spec.n; i += 3) {
-    const Eigen::Vector3d d = s.box.matrix() * Eigen::Vector3d(shift(rng), shift(rng), shift(rng));
+    Eigen::Vector3d n_img(shift(rng), shift(rng), shift(rng));
+    if (spec.walls) n_img(2) = 0;  // no images along a non-periodic z
+    const Eigen::Vector3d d = s.box.matrix() * n_img;
     for (int c = 0; c < 3; ++c) p.position[3 * i + c] += d(c);
   }
+  if (spec.walls) s.periodic = {true, true, false};
   p.density.assign(spec.n, spec.density);
   p.velocity.resize(3 * spec.n);
   p.omega.resize(3 * spec.n);
@@ -183,36 +215,60 @@ Snapshot dense_random_spheres(const DenseConfigSpec& spec) {
   return s;
 }
 
+namespace {
+
+// Whether two sorted history exports name the same contacts (pairs, or wall contacts by id).
+bool same_keys(const std::vector<ContactHistoryRecord>& a, const std::vector<ContactHistoryRecord>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (a[k].id_i != b[k].id_i || a[k].id_j != b[k].id_j) return false;
+  return true;
+}
+
+// max |spring difference| and max |spring| over the records both exports share (matched by key);
+// returns false if the key sets differ.
+bool spring_difference(const std::vector<ContactHistoryRecord>& ref,
+                       const std::vector<ContactHistoryRecord>& fst, double& diff, double& scale) {
+  if (!same_keys(ref, fst)) return false;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    for (int c = 0; c < 3; ++c) {
+      diff = std::max({diff, std::abs(ref[k].xi[c] - fst[k].xi[c]),
+                       std::abs(ref[k].xi_roll[c] - fst[k].xi_roll[c])});
+      scale = std::max({scale, std::abs(ref[k].xi[c]), std::abs(ref[k].xi_roll[c])});
+    }
+    diff = std::max(diff, std::abs(ref[k].xi_twist - fst[k].xi_twist));
+    scale = std::max(scale, std::abs(ref[k].xi_twist));
+  }
+  return true;
+}
+
+}  // namespace
+
 ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<double>& mass,
-                                         const InteractionParams& law, int threads) {
+                                         const sim::SceneLaw& law, int threads) {
   ContactComparison c;
-  reference::HistoryMap history;
+  const double skin = 0.1 * *std::max_element(s.particles.radius.begin(), s.particles.radius.end());
+  auto reference = sim::make_scene_forces("reference", law, skin, threads);
+  auto fast = sim::make_scene_forces("fast", law, skin, threads);
+  reference->set_per_particle_virial(true);
+  fast->set_per_particle_virial(true);
+  ContactForces ref, fst;
   auto t0 = Clock::now();
-  const ContactForces ref = reference::contact_forces(s.box, s.particles, mass, law, history, 0.0, false, true);
+  reference->compute(s.box, s.particles, mass, 0.0, false, ref);
   c.seconds_reference = seconds_since(t0);
-  fast::ContactKernel kernel(law, 0.1 * *std::max_element(s.particles.radius.begin(), s.particles.radius.end()),
-                             threads);
-  kernel.set_per_particle_virial(true);
-  ContactForces fst;
   t0 = Clock::now();
-  kernel.compute(s.box, s.particles, mass, 0.0, false, fst);
+  fast->compute(s.box, s.particles, mass, 0.0, false, fst);
   c.seconds_fast = seconds_since(t0);
   c.contacts_reference = ref.n_contacts;
   c.contacts_fast = fst.n_contacts;
-  c.same_contact_set = ref.contacts == fst.contacts && ref.n_contacts == fst.n_contacts;
-  if (c.same_contact_set) {
-    // Same pairs, not only the same counts: the fast kernel's touching pairs are its history keys.
-    const auto records = kernel.history();
-    std::size_t k = 0;
-    for (const auto& [key, h] : history) {
-      if (k >= records.size() || records[k].id_i != key.first || records[k].id_j != key.second) {
-        c.same_contact_set = false;
-        break;
-      }
-      ++k;
-    }
-    c.same_contact_set = c.same_contact_set && k == records.size();
-  }
+  c.wall_contacts_reference = ref.n_wall_contacts;
+  c.wall_contacts_fast = fst.n_wall_contacts;
+  // Same pairs and the same spheres on the walls, not only the same counts: the touching
+  // contacts are the history keys of both kernels.
+  c.same_contact_set = ref.contacts == fst.contacts && ref.n_contacts == fst.n_contacts &&
+                       ref.n_wall_contacts == fst.n_wall_contacts &&
+                       same_keys(reference->history(), fast->history()) &&
+                       same_keys(reference->wall_history(), fast->wall_history());
   c.force_error = relative_error(ref.force, fst.force);
   c.torque_error = relative_error(ref.torque, fst.torque);
   const double vscale = ref.virial.cwiseAbs().maxCoeff();
@@ -228,23 +284,23 @@ ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<do
 }
 
 TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<double>& mass,
-                                          const InteractionParams& law, double dt, long steps,
+                                          const sim::SceneLaw& law, double dt, long steps,
                                           double skin, int threads, long resort_every) {
   TrajectoryComparison t;
   t.steps = steps;
   Particles pr = s.particles, pf = s.particles;
   std::vector<double> mass_f = mass;
-  reference::HistoryMap history;
-  fast::ContactKernel kernel(law, skin, threads);
+  auto reference = sim::make_scene_forces("reference", law, skin, threads);
+  auto fast = sim::make_scene_forces("fast", law, skin, threads);
   ContactForces fr, ff;
   bool update = false;  // the first force call of a run does not advance the springs (LAMMPS setup)
   auto ref_forces = [&](Particles& q) {
-    fr = reference::contact_forces(s.box, q, mass, law, history, dt, update);
+    reference->compute(s.box, q, mass, dt, update, fr);
     q.force = fr.force;
     q.torque = fr.torque;
   };
   auto fast_forces = [&](Particles& q) {
-    kernel.compute(s.box, q, mass_f, dt, update, ff);
+    fast->compute(s.box, q, mass_f, dt, update, ff);
     q.force = ff.force;
     q.torque = ff.torque;
   };
@@ -253,6 +309,7 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
   std::vector<std::size_t> where(n);
   std::iota(where.begin(), where.end(), 0);
   auto contacts_agree = [&] {
+    if (fr.n_wall_contacts != ff.n_wall_contacts) return false;
     for (std::size_t i = 0; i < n; ++i)
       if (fr.contacts[i] != ff.contacts[where[i]]) return false;
     return true;
@@ -300,24 +357,13 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
   t.position_error = dx / size;
   t.velocity_error = dv / std::max(v_scale, 1e-300);
   t.omega_error = dw / std::max(w_scale, 1e-300);
-  // Springs, pair by pair.
-  const auto records = kernel.history();
+  // Springs, contact by contact (pairs and walls).
   double dh = 0, hscale = 0;
-  std::size_t matched = 0;
-  for (const auto& r : records) {
-    auto it = history.find({r.id_i, r.id_j});
-    if (it == history.end()) continue;
-    ++matched;
-    for (int c = 0; c < 3; ++c) {
-      dh = std::max({dh, std::abs(it->second.xi(c) - r.xi[c]), std::abs(it->second.xi_roll(c) - r.xi_roll[c])});
-      hscale = std::max({hscale, std::abs(it->second.xi(c)), std::abs(it->second.xi_roll(c))});
-    }
-    dh = std::max(dh, std::abs(it->second.xi_twist - r.xi_twist));
-    hscale = std::max(hscale, std::abs(it->second.xi_twist));
-  }
-  if (matched != records.size() || matched != history.size()) t.same_contact_sets = false;
+  if (!spring_difference(reference->history(), fast->history(), dh, hscale) ||
+      !spring_difference(reference->wall_history(), fast->wall_history(), dh, hscale))
+    t.same_contact_sets = false;
   t.history_error = hscale > 0 ? dh / hscale : dh;
-  t.list_builds = kernel.builds();
+  t.list_builds = fast->list_builds();
   return t;
 }
 
@@ -374,8 +420,9 @@ std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double tota
   return rows;
 }
 
-KernelCheck check_contact_kernel(const InteractionParams& law, const ParticleParams& particles,
+KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleParams& particles,
                                  double dt, std::size_t n, long steps, int threads) {
+  const InteractionParams& law = scene_law.pair;
   DenseConfigSpec spec;
   spec.n = n;
   spec.diameter = particles.diameter;
@@ -386,11 +433,20 @@ KernelCheck check_contact_kernel(const InteractionParams& law, const ParticlePar
   spec.min_separation = 0.7;
   spec.speed = 0.05 * particles.diameter * std::sqrt(law.kn / particles.mass());
   spec.seed = 2026;
+  spec.walls = scene_law.walls.any();
   const Snapshot s = dense_random_spheres(spec);
   const std::vector<double> mass = sphere_masses(s.particles, particles.density);
+  // The sample's own walls, at its box's z faces, with the scene's wall law.
+  sim::SceneLaw sample_law = scene_law;
+  if (spec.walls) {
+    sample_law.walls.lower = sample_law.walls.upper = true;
+    sample_law.walls.z_lower = s.box.zlo();
+    sample_law.walls.z_upper = s.box.zhi();
+  }
   KernelCheck k;
-  k.forces = compare_contact_forces(s, mass, law, threads);
-  k.trajectory = compare_trajectories(s, mass, law, dt, steps, 0.1 * particles.diameter, threads, 0);
+  k.forces = compare_contact_forces(s, mass, sample_law, threads);
+  k.trajectory = compare_trajectories(s, mass, sample_law, dt, steps, 0.1 * particles.diameter,
+                                      threads, 0);
   auto fail = [&](const std::string& what) {
     throw NumericalError(fmt::format(
         "the fast contact kernel disagrees with the reference on a {}-particle sample of this "

@@ -1,5 +1,6 @@
-// The contact-kernel gate: reference/contacts (all pairs, history map) against fast/contacts
-// (cell + Verlet list) on the same inputs.
+// The contact-kernel gate: reference/contacts + reference/walls (all pairs, history maps) against
+// fast/contacts + fast/walls (cell + Verlet list), each with the scene's gravity, on the same
+// inputs, through sim::SceneForces.
 //
 // What must agree, and why these tolerances:
 //  - the contact set (which pairs touch; contact number per particle): exactly;
@@ -24,6 +25,7 @@
 
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
+#include "sim/scene_forces.hpp"
 
 namespace jampack::compare {
 
@@ -50,6 +52,9 @@ struct DenseConfigSpec {
   double min_separation = 0.5;
   double speed = 0.1;
   std::uint64_t seed = 1;
+  // A bed between flat walls at z = 0 and z = L (the box's z extent): z is not periodic, centres
+  // lie at least min_separation d / 2 from each wall, lattice moves are along a and b only.
+  bool walls = false;
 };
 Snapshot dense_random_spheres(const DenseConfigSpec& spec);
 
@@ -61,9 +66,15 @@ std::string gate_config_name(int k);
 // ~1000 steps; the same over-compressed to phi 0.70 at rest, a damped relaxation for 10^4 steps.
 DenseConfigSpec hot_flow_spec();
 DenseConfigSpec relaxation_spec();
+// The wall case: 200 spheres, phi 0.55, tilt 0.3, 20 % polydisperse, between walls at z = 0 and
+// z = L; and the scene law it runs with: the paper's frictional pair law, frictional walls
+// (the same law), gravity -0.05 z (a strong pull, so that it matters within 1000 steps).
+DenseConfigSpec wall_config();
+sim::SceneLaw wall_scene(const InteractionParams& pair, const Snapshot& bed, bool frictional_walls);
 
 struct ContactComparison {
   std::size_t contacts_reference = 0, contacts_fast = 0;
+  std::size_t wall_contacts_reference = 0, wall_contacts_fast = 0;
   bool same_contact_set = false;
   double force_error = 0, torque_error = 0, virial_error = 0;   // relative to the largest value
   double particle_virial_error = 0;      // per-particle virials, relative to the largest entry
@@ -73,7 +84,7 @@ struct ContactComparison {
 
 // One evaluation from zero history (a first contact step, LAMMPS setup), both kernels.
 ContactComparison compare_contact_forces(const Snapshot& s, const std::vector<double>& mass,
-                                         const InteractionParams& law, int threads = 0);
+                                         const sim::SceneLaw& law, int threads = 0);
 
 struct TrajectoryComparison {
   long steps = 0;
@@ -88,17 +99,19 @@ struct TrajectoryComparison {
 // `steps` velocity-Verlet steps of both kernels from the same state; `resort_every` > 0 permutes
 // the fast run's particle arrays every so many steps (a spatial re-sort; history must follow).
 TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<double>& mass,
-                                          const InteractionParams& law, double dt, long steps,
+                                          const sim::SceneLaw& law, double dt, long steps,
                                           double skin, int threads = 0, long resort_every = 0);
 
 // The check the production runs call before they use the fast kernel on a large packing: a few
 // hundred dense random spheres built from the scene's parameters, one evaluation and `steps`
-// steps compared. Throws NumericalError naming the failing quantity if the kernels disagree.
+// steps compared. A scene with walls is checked on a bed between walls at the sample's z = 0 and
+// z = L (with the scene's wall law and gravity). Throws NumericalError naming the failing
+// quantity if the kernels disagree.
 struct KernelCheck {
   ContactComparison forces;
   TrajectoryComparison trajectory;
 };
-KernelCheck check_contact_kernel(const InteractionParams& law, const ParticleParams& particles,
+KernelCheck check_contact_kernel(const sim::SceneLaw& law, const ParticleParams& particles,
                                  double dt, std::size_t n = 300, long steps = 1000,
                                  int threads = 0);
 

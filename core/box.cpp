@@ -91,6 +91,28 @@ Eigen::Vector3d Box::minimum_image(const Eigen::Vector3d& d) const {
   return best;
 }
 
+Eigen::Vector3d Box::minimum_image_xy(const Eigen::Vector3d& d) const {
+  // d_xy = t_a a + t_b b with a = (lx, 0), b = (xy, ly): t_b = d_y / ly, t_a = (d_x - xy t_b) / lx.
+  double tb = d(1) / ly();
+  double ta = (d(0) - xy() * tb) / lx();
+  ta -= std::round(ta);
+  tb -= std::round(tb);
+  const Eigen::Vector3d d0(lx() * ta + xy() * tb, ly() * tb, d(2));
+  Eigen::Vector3d best = d0;
+  double best2 = d0.squaredNorm();
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j) {
+      if (i == 0 && j == 0) continue;
+      const Eigen::Vector3d t = d0 + Eigen::Vector3d(lx() * i + xy() * j, ly() * j, 0.0);
+      const double t2 = t.squaredNorm();
+      if (t2 < best2) {
+        best2 = t2;
+        best = t;
+      }
+    }
+  return best;
+}
+
 std::string Box::tilt_problem() const {
   const double eps = 1e-12;
   if (std::abs(xy()) > 0.5 * lx() * (1 + eps))

@@ -69,6 +69,14 @@ class Box {
   // Exact for every tilt: reduce s = H^{-1} d to [-1/2,1/2)^3 and search the 27 neighbouring
   // images (rounding alone is not the minimum image in a skewed cell).
   Eigen::Vector3d minimum_image(const Eigen::Vector3d& d) const;
+  // The same over the in-plane images only, d + n_a a + n_b b (z not periodic: a bed between
+  // walls). a and b lie in the x-y plane, so d_z is unchanged and only d_xy is reduced, in the
+  // 2-D basis (a, b) with a 9-image search.
+  Eigen::Vector3d minimum_image_xy(const Eigen::Vector3d& d) const;
+  // minimum_image or minimum_image_xy.
+  Eigen::Vector3d minimum_image(const Eigen::Vector3d& d, bool periodic_z) const {
+    return periodic_z ? minimum_image(d) : minimum_image_xy(d);
+  }
 
   // The LAMMPS rule for a legal tilt: |xy| <= lx/2, |xz| <= lx/2, |yz| <= ly/2 (with a tiny
   // tolerance). Returns an empty string if legal, else a sentence saying which factor is out.

@@ -18,8 +18,13 @@ struct ContactForces {
   // without its minus sign), so the sum over particles is `virial`. Units force x length.
   std::vector<double> particle_virial;
   std::size_t n_contacts = 0;
-  // Largest overlap relative to the smaller radius, max delta / min(R_i, R_j): the blow-up signal.
+  // Largest overlap relative to the smaller radius, max delta / min(R_i, R_j) (wall contacts:
+  // delta / R_i): the blow-up signal.
   double max_overlap_ratio = 0;
+  // Flat-wall contacts (not in `contacts`, `n_contacts` or `virial`): their number and the total
+  // force the walls exert on the particles (a bed at rest on a floor: minus its weight).
+  std::size_t n_wall_contacts = 0;
+  Eigen::Vector3d wall_force = Eigen::Vector3d::Zero();
 };
 
 }  // namespace jampack

@@ -5,6 +5,8 @@
 
 namespace jampack {
 
+// For a flat-wall contact id_i is the particle's id and id_j = 0 (no particle; LAMMPS ids are
+// >= 1): one record per particle touching a wall.
 struct ContactHistoryRecord {
   std::int64_t id_i = 0, id_j = 0;
   double xi[3] = {0, 0, 0};       // tangential spring, length

@@ -66,6 +66,17 @@ StabilityLimit stability_limit(const InteractionParams& p, double mass, double r
   return {2 / std::sqrt(fastest->first), fastest->second};
 }
 
+StabilityLimit wall_stability_limit(const InteractionParams& p, double mass, double radius) {
+  const double inertia = 0.4 * mass * radius * radius;
+  std::vector<std::pair<double, std::string>> modes{{p.kn / mass, "wall normal"}};
+  if (p.tangential == Tangential::linear_history)
+    modes.emplace_back(3.5 * p.kt / mass, "wall tangential");
+  if (p.rolling == Rolling::sds) modes.emplace_back(2.5 * p.k_roll / mass, "wall rolling");
+  if (p.twisting == Twisting::sds) modes.emplace_back(p.k_twist / inertia, "wall twisting");
+  const auto fastest = std::max_element(modes.begin(), modes.end());
+  return {2 / std::sqrt(fastest->first), fastest->second};
+}
+
 namespace {
 
 // One table of a case file: typed getters that name file, table and key in every error, and a
@@ -112,11 +123,17 @@ class Table {
     return names.at(*v);
   }
 
-  void no_unknown_keys() const {
-    if (!t_) return;
-    for (const auto& [k, v] : *t_)
-      if (std::find(seen_.begin(), seen_.end(), std::string(k.str())) == seen_.end())
-        fail(std::string(k.str()), "is not a known key of this table");
+  void mark_read(const std::string& key) { seen_.push_back(key); }
+  void no_unknown_keys() const { no_unknown_keys_in(t_); }
+  // Every key of `t` was read (or is in `also`): for a table whose keys were merged into this one.
+  void no_unknown_keys_in(const toml::table* t, const std::vector<std::string>& also = {}) const {
+    if (!t) return;
+    for (const auto& [k, v] : *t) {
+      const std::string key(k.str());
+      if (std::find(seen_.begin(), seen_.end(), key) == seen_.end() &&
+          std::find(also.begin(), also.end(), key) == also.end())
+        fail(key, "is not a known key of this table");
+    }
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -129,25 +146,10 @@ class Table {
   std::vector<std::string> seen_;
 };
 
-}  // namespace
-
-Scene read_scene(const std::string& path) {
-  toml::table doc;
-  try {
-    doc = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: {}", path, e.source().begin.line,
-                                 e.source().begin.column, e.description()));
-  }
-  for (const auto& [k, v] : doc)
-    if (k != "interaction" && k != "particles" && k != "run")
-      throw InputError(fmt::format("{}: unknown table [{}]; expected [interaction], [particles], "
-                                   "[run]",
-                                   path, k.str()));
-  Scene s;
+// The [interaction] keys (also the wall law's, from a table merged over [interaction]).
+InteractionParams read_interaction(Table& it) {
   constexpr double inf = INFINITY;
-  Table it(doc["interaction"].as_table(), path, "interaction");
-  InteractionParams& p = s.interaction;
+  InteractionParams p;
   p.kn = it.number("kn", 1.0, true, 1e-300, inf, "a positive stiffness (force/length)");
   p.damping = it.choice<Damping>("damping", Damping::mass_velocity,
                                  {{"mass_velocity", Damping::mass_velocity},
@@ -189,6 +191,28 @@ Scene read_scene(const std::string& path) {
   if (p.twisting == Twisting::marshall && p.tangential != Tangential::linear_history)
     it.fail("twisting", "= \"marshall\" derives from the tangential spring; expected tangential = "
                         "\"linear_history\"");
+  return p;
+}
+
+}  // namespace
+
+Scene read_scene(const std::string& path) {
+  toml::table doc;
+  try {
+    doc = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: {}", path, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  for (const auto& [k, v] : doc)
+    if (k != "interaction" && k != "particles" && k != "run" && k != "walls" && k != "gravity")
+      throw InputError(fmt::format("{}: unknown table [{}]; expected [interaction], [particles], "
+                                   "[run], [walls], [gravity]",
+                                   path, k.str()));
+  Scene s;
+  constexpr double inf = INFINITY;
+  Table it(doc["interaction"].as_table(), path, "interaction");
+  s.interaction = read_interaction(it);
   it.no_unknown_keys();
 
   Table pt(doc["particles"].as_table(), path, "particles");
@@ -197,11 +221,48 @@ Scene read_scene(const std::string& path) {
       pt.number("density", s.particles.density, false, 1e-300, inf, "a positive mass density");
   pt.no_unknown_keys();
 
+  if (const toml::table* wt = doc["walls"].as_table()) {
+    // The wall law: [interaction] with the [walls] keys (other than zlo, zhi) laid over it.
+    toml::table merged = doc["interaction"].as_table() ? *doc["interaction"].as_table() : toml::table{};
+    for (const auto& [k, v] : *wt)
+      if (k != "zlo" && k != "zhi") merged.insert_or_assign(k, v);
+    Table wl(&merged, path, "walls");
+    s.walls.law = read_interaction(wl);
+    wl.no_unknown_keys_in(wt, {"zlo", "zhi"});
+    Table wz(wt, path, "walls");
+    s.walls.lower = wt->contains("zlo");
+    s.walls.upper = wt->contains("zhi");
+    if (s.walls.lower) s.walls.z_lower = wz.number("zlo", 0, true, -inf, inf, "the z of a floor");
+    if (s.walls.upper) s.walls.z_upper = wz.number("zhi", 0, true, -inf, inf, "the z of a ceiling");
+    if (!s.walls.any())
+      wz.fail("zlo", "missing; expected zlo and/or zhi (the z of a floor and/or a ceiling)");
+    if (s.walls.lower && s.walls.upper && !(s.walls.z_upper > s.walls.z_lower))
+      wz.fail("zhi", fmt::format("= {} is not above zlo = {}", s.walls.z_upper, s.walls.z_lower));
+  }
+  if (const toml::table* gt = doc["gravity"].as_table()) {
+    Table gg(gt, path, "gravity");
+    const toml::array* g = gt->get_as<toml::array>("acceleration");
+    if (!g || g->size() != 3)
+      gg.fail("acceleration", "missing or not a list; expected [gx, gy, gz] in length/time^2");
+    for (int c = 0; c < 3; ++c) {
+      const auto v = (*g)[c].value<double>();
+      if (!v || !std::isfinite(*v))
+        gg.fail("acceleration", fmt::format("component {} is not a finite number", c));
+      s.gravity[c] = *v;
+    }
+    gg.mark_read("acceleration");
+    gg.no_unknown_keys();
+  }
+
   Table rt(doc["run"].as_table(), path, "run");
   s.dt = rt.number("dt", 0, true, 1e-300, inf, "a positive time step");
   rt.no_unknown_keys();
-  const StabilityLimit lim =
-      stability_limit(p, s.particles.mass(), 0.5 * s.particles.diameter);
+  StabilityLimit lim = stability_limit(s.interaction, s.particles.mass(), 0.5 * s.particles.diameter);
+  if (s.walls.any()) {
+    const StabilityLimit wall = wall_stability_limit(s.walls.law, s.particles.mass(),
+                                                     0.5 * s.particles.diameter);
+    if (wall.dt_max < lim.dt_max) lim = wall;
+  }
   if (s.dt > lim.dt_max)
     rt.fail("dt", fmt::format("= {} exceeds the velocity-Verlet stability limit {:.6g} of the {} "
                               "mode (2/omega); expected dt well below it",

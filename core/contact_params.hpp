@@ -10,7 +10,8 @@
 //   tangential ("linear_history" | "linear_nohistory" | "none"), kt, xgamma_t, mu_s,
 //   rolling ("sds" | "none"), k_roll, gamma_roll, mu_roll,
 //   twisting ("sds" | "marshall" | "none"), k_twist, gamma_twist, mu_twist
-// tables [particles] (diameter, density) and [run] (dt).
+// tables [particles] (diameter, density) and [run] (dt); optional [walls] (flat z planes, whose
+// contact law defaults key by key to [interaction]) and [gravity] (a body force).
 // The feature set (which slots are not "none") is fixed here, at load; the kernels are
 // instantiated for it and carry nothing for the disabled slots.
 #pragma once
@@ -78,13 +79,38 @@ struct StabilityLimit {
 };
 StabilityLimit stability_limit(const InteractionParams& p, double mass, double radius);
 
-// Reads [interaction], [particles] and [run] from a TOML case file. Every missing required key,
-// unknown key or value out of range raises InputError naming the file, the key and what was
-// expected; a [run] dt beyond stability_limit() is refused with the limit in the message.
+// Flat walls z = z_lower (particles above it) and z = z_upper (below it), as LAMMPS
+// `fix wall/gran granular ... zplane lo hi` (2022-01-06, dem-model.md §3.6): the pair law with
+// m_eff = m_i (an infinitely heavy wall), R_eff = R_i, overlap delta = R_i - |dz|, torque levers
+// the full radius R_i; each particle interacts with the nearer wall only and has one set of
+// springs for the walls. A scene with walls is periodic in x and y only. Wall forces do not enter
+// the pair virial (LAMMPS fix wall/gran has none either).
+struct WallParams {
+  bool lower = false, upper = false;
+  double z_lower = 0, z_upper = 0;
+  InteractionParams law;
+  bool any() const { return lower || upper; }
+};
+
+// Stability limit of the wall modes of a sphere (m_eff = m, R_eff = R, I = 2/5 m R^2): normal
+// k_n / m, tangential 7 k_t / (2 m), rolling k_roll R^2 / I = 5 k_roll / (2 m), twisting k_tw / I.
+StabilityLimit wall_stability_limit(const InteractionParams& wall_law, double mass, double radius);
+
+// Reads [interaction], [particles], [run] and the optional [walls] and [gravity] from a TOML case
+// file. Every missing required key, unknown key or value out of range raises InputError naming
+// the file, the key and what was expected; a [run] dt beyond stability_limit() (or, with walls,
+// wall_stability_limit()) is refused with the limit in the message.
+//   [walls]   zlo = z of a floor, zhi = z of a ceiling (at least one); any [interaction] key,
+//             overriding the pair law's value for the walls (e.g. tangential = "none" for the
+//             paper's frictionless floor).
+//   [gravity] acceleration = [gx, gy, gz] (length/time^2): the body force m g on every sphere.
 struct Scene {
   InteractionParams interaction;
   ParticleParams particles;
   double dt = 0;
+  WallParams walls;
+  double gravity[3] = {0, 0, 0};
+  bool has_gravity() const { return gravity[0] != 0 || gravity[1] != 0 || gravity[2] != 0; }
 };
 Scene read_scene(const std::string& path);
 

@@ -52,6 +52,8 @@ struct Snapshot {
   // Contact springs of a DEM state (jampack nve writes them; H5MD /jampack/contact_history).
   // Empty for plain configurations: every contact then starts with zero springs.
   std::vector<ContactHistoryRecord> contact_history;
+  // Springs of the flat-wall contacts (id_j = 0), H5MD /jampack/wall_history.
+  std::vector<ContactHistoryRecord> wall_history;
   // Positions at the fast kernel's last neighbour-list build and its skin (0: none recorded), so
   // that a continued run rebuilds the same list (H5MD /jampack/neighbour_list).
   std::vector<double> list_reference_position;

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/errors.hpp"
+#include "fast/frame_correction.hpp"
 
 namespace jampack::fast {
 namespace {
@@ -21,24 +22,16 @@ inline void store3(double* a, std::size_t i, const Vec& v) {
   a[3 * i + 2] = v(2);
 }
 
-// Luding's frame correction (reference/contacts.cpp, dem-model.md §1.3 step 1): drop the spring's
-// component along n and restore its length, when |spring . n| k > 1e-10 F_crit.
-inline void rotate_into_tangent_plane(Vec& spring, const Vec& n, double k, double f_crit) {
-  const double along = spring.dot(n);
-  if (std::abs(along) * k > 1e-10 * f_crit) {
-    const double length = spring.norm();
-    spring -= along * n;
-    const double projected = spring.norm();
-    spring *= projected > 0 ? length / projected : 0.0;
-  }
-}
-
 int resolved_threads(int threads) { return threads > 0 ? threads : omp_get_max_threads(); }
 
 }  // namespace
 
-ContactKernel::ContactKernel(const InteractionParams& law, double skin, int threads)
-    : law_(law), features_(features_of(law)), skin_(skin), threads_(resolved_threads(threads)) {
+ContactKernel::ContactKernel(const InteractionParams& law, double skin, int threads, bool periodic_z)
+    : law_(law),
+      features_(features_of(law)),
+      skin_(skin),
+      threads_(resolved_threads(threads)),
+      periodic_z_(periodic_z) {
   if (!(skin > 0) || !std::isfinite(skin))
     throw InputError(fmt::format("neighbour-list skin = {} must be a positive length", skin));
 }
@@ -117,27 +110,50 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   for (double r : p.radius) r_max = std::max(r_max, r);
   const double r_list = 2 * r_max + skin_;
   const Vec widths = box.perpendicular_widths();
-  for (int a = 0; a < 3; ++a)
+  const int periodic_axes = periodic_z_ ? 3 : 2;
+  for (int a = 0; a < periodic_axes; ++a)
     if (widths(a) < 2 * r_list)
       throw InputError(fmt::format(
           "box too small for the contact list: perpendicular width {} = {:.6g} is less than twice "
           "the list cutoff 2 R_max + skin = {:.6g}; replicate the configuration or reduce the skin",
           "abc"[a], widths(a), r_list));
+  const Eigen::Matrix3d& H = box.matrix();
+  const Eigen::Matrix3d& Hinv = box.inverse();
+  // Along a non-periodic z the layers span the particles' fractional z range [z_min, z_max].
+  double s_z_min = 0, s_z_span = 1;
+  if (!periodic_z_ && n > 0) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double sz = (Hinv.row(2) * (load3(xb.data(), i) - box.origin()))(0);
+      lo = std::min(lo, sz);
+      hi = std::max(hi, sz);
+    }
+    s_z_min = lo;
+    s_z_span = hi - lo;
+  }
   int nc[3];
-  for (int a = 0; a < 3; ++a) nc[a] = std::max(2, static_cast<int>(std::floor(widths(a) / r_list)));
+  for (int a = 0; a < 2; ++a) nc[a] = std::max(2, static_cast<int>(std::floor(widths(a) / r_list)));
+  nc[2] = periodic_z_ ? std::max(2, static_cast<int>(std::floor(widths(2) / r_list)))
+                      : std::max(1, static_cast<int>(std::floor(s_z_span * widths(2) / r_list)));
   const std::size_t n_cells = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
 
-  // Wrapped fractional coordinates s and the integer offsets m with H^-1 (x - origin) = s + m.
+  // Wrapped fractional coordinates s and the integer offsets m with H^-1 (x - origin) = s + m
+  // (along a non-periodic z: s = H^-1 (x - origin), m = 0).
   std::vector<double> s(3 * n);
   std::vector<std::int32_t> m(3 * n);
   std::vector<std::uint32_t> cell(n);
-  const Eigen::Matrix3d& H = box.matrix();
-  const Eigen::Matrix3d& Hinv = box.inverse();
 #pragma omp parallel for num_threads(threads_) schedule(static)
   for (long i = 0; i < static_cast<long>(n); ++i) {
     const Vec f = Hinv * (load3(xb.data(), i) - box.origin());
     int c[3];
     for (int a = 0; a < 3; ++a) {
+      if (a == 2 && !periodic_z_) {
+        s[3 * i + 2] = f(2);
+        m[3 * i + 2] = 0;
+        const double u = s_z_span > 0 ? (f(2) - s_z_min) / s_z_span : 0.0;
+        c[2] = std::clamp(static_cast<int>(u * nc[2]), 0, nc[2] - 1);
+        continue;
+      }
       double fl = std::floor(f(a));
       double w = f(a) - fl;
       if (w >= 1.0) {  // f just below an integer: rounds up to 1
@@ -159,17 +175,20 @@ void ContactKernel::build(const Box& box, const Particles& p) {
     std::vector<std::size_t> cursor(cell_begin.begin(), cell_begin.end() - 1);
     for (std::size_t i = 0; i < n; ++i) members[cursor[cell[i]]++] = static_cast<std::uint32_t>(i);
   }
-  // Slabs: groups of cell layers along the third axis, an even number K of them (or one).
+  // Slabs: groups of cell layers along the third axis, an even number K of them (or one); along a
+  // non-periodic z every layer is a slab.
   const int layers = nc[2];
-  int K = layers % 2 ? layers - 1 : layers;
+  int K = layers % 2 && periodic_z_ ? layers - 1 : layers;
   if (K < 2) K = 1;
   std::vector<int> slab_of_layer(layers);
   for (int k = 0; k < K; ++k)
     for (int l = k * layers / K; l < (k + 1) * layers / K; ++l) slab_of_layer[l] = k;
-  // Neighbour cell coordinates along each axis: c-1, c, c+1 modulo nc, without repeats (nc = 2).
-  auto neighbours = [](int c, int n_axis, int* out) {
+  // Neighbour cell coordinates along each axis: c-1, c, c+1 modulo nc, without repeats (nc = 2);
+  // along a non-periodic axis those inside [0, nc).
+  auto neighbours = [](int c, int n_axis, int* out, bool periodic = true) {
     int count = 0;
     for (int d = -1; d <= 1; ++d) {
+      if (!periodic && (c + d < 0 || c + d >= n_axis)) continue;
       const int v = ((c + d) % n_axis + n_axis) % n_axis;
       bool seen = false;
       for (int k = 0; k < count; ++k) seen = seen || out[k] == v;
@@ -179,9 +198,10 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   };
   // The slab owning a pair of slabs sa, sb (equal or adjacent): the one whose successor is the
   // other; with two slabs, slab 0.
-  auto owner = [K](int sa, int sb) {
+  const bool periodic_z = periodic_z_;
+  auto owner = [K, periodic_z](int sa, int sb) {
     if (sa == sb) return sa;
-    if (K == 2) return 0;
+    if (K == 2 || !periodic_z) return std::min(sa, sb);
     return (sa + 1) % K == sb ? sa : sb;
   };
 
@@ -200,7 +220,7 @@ void ContactKernel::build(const Box& box, const Particles& p) {
       for (int cy = 0; cy < nc[1]; ++cy)
         for (int cx = 0; cx < nc[0]; ++cx) {
           const std::size_t c = (static_cast<std::size_t>(l) * nc[1] + cy) * nc[0] + cx;
-          const int kz = neighbours(l, nc[2], nz), ky = neighbours(cy, nc[1], ny),
+          const int kz = neighbours(l, nc[2], nz, periodic_z), ky = neighbours(cy, nc[1], ny),
                     kx = neighbours(cx, nc[0], nx);
           for (std::size_t ia = cell_begin[c]; ia < cell_begin[c + 1]; ++ia) {
             const std::uint32_t a = members[ia];
@@ -218,7 +238,7 @@ void ContactKernel::build(const Box& box, const Particles& p) {
                     int shift[3];
                     for (int d = 0; d < 3; ++d) {
                       const double diff = s[3 * a + d] - s[3 * b + d];
-                      const double nearest = std::round(diff);
+                      const double nearest = d < 2 || periodic_z ? std::round(diff) : 0.0;
                       ds(d) = diff - nearest;
                       // x_a - x_b + H shift = H ds
                       shift[d] = static_cast<int>(-nearest) - (m[3 * a + d] - m[3 * b + d]);

@@ -18,6 +18,10 @@
 // survive list rebuilds and any re-ordering of the particle arrays (spatial sorting) between
 // calls; a pair that is in the list but not touching has zero springs, as in the reference.
 //
+// Not periodic in z: s_z is not wrapped, the z layers cover [min s_z, max s_z] of the particles,
+// neighbour layers do not wrap, image shifts have n_z = 0, and a pair of slabs is owned by the
+// lower one (no wrap, so any number of slabs alternates safely).
+//
 // Threads without races, and bitwise reproducible for any thread count: the cell layers along
 // the third lattice direction are grouped into K slabs (K even, each >= one cell, i.e. >= r_list
 // thick), and every pair is owned by the slab of one of its particles such that its two
@@ -46,7 +50,10 @@ using HistoryRecord = ContactHistoryRecord;
 class ContactKernel {
  public:
   // skin: neighbour-list skin in length units (> 0); threads: 0 = OpenMP's default.
-  ContactKernel(const InteractionParams& law, double skin, int threads = 0);
+  // Without periodic_z (a bed between z walls) pairs join through in-plane images only, and the
+  // cell layers along z span the particles' current z range (so a bed open at the top, whose
+  // particles leave the box's z extent, is still binned correctly).
+  ContactKernel(const InteractionParams& law, double skin, int threads = 0, bool periodic_z = true);
 
   // Forces, torques, contact numbers and pair virial of every contact, into `out` (resized).
   // Needs radius, velocity, omega and one mass per particle. With update_history the springs
@@ -88,6 +95,7 @@ class ContactKernel {
   Features features_;
   double skin_;
   int threads_;
+  bool periodic_z_;
   bool rebuild_requested_ = true;
   bool per_particle_virial_ = false;
   std::size_t builds_ = 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "reference/frame_correction.hpp"
+
 namespace jampack::reference {
 namespace {
 
@@ -10,24 +12,11 @@ using Vec = Eigen::Vector3d;
 
 Vec vec3(const std::vector<double>& v, std::size_t i) { return {v[3 * i], v[3 * i + 1], v[3 * i + 2]}; }
 
-// Removes the component of a spring along the current normal and restores its length: the frame
-// correction of Luding, Granular Matter 10, 235 (2008), eq. 17, applied by LAMMPS when
-// |spring . n| k > 1e-10 F_crit (dem-model.md §1.3 step 1, §1.4 step 1).
-void rotate_into_tangent_plane(Vec& spring, const Vec& n, double k, double f_crit) {
-  const double along = spring.dot(n);
-  if (std::abs(along) * k > 1e-10 * f_crit) {
-    const double length = spring.norm();
-    spring -= along * n;
-    const double projected = spring.norm();
-    spring *= projected > 0 ? length / projected : 0.0;
-  }
-}
-
 }  // namespace
 
 ContactForces contact_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                              const InteractionParams& law, HistoryMap& history, double dt,
-                             bool update_history, bool per_particle_virial) {
+                             bool update_history, bool per_particle_virial, bool periodic_z) {
   const std::size_t n = p.size();
   ContactForces out;
   out.force.assign(3 * n, 0.0);
@@ -39,7 +28,7 @@ ContactForces contact_forces(const Box& box, const Particles& p, const std::vect
       // i is the smaller id (the side the history is stored from).
       const std::size_t i = p.id[a] < p.id[b] ? a : b, j = p.id[a] < p.id[b] ? b : a;
       const auto key = std::make_pair(p.id[i], p.id[j]);
-      const Vec r_ij = box.minimum_image(vec3(p.position, i) - vec3(p.position, j));
+      const Vec r_ij = box.minimum_image(vec3(p.position, i) - vec3(p.position, j), periodic_z);
       const double r = r_ij.norm();
       const double Ri = p.radius[i], Rj = p.radius[j];
       if (!(r < Ri + Rj)) {

@@ -35,10 +35,11 @@ using jampack::ContactForces;
 // Forces and torques of every contact. Needs particles.radius, .velocity, .omega and `mass`
 // (one per particle). With update_history the springs advance by one step dt (as in every LAMMPS
 // force call but the first of a run); without, they are read only.
-// With per_particle_virial, also fills ContactForces::particle_virial.
+// With per_particle_virial, also fills ContactForces::particle_virial. Without periodic_z (a bed
+// between z walls) pairs are joined by their in-plane minimum image only (Box::minimum_image_xy).
 ContactForces contact_forces(const Box& box, const Particles& particles,
                              const std::vector<double>& mass, const InteractionParams& law,
                              HistoryMap& history, double dt, bool update_history,
-                             bool per_particle_virial = false);
+                             bool per_particle_virial = false, bool periodic_z = true);
 
 }  // namespace jampack::reference

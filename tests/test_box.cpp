@@ -71,6 +71,28 @@ BOOST_AUTO_TEST_CASE(minimum_image_is_shortest_over_all_images) {
     }
 }
 
+BOOST_AUTO_TEST_CASE(in_plane_minimum_image_is_shortest_over_the_a_b_images) {
+  // A bed between z walls: images only along a and b; d_z is never changed.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (const Box& b : test_boxes())
+    for (int i = 0; i < 500; ++i) {
+      const Eigen::Vector3d d(u(rng) * b.lx(), u(rng) * b.ly(), u(rng) * b.lz());
+      const Eigen::Vector3d m = b.minimum_image(d, /*periodic_z=*/false);
+      BOOST_TEST(m(2) == d(2));
+      const Eigen::Vector3d n = b.inverse() * (m - d);
+      BOOST_TEST(std::abs(n(2)) < 1e-12);
+      for (int a = 0; a < 2; ++a) BOOST_TEST(std::abs(n(a) - std::round(n(a))) < 1e-9);
+      double best = INFINITY;
+      for (int x = -3; x <= 3; ++x)
+        for (int y = -3; y <= 3; ++y)
+          best = std::min(best, (m + b.matrix() * Eigen::Vector3d(x, y, 0)).norm());
+      BOOST_TEST(m.norm() <= best + 1e-12);
+      // With periodic z it is the 3-D minimum image.
+      BOOST_TEST((b.minimum_image(d, true) - b.minimum_image(d)).norm() == 0.0);
+    }
+}
+
 BOOST_AUTO_TEST_CASE(perpendicular_widths_are_face_distances) {
   const Box b = Box::from_lammps(0, 10, 0, 8, 0, 6, 4, -3, 2);
   const Eigen::Vector3d w = b.perpendicular_widths();

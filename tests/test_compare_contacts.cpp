@@ -185,7 +185,7 @@ BOOST_AUTO_TEST_CASE(a_box_too_small_for_the_cutoff_is_refused_with_the_widths) 
 
 BOOST_AUTO_TEST_CASE(library_check_passes_for_the_paper_scene_and_reports_both_kernels) {
   const Scene scene = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_all0.3.toml");
-  const auto k = compare::check_contact_kernel(scene.interaction, scene.particles, scene.dt, 300, 500, 2);
+  const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, 300, 500, 2);
   BOOST_TEST(k.forces.same_contact_set);
   BOOST_TEST(k.forces.contacts_reference > 300u);
   BOOST_TEST(k.trajectory.position_error <= 1e-9);

@@ -1,0 +1,22 @@
+// Luding's frame correction for the fast pair and wall kernels (reference/frame_correction.hpp is
+// the twin's own copy, kept separate so that the gate compares two independent codes).
+#pragma once
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace jampack::fast {
+
+// Drop the spring's component along n and restore its length, when |spring . n| k > 1e-10 F_crit
+// (Luding, Granular Matter 10, 235 (2008), eq. 17; dem-model.md §1.3 step 1).
+inline void rotate_into_tangent_plane(Eigen::Vector3d& spring, const Eigen::Vector3d& n, double k,
+                                      double f_crit) {
+  const double along = spring.dot(n);
+  if (std::abs(along) * k > 1e-10 * f_crit) {
+    const double length = spring.norm();
+    spring -= along * n;
+    const double projected = spring.norm();
+    spring *= projected > 0 ? length / projected : 0.0;
+  }
+}
+
+}  // namespace jampack::fast

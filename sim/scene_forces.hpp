@@ -1,0 +1,65 @@
+// All the forces of a DEM scene on its particles, by one kernel family: pair contacts, flat
+// walls, gravity. The one interface over the reference twins (reference/contacts, reference/walls:
+// all pairs, history maps) and the fast ones (fast/contacts, fast/walls: cell + Verlet list,
+// OpenMP), used by `jampack forces`, `jampack nve` and the gate (compare/contacts_compare).
+//
+// Order of the terms, as LAMMPS applies them (pair, then fix wall/gran, then fix gravity):
+//   F_i = sum_j F_ij + F_wall,i + m_i g,   tau_i = sum_j tau_ij + tau_wall,i.
+// The pair virial holds the pair forces only (walls and gravity are external forces); the wall
+// contacts are counted and summed apart (ContactForces::n_wall_contacts, wall_force).
+// What the scene does not use costs nothing: no wall kernel without walls, no gravity loop
+// without gravity, and the pair and wall kernels are instantiated for their feature sets.
+#pragma once
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/contact_forces.hpp"
+#include "core/contact_history.hpp"
+#include "core/contact_params.hpp"
+#include "core/particles.hpp"
+
+namespace jampack::sim {
+
+struct SceneLaw {
+  InteractionParams pair;
+  WallParams walls;
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // acceleration, length/time^2
+  SceneLaw() = default;
+  SceneLaw(const InteractionParams& p) : pair(p) {}  // NOLINT: a pair law alone is a scene
+  explicit SceneLaw(const Scene& s);
+  // A bed between z walls is periodic in x and y only.
+  bool periodic_z() const { return !walls.any(); }
+  bool has_gravity() const { return gravity != Eigen::Vector3d::Zero(); }
+};
+
+class SceneForces {
+ public:
+  virtual ~SceneForces() = default;
+  // Forces, torques, contact numbers, virial and wall sums of the current state into `out`;
+  // springs advance by dt if update (every LAMMPS force call but a run's first).
+  virtual void compute(const Box& box, const Particles& p, const std::vector<double>& mass,
+                       double dt, bool update, ContactForces& out) = 0;
+  // Pair springs of the touching pairs, sorted by (id_i, id_j); wall springs sorted by id.
+  virtual std::vector<ContactHistoryRecord> history() const = 0;
+  virtual void set_history(const std::vector<ContactHistoryRecord>& h) = 0;
+  virtual std::vector<ContactHistoryRecord> wall_history() const = 0;
+  virtual void set_wall_history(const std::vector<ContactHistoryRecord>& h) = 0;
+  virtual std::string description() const = 0;
+  virtual void set_per_particle_virial(bool on) = 0;
+  // Fast kernel only (the reference keeps no list): whether the next compute rebuilds the list
+  // from the current positions (the moment to re-sort particles), the list reference positions a
+  // checkpoint records, and the number of list builds.
+  virtual bool will_rebuild_from_current(const Box&, const Particles&) const { return false; }
+  virtual std::vector<double> list_reference() const { return {}; }
+  virtual void set_list_reference(std::vector<double>) {}
+  virtual std::size_t list_builds() const { return 0; }
+};
+
+// kernel: "reference" or "fast" (InputError otherwise); skin in length units (fast only);
+// threads 0 = OpenMP's default.
+std::unique_ptr<SceneForces> make_scene_forces(const std::string& kernel, const SceneLaw& law,
+                                               double skin, int threads = 0);
+
+}  // namespace jampack::sim
