@@ -18,6 +18,7 @@
 #include "core/io/snapshot_io.hpp"
 #include "fast/contacts.hpp"
 #include "reference/contacts.hpp"
+#include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
 
 using namespace jampack;
@@ -98,6 +99,47 @@ Snapshot dense_configuration() {
   for (auto& v : s.particles.velocity) v = g(rng);
   for (auto& w : s.particles.omega) w = g(rng);
   return s;
+}
+
+// A bed between a floor (z = 0) and a ceiling (z = 6) in a box tilted in x-y, periodic in x and y
+// only, with random velocities and spins: many spheres overlap a wall. Centres at least
+// min_separation apart (in-plane minimum image), at least 0.24 from each wall.
+Snapshot wall_configuration(double min_separation = 0) {
+  Snapshot s = dense_configuration();
+  s.box = Box::from_lammps(0, 5, 0, 5.5, 0, 6, 1.2, 0, 0);
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    Eigen::Vector3d x;
+    for (bool ok = false; !ok;) {
+      x = s.box.to_cartesian(Eigen::Vector3d(u(rng), u(rng), 0.04 + 0.92 * u(rng)));
+      ok = true;
+      for (std::size_t j = 0; j < i && ok; ++j) {
+        const Eigen::Vector3d xj(s.particles.position[3 * j], s.particles.position[3 * j + 1],
+                                 s.particles.position[3 * j + 2]);
+        ok = s.box.minimum_image(x - xj, false).norm() >= min_separation;
+      }
+    }
+    for (int c = 0; c < 3; ++c) s.particles.position[3 * i + c] = x(c);
+  }
+  s.periodic = {true, true, false};
+  return s;
+}
+
+sim::SceneLaw wall_law(const InteractionParams& law, double g = 0.05) {
+  sim::SceneLaw scene(law);
+  scene.walls.lower = scene.walls.upper = true;
+  scene.walls.z_lower = 0;
+  scene.walls.z_upper = 6;
+  scene.walls.law = law;
+  scene.gravity = Eigen::Vector3d(0, 0, -g);
+  return scene;
+}
+
+// The deck lines that add the same walls and gravity in LAMMPS.
+std::string wall_deck(const std::string& coeff, double g = 0.05) {
+  return "fix w all wall/gran granular " + coeff + " zplane 0.0 6.0\n" +
+         fmt::format("fix g all gravity {} vector 0 0 -1\n", g);
 }
 
 std::map<std::int64_t, std::array<double, 6>> read_force_dump(const std::string& path) {
@@ -397,6 +439,160 @@ BOOST_AUTO_TEST_CASE(lammps_2021_negates_rolling_spring_when_a_pair_crosses_a_bo
   BOOST_TEST(std::abs(ours_at_crossing) > 1e-5);
   BOOST_TEST(std::abs(jump) < 0.25 * std::abs(ours_at_crossing));
   fs::remove_all(dir);
+}
+
+// Walls and gravity: LAMMPS fix wall/gran granular (the same coefficients as the pair) with
+// zplane 0 6 and fix gravity, boundary p p f. Step-0 forces and torques of pairs + walls + gravity
+// within 1e-10 of the largest, both kernels, every feature set.
+BOOST_DATA_TEST_CASE(step_zero_forces_with_walls_and_gravity_match_lammps, bdata::xrange(6), k) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the LAMMPS wall comparison did not run");
+    return;
+  }
+  const FeatureCase fc = feature_cases()[k];
+  const Snapshot s = wall_configuration();
+  const fs::path dir = fs::temp_directory_path() / fmt::format("jampack_lmp_wall_{}_{}", getpid(), k);
+  fs::create_directories(dir);
+  io::write_snapshot((dir / "config.data").string(), io::Format::lammps_data, s, Provenance{});
+  {
+    std::ofstream deck(dir / "in.oracle");
+    deck << "units lj\natom_style sphere\nboundary p p f\nnewton off\ncomm_modify vel yes\n"
+         << "read_data config.data\n"
+         << "pair_style granular\npair_coeff * * " << fc.pair_coeff << "\n" << wall_deck(fc.pair_coeff)
+         << "neighbor 0.3 bin\ntimestep 0.001\nfix 1 all nve/sphere\n"
+         << "dump d all custom 1 forces.dump id fx fy fz tqx tqy tqz\n"
+         << "dump_modify d format float %.17g sort id\nrun 0\n";
+  }
+  const std::string cmd =
+      fmt::format("cd '{}' && lmp -in in.oracle -log none -screen none > lmp.out 2>&1", dir.string());
+  BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "lmp failed; see " << dir / "lmp.out");
+  const auto lmp = read_force_dump((dir / "forces.dump").string());
+  BOOST_REQUIRE(lmp.size() == s.particles.size());
+  const std::vector<double> mass = sphere_masses(s.particles, 0.0);
+  for (const char* kernel : {"reference", "fast"}) {
+    auto engine = sim::make_scene_forces(kernel, wall_law(fc.law), 0.1, 2);
+    ContactForces f;
+    engine->compute(s.box, s.particles, mass, 0.001, false, f);
+    BOOST_REQUIRE(f.n_wall_contacts > 10u);
+    double scale_f = 0, scale_t = 0, worst_f = 0, worst_t = 0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      const auto& l = lmp.at(s.particles.id[i]);
+      for (int c = 0; c < 3; ++c) {
+        scale_f = std::max(scale_f, std::abs(f.force[3 * i + c]));
+        scale_t = std::max(scale_t, std::abs(f.torque[3 * i + c]));
+        worst_f = std::max(worst_f, std::abs(f.force[3 * i + c] - l[c]));
+        worst_t = std::max(worst_t, std::abs(f.torque[3 * i + c] - l[3 + c]));
+      }
+    }
+    BOOST_TEST_MESSAGE(fc.name << " (" << kernel << "): contacts " << f.n_contacts << ", wall contacts "
+                               << f.n_wall_contacts << ", max |dF|/max|F| = " << worst_f / scale_f
+                               << ", max |dtau|/max|tau| = " << (scale_t > 0 ? worst_t / scale_t : 0.0));
+    BOOST_TEST(worst_f <= 1e-10 * scale_f);
+    BOOST_TEST(worst_t <= 1e-10 * std::max(scale_t, 1e-300));
+  }
+  fs::remove_all(dir);
+}
+
+// 1000 steps between the walls under gravity: the final state against LAMMPS within 1e-9 (the
+// argument of the periodic trajectory test above). pair_set and wall_set index feature_cases().
+void wall_trajectory_matches_lammps(int pair_set, int wall_set) {
+  const FeatureCase fc = feature_cases()[pair_set], wc = feature_cases()[wall_set];
+  const int k = 10 * pair_set + wall_set;
+  // Centres 0.6 apart: overlaps below 0.36 at the start (the all-overlapping step-0 bed would
+  // launch spheres through the walls).
+  Snapshot s = wall_configuration(0.6);
+  for (auto& r : s.particles.radius) r *= 0.8;
+  const fs::path dir = fs::temp_directory_path() / fmt::format("jampack_lmp_wtraj_{}_{}", getpid(), k);
+  fs::create_directories(dir);
+  io::write_snapshot((dir / "config.data").string(), io::Format::lammps_data, s, Provenance{});
+  const double dt = 0.005;
+  const int steps = 1000;
+  const double g = 0.05;
+  {
+    std::ofstream deck(dir / "in.traj");
+    deck << "units lj\natom_style sphere\nboundary p p f\nnewton off\ncomm_modify vel yes\n"
+         << "read_data config.data\n"
+         << "pair_style granular\npair_coeff * * " << fc.pair_coeff << "\n" << wall_deck(wc.pair_coeff, g)
+         << "neighbor 0.3 bin\nneigh_modify delay 0 every 1 check yes\n"
+         << "timestep " << dt << "\nfix 1 all nve/sphere\n"
+         << "dump d all custom " << steps << " final.dump id xu yu zu vx vy vz omegax omegay omegaz\n"
+         << "dump_modify d format float %.17g sort id\nrun " << steps << "\n";
+  }
+  const std::string cmd =
+      fmt::format("cd '{}' && lmp -in in.traj -log none -screen none > lmp.out 2>&1", dir.string());
+  BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "lmp failed; see " << dir / "lmp.out");
+  std::ifstream in(dir / "final.dump");
+  std::string line;
+  std::map<std::int64_t, std::array<double, 9>> lmp;
+  bool atoms = false;
+  int frame = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) ++frame, atoms = false;
+    if (line.rfind("ITEM: ATOMS", 0) == 0) { atoms = true; continue; }
+    if (!atoms || frame != 2) continue;
+    std::istringstream ss(line);
+    std::int64_t id;
+    std::array<double, 9> v;
+    ss >> id;
+    for (auto& x : v) ss >> x;
+    if (ss) lmp[id] = v;
+  }
+  BOOST_REQUIRE(lmp.size() == s.particles.size());
+  const std::vector<double> mass = sphere_masses(s.particles, 0.0);
+  for (const char* kernel : {"reference", "fast"}) {
+    sim::SceneLaw scene = wall_law(fc.law, g);
+    scene.walls.law = wc.law;
+    auto engine = sim::make_scene_forces(kernel, scene, 0.1, 2);
+    Particles p = s.particles;
+    ContactForces f;
+    bool update = false;
+    auto forces = [&](Particles& q) {
+      engine->compute(s.box, q, mass, dt, update, f);
+      q.force = f.force;
+      q.torque = f.torque;
+    };
+    forces(p);
+    update = true;
+    std::size_t most_on_walls = 0;
+    for (int step = 0; step < steps; ++step) {
+      sim::velocity_verlet_step(p, mass, dt, forces);
+      most_on_walls = std::max(most_on_walls, f.n_wall_contacts);
+    }
+    double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const auto& l = lmp.at(p.id[i]);
+      for (int c = 0; c < 3; ++c) {
+        dx = std::max(dx, std::abs(p.position[3 * i + c] - l[c]));
+        dv = std::max(dv, std::abs(p.velocity[3 * i + c] - l[3 + c]));
+        dw = std::max(dw, std::abs(p.omega[3 * i + c] - l[6 + c]));
+        vmax = std::max(vmax, std::abs(l[3 + c]));
+        wmax = std::max(wmax, std::abs(l[6 + c]));
+        moved = std::max(moved, std::abs(p.position[3 * i + c] - s.particles.position[3 * i + c]));
+      }
+    }
+    BOOST_TEST_MESSAGE(fc.name << ", walls " << wc.name << " (" << kernel << "), 1000 steps with walls and gravity: max |dx| = "
+                       << dx << " (largest displacement " << moved << "), max |dv|/max|v| = " << dv / vmax
+                       << ", max |dw|/max|w| = " << (wmax > 0 ? dw / wmax : 0.0)
+                       << ", most wall contacts " << most_on_walls);
+    BOOST_TEST(moved > 0.05);
+    BOOST_TEST(most_on_walls > 5u);
+    BOOST_TEST(dx <= 1e-9);
+    BOOST_TEST(dv <= 1e-9 * vmax);
+    BOOST_TEST(dw <= 1e-9 * std::max(wmax, 1e-300));
+  }
+  fs::remove_all(dir);
+}
+
+// Sets 0, 1, 5 on pairs and walls alike; and rolling + twisting (sds) springs on the walls, which
+// LAMMPS keeps per particle (no boundary crossing negates them), under sliding pairs.
+BOOST_DATA_TEST_CASE(thousand_steps_between_walls_under_gravity_match_lammps,
+                     bdata::make({0, 1, 5, 13}), k) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the LAMMPS wall trajectory did not run");
+    return;
+  }
+  if (k < 10) wall_trajectory_matches_lammps(k, k);
+  else wall_trajectory_matches_lammps(k / 10, k % 10);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

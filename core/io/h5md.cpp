@@ -145,22 +145,31 @@ void plain_dataset(const Writer& w, hid_t parent, const char* name, hid_t file_t
   w.check(H5Dwrite(d.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), path);
 }
 
+// /jampack/wall_history: the flat-wall springs, particle [P] int64 (ids), tangential [P][3],
+// rolling [P][3], twisting [P].
+constexpr const char* wall_history_path = "/jampack/wall_history";
+
 void write_contact_history(const Writer& w, hid_t jampack_group,
-                           const std::vector<ContactHistoryRecord>& h) {
-  GroupHandle g = w.group(jampack_group, "contact_history", history_path);
+                           const std::vector<ContactHistoryRecord>& h, bool walls = false) {
+  GroupHandle g = walls ? w.group(jampack_group, "wall_history", wall_history_path)
+                        : w.group(jampack_group, "contact_history", history_path);
   const hsize_t n = h.size();
-  std::vector<std::int64_t> pairs(2 * n);
+  std::vector<std::int64_t> pairs(2 * n), particle(n);
   std::vector<double> xi(3 * n), roll(3 * n), twist(n);
   for (hsize_t k = 0; k < n; ++k) {
     pairs[2 * k] = h[k].id_i;
     pairs[2 * k + 1] = h[k].id_j;
+    particle[k] = h[k].id_i;
     for (int c = 0; c < 3; ++c) {
       xi[3 * k + c] = h[k].xi[c];
       roll[3 * k + c] = h[k].xi_roll[c];
     }
     twist[k] = h[k].xi_twist;
   }
-  plain_dataset(w, g.get(), "pairs", H5T_STD_I64LE, H5T_NATIVE_INT64, {n, 2}, pairs.data());
+  if (walls)
+    plain_dataset(w, g.get(), "particle", H5T_STD_I64LE, H5T_NATIVE_INT64, {n}, particle.data());
+  else
+    plain_dataset(w, g.get(), "pairs", H5T_STD_I64LE, H5T_NATIVE_INT64, {n, 2}, pairs.data());
   plain_dataset(w, g.get(), "tangential", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, xi.data());
   plain_dataset(w, g.get(), "rolling", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, roll.data());
   plain_dataset(w, g.get(), "twisting", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, twist.data());
@@ -231,6 +240,7 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
   if (!provenance.extra.empty())
     w.string_attribute(jampack.get(), "extra", provenance.extra, false, "/jampack");
   if (!s.contact_history.empty()) write_contact_history(w, jampack.get(), s.contact_history);
+  if (!s.wall_history.empty()) write_contact_history(w, jampack.get(), s.wall_history, true);
   if (!s.list_reference_position.empty()) {
     GroupHandle g = w.group(jampack.get(), "neighbour_list", "/jampack/neighbour_list");
     const hsize_t n_ref = s.list_reference_position.size() / 3;
@@ -542,12 +552,16 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
     if (!a.valid() || H5Aread(a.get(), H5T_NATIVE_DOUBLE, &s.list_skin) < 0 || !(s.list_skin > 0))
       r.fail("/jampack/neighbour_list@skin", "expected a positive number");
   }
-  if (r.exists(history_path)) {
-    std::vector<std::int64_t> pairs;
+  // The pair springs (pairs [P][2], id_i < id_j) and the wall springs (particle [P]).
+  for (const bool walls : {false, true}) {
+    const std::string base = walls ? wall_history_path : history_path;
+    if (!r.exists(base)) continue;
+    std::vector<std::int64_t> ids;
     std::vector<double> xi, roll, twist;
-    const std::string base = history_path;
-    const auto pd = r.read(base + "/pairs", -1, H5T_NATIVE_INT64, pairs);
-    if (pd.size() != 2 || pd[1] != 2) r.fail(base + "/pairs", fmt::format("expected [P][2], found {}", shape(pd)));
+    const std::string id_set = base + (walls ? "/particle" : "/pairs");
+    const auto pd = r.read(id_set, -1, H5T_NATIVE_INT64, ids);
+    if (walls ? pd.size() != 1 : (pd.size() != 2 || pd[1] != 2))
+      r.fail(id_set, fmt::format("expected {}, found {}", walls ? "[P]" : "[P][2]", shape(pd)));
     const hsize_t P = pd[0];
     const auto xd = r.read(base + "/tangential", -1, H5T_NATIVE_DOUBLE, xi);
     const auto rd = r.read(base + "/rolling", -1, H5T_NATIVE_DOUBLE, roll);
@@ -555,12 +569,13 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
     if (xd != std::vector<hsize_t>{P, 3}) r.fail(base + "/tangential", fmt::format("expected [{}][3], found {}", P, shape(xd)));
     if (rd != std::vector<hsize_t>{P, 3}) r.fail(base + "/rolling", fmt::format("expected [{}][3], found {}", P, shape(rd)));
     if (td != std::vector<hsize_t>{P}) r.fail(base + "/twisting", fmt::format("expected [{}], found {}", P, shape(td)));
-    s.contact_history.resize(P);
+    auto& records = walls ? s.wall_history : s.contact_history;
+    records.resize(P);
     for (hsize_t k = 0; k < P; ++k) {
-      auto& c = s.contact_history[k];
-      c.id_i = pairs[2 * k];
-      c.id_j = pairs[2 * k + 1];
-      if (!(c.id_i < c.id_j)) r.fail(base + "/pairs", fmt::format("row {}: expected id_i < id_j, found {} {}", k, c.id_i, c.id_j));
+      auto& c = records[k];
+      c.id_i = walls ? ids[k] : ids[2 * k];
+      c.id_j = walls ? 0 : ids[2 * k + 1];
+      if (!walls && !(c.id_i < c.id_j)) r.fail(id_set, fmt::format("row {}: expected id_i < id_j, found {} {}", k, c.id_i, c.id_j));
       for (int a = 0; a < 3; ++a) {
         c.xi[a] = xi[3 * k + a];
         c.xi_roll[a] = roll[3 * k + a];
