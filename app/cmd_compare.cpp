@@ -167,13 +167,28 @@ void run_contacts_gate(const CompareContactsArgs& a) {
                  c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
                  c.virial_error, c.seconds_reference, c.seconds_fast, verdict(ok));
     }
+  fmt::print("the same between a floor and a ceiling, frictional walls, gravity ({}):\n",
+             "200 spheres, phi 0.55, tilt 0.3, periodic in x and y only");
+  for (const auto& named : compare::standard_laws()) {
+    const compare::DenseConfigSpec spec = compare::wall_config();
+    const Snapshot s = compare::dense_random_spheres(spec);
+    const auto mass = sphere_masses(s.particles, spec.density);
+    const auto c = compare::compare_contact_forces(s, mass, compare::wall_scene(named.law, s, true), a.threads);
+    const bool ok = c.same_contact_set && c.wall_contacts_reference > 0 && c.force_error <= 1e-12 &&
+                    c.torque_error <= 1e-12 && c.virial_error <= 1e-12;
+    fmt::print("  {:<38} contacts {:>4} wall contacts {:>3} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  {}\n",
+               named.name, c.contacts_reference, c.wall_contacts_reference,
+               c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
+               c.virial_error, verdict(ok));
+  }
   fmt::print("trajectories (positions / diameter, velocities and spins / their largest value; "
              "tolerance 1e-9):\n");
   auto trajectory = [&](const std::string& what, const compare::DenseConfigSpec& spec,
-                        const InteractionParams& law, long steps) {
+                        const InteractionParams& law, long steps, bool walls = false) {
     const Snapshot s = compare::dense_random_spheres(spec);
     const auto mass = sphere_masses(s.particles, spec.density);
-    const auto t = compare::compare_trajectories(s, mass, law, 0.02, steps, 0.1, a.threads, 0);
+    const sim::SceneLaw scene = walls ? compare::wall_scene(law, s, true) : sim::SceneLaw(law);
+    const auto t = compare::compare_trajectories(s, mass, scene, 0.02, steps, 0.1, a.threads, 0);
     const bool ok = t.same_contact_sets && t.position_error <= 1e-9 && t.velocity_error <= 1e-9 &&
                     t.omega_error <= 1e-9 && t.history_error <= 1e-9;
     fmt::print("  {:<58} {:>6} steps {:>4} list builds |dx| {:8.2g} |dv| {:8.2g} |dw| {:8.2g} "
@@ -185,6 +200,8 @@ void run_contacts_gate(const CompareContactsArgs& a) {
     trajectory("hot flow, " + named.name, compare::hot_flow_spec(), named.law, a.steps);
   trajectory("damped relaxation, " + compare::standard_laws().back().name, compare::relaxation_spec(),
              compare::standard_laws().back().law, 10000);
+  trajectory("walls + gravity, " + compare::standard_laws().back().name, compare::wall_config(),
+             compare::standard_laws().back().law, a.steps, true);
   if (failures)
     throw CheckFailed(fmt::format("{} contact comparison(s) exceeded their tolerance", failures));
   fmt::print("all contact comparisons within tolerance\n");
@@ -229,7 +246,8 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
       "Contact forces: fast (cell + Verlet list) against reference (all pairs). Without --case,\n"
       "every feature set on dense random overlapping spheres (phi 0.55 and 0.70, large tilts,\n"
       "polydisperse, particles across the boundaries): contact sets identical, forces, torques,\n"
-      "virial within 1e-12; trajectories within 1e-9. With --case, the check that `jampack nve`\n"
+      "virial within 1e-12; trajectories within 1e-9; the same for a bed between flat walls\n"
+      "under gravity. With --case, the check that `jampack nve`\n"
       "runs on a 300-sphere sample of that scene. Exit 5 if anything disagrees.");
   contacts->add_option("--case", cargs->case_file, "check this scene only")->check(CLI::ExistingFile);
   contacts->add_option("--dt-sweep", cargs->dt_sweep,

@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "compare/contacts_compare.hpp"
+#include "core/io/snapshot_io.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -336,6 +339,78 @@ BOOST_AUTO_TEST_CASE(nve_refuses_an_unstable_dt_and_stops_a_blow_up) {
   BOOST_TEST(blow.status == 3);
   BOOST_TEST(blow.output.find("blow-up at step") != std::string::npos);
   BOOST_TEST(!std::filesystem::exists(tmp / "y.h5"));
+}
+
+// A bed between a floor and a ceiling under gravity: nve continues bit for bit across a restart
+// (wall springs included), forces account for walls and gravity, and a sphere outside the walls
+// is refused naming the input.
+BOOST_AUTO_TEST_CASE(nve_between_walls_under_gravity_restarts_bit_for_bit) {
+  TempDir tmp;
+  jampack::compare::DenseConfigSpec spec = jampack::compare::wall_config();
+  spec.n = 300;
+  const jampack::Snapshot bed = jampack::compare::dense_random_spheres(spec);
+  jampack::io::write_snapshot(tmp / "bed.data", jampack::io::Format::lammps_data, bed, jampack::Provenance{});
+  {
+    std::ofstream c(tmp / "bed.toml");
+    c.precision(17);
+    c << "[interaction]\nkn = 1.0\ngamma_n = 0.5\ntangential = \"linear_history\"\nkt = 0.2857142857142857\n"
+         "xgamma_t = 0.5\nmu_s = 0.3\nrolling = \"sds\"\nk_roll = 0.2857142857142857\ngamma_roll = 0.125\n"
+         "mu_roll = 0.3\n[particles]\ndensity = 1.909859317102744\n[run]\ndt = 0.02\n[walls]\nzlo = "
+      << bed.box.zlo() << "\nzhi = " << bed.box.zhi() << "\n[gravity]\nacceleration = [0.0, 0.0, -0.05]\n";
+  }
+  const std::string base = "nve " + (tmp / "bed.data") + " --case " + (tmp / "bed.toml") + " --max-overlap 0.9";
+  const Result whole = run(base + " --steps 40 --threads 2 -o " + (tmp / "whole.h5"));
+  BOOST_TEST_MESSAGE(whole.output);
+  BOOST_REQUIRE(whole.status == 0);
+  BOOST_TEST(whole.output.find("wall contacts") != std::string::npos);
+  BOOST_TEST(whole.output.find("contact-kernel check") != std::string::npos);
+  BOOST_REQUIRE(run(base + " --steps 15 --no-check --threads 1 -o " + (tmp / "half.h5")).status == 0);
+  BOOST_REQUIRE(run("nve " + (tmp / "half.h5") + " --case " + (tmp / "bed.toml") + " --max-overlap 0.9" +
+                    " --steps 25 --no-check --threads 2 -o " + (tmp / "rest.h5")).status == 0);
+  for (const char* d : {"particles/all/position/value", "particles/all/velocity/value",
+                        "particles/all/omega/value", "particles/all/force/value",
+                        "particles/all/torque/value", "jampack/contact_history/pairs",
+                        "jampack/contact_history/rolling", "jampack/wall_history/particle",
+                        "jampack/wall_history/tangential", "jampack/wall_history/rolling"}) {
+    BOOST_TEST_INFO(d);
+    const auto a = h5_values(tmp / "whole.h5", d), b = h5_values(tmp / "rest.h5", d);
+    BOOST_TEST(a.size() > 0u);
+    BOOST_TEST(a == b);
+  }
+  // Pair forces cancel in the sum over particles: sum F = (wall force) + M g, component by
+  // component; the walls' share is reported in the # lines.
+  const Result f = run("forces " + (tmp / "bed.data") + " --case " + (tmp / "bed.toml") + " --kernel fast -o " +
+                       (tmp / "f.csv"));
+  BOOST_REQUIRE(f.status == 0);
+  const Table t = read_csv(tmp / "f.csv");
+  double wall[3] = {0, 0, 0}, sum[3] = {0, 0, 0}, largest = 0;
+  for (const auto& c : t.comments)
+    if (auto at = c.find("total wall force "); at != std::string::npos) {
+      std::istringstream in(c.substr(at + 17));
+      in >> wall[0] >> wall[1] >> wall[2];
+    }
+  BOOST_TEST(wall[2] != 0.0);
+  for (const auto& row : t.rows)
+    for (int c = 0; c < 3; ++c) {
+      sum[c] += row[1 + c];
+      largest = std::max(largest, std::abs(row[1 + c]));
+    }
+  double M = 0;
+  const auto mass = jampack::sphere_masses(bed.particles, spec.density);
+  for (double m : mass) M += m;
+  BOOST_TEST(std::abs(sum[0] - wall[0]) < 1e-12 * largest * t.rows.size());
+  BOOST_TEST(std::abs(sum[1] - wall[1]) < 1e-12 * largest * t.rows.size());
+  BOOST_TEST(std::abs(sum[2] - (wall[2] - 0.05 * M)) < 1e-12 * largest * t.rows.size());
+  // A floor above some centres: refused, naming the input and the walls.
+  {
+    std::ofstream c(tmp / "high.toml");
+    c << "[interaction]\nkn = 1.0\n[run]\ndt = 0.02\n[walls]\nzlo = 2.0\n";
+  }
+  const Result high = run("forces " + (tmp / "bed.data") + " --case " + (tmp / "high.toml") + " -o " + (tmp / "h.csv"));
+  BOOST_TEST(high.status == 2);
+  BOOST_TEST(high.output.find("is not between the walls") != std::string::npos);
+  BOOST_TEST(high.output.find("bed.data") != std::string::npos);
+  BOOST_TEST(!fs::exists(tmp / "h.csv"));
 }
 
 BOOST_AUTO_TEST_CASE(compare_contacts_checks_a_scene) {

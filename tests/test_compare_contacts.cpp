@@ -10,7 +10,9 @@
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
 #include "fast/contacts.hpp"
+#include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
+#include <tuple>
 
 using namespace jampack;
 namespace bdata = boost::unit_test::data;
@@ -165,6 +167,75 @@ BOOST_AUTO_TEST_CASE(a_run_continued_from_a_checkpoint_is_bitwise_the_uninterrup
   BOOST_TEST(same);
 }
 
+// compare::wall_config(): a bed between a floor and a ceiling (z not periodic, tilted in every
+// plane), frictional walls with the pair law or frictionless walls, gravity.
+BOOST_DATA_TEST_CASE(one_evaluation_with_walls_and_gravity_agrees_for_every_feature_set,
+                     bdata::xrange(static_cast<int>(compare::standard_laws().size())) * bdata::xrange(2),
+                     law_index, frictional) {
+  const auto named = compare::standard_laws()[law_index];
+  const Snapshot s = compare::dense_random_spheres(compare::wall_config());
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const auto c = compare::compare_contact_forces(s, mass, compare::wall_scene(named.law, s, frictional), 2);
+  BOOST_TEST_INFO(named.name << (frictional ? ", frictional walls" : ", frictionless walls"));
+  BOOST_TEST(c.contacts_reference > s.particles.size());
+  BOOST_TEST(c.wall_contacts_reference > 10u);
+  BOOST_TEST(c.same_contact_set);
+  BOOST_TEST(c.force_error <= 1e-12);
+  BOOST_TEST(c.torque_error <= 1e-12);
+  BOOST_TEST(c.virial_error <= 1e-12);
+  BOOST_TEST(c.particle_virial_error <= 1e-12);
+}
+
+// A hot bed between walls under gravity, every feature set, 1000 steps; and re-ordering every
+// 37 steps (the wall springs must follow the particles by id too).
+BOOST_DATA_TEST_CASE(thousand_steps_between_walls_agree_for_every_feature_set,
+                     bdata::xrange(static_cast<int>(compare::standard_laws().size())), law_index) {
+  const auto named = compare::standard_laws()[law_index];
+  const Snapshot s = compare::dense_random_spheres(compare::wall_config());
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const auto t = compare::compare_trajectories(s, mass, compare::wall_scene(named.law, s, true), 0.02,
+                                               1000, 0.1, 2, law_index % 2 ? 37 : 0);
+  BOOST_TEST_INFO(named.name);
+  BOOST_TEST(t.same_contact_sets);
+  BOOST_TEST(t.list_builds > 5);
+  BOOST_TEST(t.position_error <= 1e-9);
+  BOOST_TEST(t.velocity_error <= 1e-9);
+  BOOST_TEST(t.omega_error <= 1e-9);
+  BOOST_TEST(t.history_error <= 1e-9);
+}
+
+BOOST_AUTO_TEST_CASE(one_and_two_threads_are_bitwise_identical_between_walls) {
+  compare::DenseConfigSpec spec = compare::wall_config();
+  spec.n = 3000;
+  const Snapshot s = compare::dense_random_spheres(spec);
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const sim::SceneLaw law = compare::wall_scene(compare::standard_laws().back().law, s, true);
+  auto run = [&](int threads) {
+    Particles p = s.particles;
+    auto engine = sim::make_scene_forces("fast", law, 0.1, threads);
+    ContactForces f;
+    bool update = false;
+    auto forces = [&](Particles& q) {
+      engine->compute(s.box, q, mass, 0.02, update, f);
+      q.force = f.force;
+      q.torque = f.torque;
+    };
+    forces(p);
+    update = true;
+    for (int step = 0; step < 300; ++step) sim::velocity_verlet_step(p, mass, 0.02, forces);
+    BOOST_TEST(f.n_wall_contacts > 0u);
+    return std::make_tuple(p, f.virial, f.wall_force, engine->wall_history().size());
+  };
+  const auto [p1, w1, fw1, h1] = run(1);
+  const auto [p2, w2, fw2, h2] = run(2);
+  BOOST_TEST(p1.position == p2.position);
+  BOOST_TEST(p1.velocity == p2.velocity);
+  BOOST_TEST(p1.omega == p2.omega);
+  BOOST_TEST((w1 == w2));
+  BOOST_TEST((fw1 == fw2));
+  BOOST_TEST(h1 == h2);
+}
+
 BOOST_AUTO_TEST_CASE(a_box_too_small_for_the_cutoff_is_refused_with_the_widths) {
   compare::DenseConfigSpec spec;
   spec.n = 8;
@@ -191,6 +262,21 @@ BOOST_AUTO_TEST_CASE(library_check_passes_for_the_paper_scene_and_reports_both_k
   BOOST_TEST(k.trajectory.position_error <= 1e-9);
   BOOST_TEST(k.trajectory.seconds_fast > 0);
   BOOST_TEST(k.trajectory.seconds_reference > 0);
+}
+
+BOOST_AUTO_TEST_CASE(library_check_with_walls_and_gravity_runs_on_a_bed_sample) {
+  Scene scene = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_all0.3.toml");
+  scene.walls.lower = true;
+  scene.walls.z_lower = -3;
+  scene.walls.law = scene.interaction;
+  scene.walls.law.tangential = Tangential::none;  // the paper's frictionless floor
+  scene.walls.law.rolling = Rolling::none;
+  scene.walls.law.twisting = Twisting::none;
+  scene.gravity[2] = -1e-3;
+  const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, 300, 300, 2);
+  BOOST_TEST(k.forces.same_contact_set);
+  BOOST_TEST(k.forces.wall_contacts_reference > 10u);  // the sample has its own walls
+  BOOST_TEST(k.trajectory.position_error <= 1e-9);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

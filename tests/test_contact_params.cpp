@@ -127,4 +127,50 @@ BOOST_AUTO_TEST_CASE(bad_case_files_name_file_table_key_and_expectation) {
   BOOST_TEST(m.find("mu_s missing") != std::string::npos);
 }
 
+BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_pair_law) {
+  const Scene p = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/pour_mus0.3_floor.toml");
+  BOOST_TEST(p.walls.lower);
+  BOOST_TEST(!p.walls.upper);
+  BOOST_TEST(p.walls.z_lower == 0.0);
+  BOOST_TEST(p.gravity[2] == -1e-7);
+  BOOST_TEST(p.has_gravity());
+  // The floor is frictionless; the rest of its law is [interaction]'s.
+  BOOST_TEST((p.walls.law.tangential == Tangential::none));
+  BOOST_TEST((p.interaction.tangential == Tangential::linear_history));
+  BOOST_TEST(p.walls.law.kn == p.interaction.kn);
+  BOOST_TEST(p.walls.law.gamma_n == 0.5);
+  const Scene j = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_mus0.3.toml");
+  BOOST_TEST(!j.walls.any());
+  BOOST_TEST(!j.has_gravity());
+  // A ceiling with its own stiffness and friction.
+  const std::string base = good_interaction + "tangential = \"linear_history\"\nkt = 0.2\nmu_s = 0.3\n[run]\ndt = 0.03\n";
+  BOOST_TEST(message_of(base + "[walls]\nzlo = -1\nzhi = 9\nkn = 2.0\nmu_s = 0.5\n") == "no error");
+  BOOST_TEST(message_of(base + "[walls]\nzlo = 1\nzhi = 1\n").find("[walls] zhi = 1 is not above zlo = 1") !=
+             std::string::npos);
+  BOOST_TEST(message_of(base + "[walls]\nkn = 2\n").find("zlo missing") != std::string::npos);
+  BOOST_TEST(message_of(base + "[walls]\nzlo = 0\nmus = 0.5\n").find("[walls] mus is not a known key") !=
+             std::string::npos);
+  BOOST_TEST(message_of(base + "[walls]\nzlo = 0\ndamping = \"tsuji\"\n").find("[walls] damping") !=
+             std::string::npos);
+  BOOST_TEST(message_of(base + "[gravity]\nacceleration = [0, 0]\n").find("[gravity] acceleration") !=
+             std::string::npos);
+  BOOST_TEST(message_of(base + "[gravity]\nacceleration = [0, 0, nan]\n").find("component 2") !=
+             std::string::npos);
+  BOOST_TEST(message_of(base + "[gravity]\ng = [0, 0, -1]\n").find("[gravity] acceleration missing") !=
+             std::string::npos);
+  BOOST_TEST(message_of(base + "[wall]\nzlo = 0\n").find("unknown table [wall]") != std::string::npos);
+  // The wall modes are stiffer for rolling (5 k_roll / 2m against 5 k_roll / 4m between spheres):
+  // a dt stable between spheres can be unstable against the wall.
+  InteractionParams r;
+  r.rolling = Rolling::sds;
+  r.k_roll = 10.0;
+  BOOST_TEST(stability_limit(r, 1.0, 0.5).dt_max == 2 / std::sqrt(12.5), boost::test_tools::tolerance(1e-14));
+  BOOST_TEST(wall_stability_limit(r, 1.0, 0.5).dt_max == 2 / std::sqrt(25.0), boost::test_tools::tolerance(1e-14));
+  BOOST_TEST(wall_stability_limit(r, 1.0, 0.5).mode == "wall rolling");
+  const std::string roll = good_interaction + "rolling = \"sds\"\nk_roll = 10.0\nmu_roll = 0.1\n[run]\ndt = 0.5\n";
+  BOOST_TEST(message_of(roll) == "no error");
+  const std::string m = message_of(roll + "[walls]\nzlo = 0\n");
+  BOOST_TEST(m.find("stability limit 0.4 of the wall rolling mode") != std::string::npos);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
