@@ -15,8 +15,9 @@ int main(int argc, char** argv) {
       "Reads LAMMPS dumps and data files, H5MD and extended XYZ; computes the static structure\n"
       "factor S(q) on the reciprocal lattice of the (triclinic, periodic) box, with a direct-sum\n"
       "reference and a non-uniform FFT that honours a stated absolute error; and runs the\n"
-      "granular contact law of LAMMPS pair_style granular (Hooke, sliding, rolling, twisting)\n"
-      "with an all-pairs reference and a cell/Verlet-list kernel checked against it (nve, forces).\n"
+      "granular contact law of LAMMPS pair_style granular (Hooke, sliding, rolling, twisting),\n"
+      "with flat z walls (fix wall/gran) and gravity, by an all-pairs reference and a\n"
+      "cell/Verlet-list kernel checked against it (nve, forces, compare contacts).\n"
       "Lengths, times and forces are in the input's units; wavenumbers q in inverse input length.",
       "jampack"};
   app.require_subcommand(1);
