@@ -22,6 +22,32 @@ inline void store3(double* a, std::size_t i, const Vec& v) {
   a[3 * i + 2] = v(2);
 }
 
+// What each slab sums apart (virial, contact count, largest overlap), and the two parity phases
+// that run the slabs: slabs of one parity write disjoint particles, so they run in parallel; the
+// per-slab sums are then added in slab order, the same for any thread count.
+struct SlabSums {
+  explicit SlabSums(int K) : virial(K, Eigen::Matrix3d::Zero()), contacts(K, 0), overlap(K, 0.0) {}
+  std::vector<Eigen::Matrix3d> virial;
+  std::vector<std::size_t> contacts;
+  std::vector<double> overlap;
+  void add_to(ContactForces& out) const {
+    for (std::size_t k = 0; k < virial.size(); ++k) {
+      out.virial += virial[k];
+      out.n_contacts += contacts[k];
+      out.max_overlap_ratio = std::max(out.max_overlap_ratio, overlap[k]);
+    }
+  }
+};
+
+template <class Slab>
+void run_parity_phases(int K, int threads, Slab&& slab) {
+  for (int parity = 0; parity < 2; ++parity) {
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+    for (int k = parity; k < K; k += 2) slab(k);
+    if (K == 1) break;
+  }
+}
+
 int resolved_threads(int threads) { return threads > 0 ? threads : omp_get_max_threads(); }
 
 }  // namespace
@@ -134,7 +160,14 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   int nc[3];
   for (int a = 0; a < 2; ++a) nc[a] = std::max(2, static_cast<int>(std::floor(widths(a) / r_list)));
   nc[2] = periodic_z_ ? std::max(2, static_cast<int>(std::floor(widths(2) / r_list)))
-                      : std::max(1, static_cast<int>(std::floor(s_z_span * widths(2) / r_list)));
+                      : std::max(1, static_cast<int>(std::min(
+                                        1e9, std::floor(s_z_span * widths(2) / r_list))));
+  if (!periodic_z_) {
+    // A sphere thrown far above an open bed must not make a cell grid of its height: at most
+    // about 4 cells per particle (thicker layers stay correct, cells only need >= r_list).
+    const double per_layer = static_cast<double>(nc[0]) * nc[1];
+    nc[2] = std::max(1, std::min(nc[2], static_cast<int>((4.0 * n + 64) / per_layer) + 1));
+  }
   const std::size_t n_cells = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
 
   // Wrapped fractional coordinates s and the integer offsets m with H^-1 (x - origin) = s + m
@@ -340,9 +373,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   int* Z_out = out.contacts.data();
   double* PV = per_particle_virial_ ? out.particle_virial.data() : nullptr;
   const int K = static_cast<int>(slab_begin_.size()) - 1;
-  std::vector<Eigen::Matrix3d> slab_virial(K, Eigen::Matrix3d::Zero());
-  std::vector<std::size_t> slab_contacts(K, 0);
-  std::vector<double> slab_overlap(K, 0.0);
+  SlabSums sums(K);
   const InteractionParams& law = law_;
 
   auto slab = [&](int k) {
@@ -489,22 +520,14 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       ++contacts;
       overlap = std::max(overlap, delta / std::min(Ri, Rj));
     }
-    slab_virial[k] = virial;
-    slab_contacts[k] = contacts;
-    slab_overlap[k] = overlap;
+    sums.virial[k] = virial;
+    sums.contacts[k] = contacts;
+    sums.overlap[k] = overlap;
   };
-
-  for (int parity = 0; parity < 2; ++parity) {
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-    for (int k = parity; k < K; k += 2) slab(k);
-    if (K == 1) break;
-  }
-  for (int k = 0; k < K; ++k) {
-    out.virial += slab_virial[k];
-    out.n_contacts += slab_contacts[k];
-    out.max_overlap_ratio = std::max(out.max_overlap_ratio, slab_overlap[k]);
-  }
+  run_parity_phases(K, threads_, slab);
+  sums.add_to(out);
 }
+
 
 void ContactKernel::compute(const Box& box, const Particles& p, const std::vector<double>& mass,
                             double dt, bool update_history, ContactForces& out) {
@@ -537,7 +560,8 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   // The one runtime -> compile-time dispatch on the feature set.
   auto with_twist = [&]<Tangential T, bool Rl>() {
     switch (law_.twisting) {
-      case Twisting::none: return pair_forces<T, Rl, Twisting::none>(box, p, mass, dt, update_history, out);
+      case Twisting::none:
+        return pair_forces<T, Rl, Twisting::none>(box, p, mass, dt, update_history, out);
       case Twisting::sds: return pair_forces<T, Rl, Twisting::sds>(box, p, mass, dt, update_history, out);
       case Twisting::marshall: return pair_forces<T, Rl, Twisting::marshall>(box, p, mass, dt, update_history, out);
     }

@@ -204,6 +204,20 @@ BOOST_DATA_TEST_CASE(thousand_steps_between_walls_agree_for_every_feature_set,
   BOOST_TEST(t.history_error <= 1e-9);
 }
 
+// An open bed (floor only) with one sphere thrown 1e6 diameters up: the cell layers span the
+// particles' z range, capped at a few cells per particle, so the list stays small and correct.
+BOOST_AUTO_TEST_CASE(a_sphere_far_above_an_open_bed_keeps_the_cell_grid_small) {
+  Snapshot s = compare::dense_random_spheres(compare::wall_config());
+  s.particles.position[3 * 7 + 2] = 1e6;
+  const auto mass = sphere_masses(s.particles, 1.0);
+  sim::SceneLaw law = compare::wall_scene(compare::standard_laws()[4].law, s, true);
+  law.walls.upper = false;
+  const auto c = compare::compare_contact_forces(s, mass, law, 2);
+  BOOST_TEST(c.same_contact_set);
+  BOOST_TEST(c.force_error <= 1e-12);
+  BOOST_TEST(c.contacts_reference > s.particles.size());
+}
+
 BOOST_AUTO_TEST_CASE(one_and_two_threads_are_bitwise_identical_between_walls) {
   compare::DenseConfigSpec spec = compare::wall_config();
   spec.n = 3000;

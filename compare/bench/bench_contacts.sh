@@ -4,6 +4,7 @@
 #
 #   bash compare/bench/bench_contacts.sh [BUILD_DIR] [WORK_DIR]   (defaults: build, /tmp/jampack_bench_contacts)
 #   REPS="2 4 6" REPEATS=3 bash compare/bench/bench_contacts.sh     (rep 2, 4, 6: N = 32k, 256k, 864k)
+#   WORKERS="2" FEATURES="all0.3" ...                                 (only 2 threads / 2 ranks; one law)
 #
 # Input: the LAMMPS-jammed packing cases/packings/jam_N4000_mus0.3.data.gz (phi = 0.584) replicated
 # rep^3 times; 2000 steps of velocity Verlet (fix nve/sphere), dt 0.03, neighbour skin 0.3 for
@@ -17,6 +18,8 @@ build=${1:-build}
 work=${2:-/tmp/jampack_bench_contacts}
 reps=${REPS:-"2 4"}
 repeats=${REPEATS:-3}
+workers=${WORKERS:-"1 2"}
+features=${FEATURES:-"mus0 mus0.3 all0.3"}
 src=$(cd "$(dirname "$0")/../.." && pwd)
 jp=$(cd "$build" && pwd)/jampack
 mk=$(cd "$build" && pwd)/make_sq_input
@@ -72,10 +75,10 @@ lammps_case() {  # feature rep ranks style
 
 for rep in $reps; do
   [ -f "jam_rep$rep.h5" ] || "$mk" replicate jam_N4000_mus0.3.data "$rep" "$rep" "$rep" "jam_rep$rep.h5" > /dev/null
-  for feature in mus0 mus0.3 all0.3; do
-    for threads in 1 2; do jampack_case "$feature" "$rep" "$threads"; done
+  for feature in $features; do
+    for threads in $workers; do jampack_case "$feature" "$rep" "$threads"; done
     if [ "$have_lmp" = 1 ]; then
-      for ranks in 1 2; do
+      for ranks in $workers; do
         if [ "$feature" = all0.3 ]; then
           lammps_case "$feature" "$rep" "$ranks" granular_all
         else
