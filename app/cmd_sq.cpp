@@ -13,6 +13,7 @@
 
 #include "app/commands.hpp"
 #include "app/output.hpp"
+#include "compare/sq_checked.hpp"
 #include "compare/sq_compare.hpp"
 #include "core/binning.hpp"
 #include "core/errors.hpp"
@@ -115,60 +116,54 @@ void run_sq(const SqArgs& a, Provenance prov) {
   }
   double t_check = 0;
   int attempts = 0;
-  // The fast method with its own bound, then the gate: the direct sum on --check vectors (the
-  // strongest peaks first). If the gate finds an error above tol, the assumed image bound S_b was
-  // too small (coherent images the plan could not see, e.g. a many-fold replicated packing, whose
-  // far images carry |F|^2/N ~ copies); the error scales as 1/sqrt(S_b), so S_b grows by
-  // (2 err/tol)^2 and the plan repeats, at most twice.
-  for (int attempt = 0; a.method == "fast"; ++attempt) {
+  if (a.method == "fast") {
+    // The fast method with its own bound, then the gate on --check vectors (the strongest peaks
+    // first), repeating with a larger image bound if the gate finds an error above tol
+    // (compare/sq_checked.hpp).
     fast::SqOptions o;
     o.tol = a.tol;
     o.upsampling = a.upsampling;
     o.threads = a.threads;
     o.memory_limit_gb = a.max_memory_gb;
     o.s_bound_guess = s_bound_guess;
-    rep = fast::SqReport{};
-    attempts = attempt + 1;
-    S = fast::structure_factor(pts, low, o, &rep);
     std::string folded_summary;
-    if (a.fold > 1) {
-      fast::SqReport rep_high;
-      const std::vector<double> S_high = fast::structure_factor(pts, high, o, &rep_high);
-      for (const std::size_t i : above(high, low.q_max)) S.push_back(S_high[i]);
-      folded_summary = "folded part: " + rep_high.summary();
-      rep.seconds_sort += rep_high.seconds_sort;
-      rep.seconds_spread += rep_high.seconds_spread;
-      rep.seconds_fft += rep_high.seconds_fft;
-      rep.seconds_deconvolve += rep_high.seconds_deconvolve;
-      rep.predicted_error = std::max(rep.predicted_error, rep_high.predicted_error);
-    }
-    if (a.check == 0) {
-      prov.extra.push_back(rep.summary());
-      if (!folded_summary.empty()) prov.extra.push_back(folded_summary);
-      break;
-    }
-    const auto tc = Clock::now();
-    const compare::SqComparison c = compare::spot_check_sq(pts, set, S, a.tol, a.check);
-    t_check += since(tc);
-    if (c.passed()) {
-      prov.extra.push_back(rep.summary());
-      if (!folded_summary.empty()) prov.extra.push_back(folded_summary);
+    auto evaluate = [&](const fast::SqOptions& opt, fast::SqReport& rep_out) {
+      std::vector<double> values = fast::structure_factor(pts, low, opt, &rep_out);
+      folded_summary.clear();
+      if (a.fold > 1) {
+        fast::SqReport rep_high;
+        const std::vector<double> S_high = fast::structure_factor(pts, high, opt, &rep_high);
+        for (const std::size_t i : above(high, low.q_max)) values.push_back(S_high[i]);
+        folded_summary = "folded part: " + rep_high.summary();
+        rep_out.seconds_sort += rep_high.seconds_sort;
+        rep_out.seconds_spread += rep_high.seconds_spread;
+        rep_out.seconds_fft += rep_high.seconds_fft;
+        rep_out.seconds_deconvolve += rep_high.seconds_deconvolve;
+        rep_out.predicted_error = std::max(rep_out.predicted_error, rep_high.predicted_error);
+      }
+      return values;
+    };
+    auto check = [&](const std::vector<double>& values) {
+      if (a.check == 0) return compare::SqComparison{};  // no gate asked for: passes
+      const compare::SqComparison c = compare::spot_check_sq(pts, set, values, a.tol, a.check);
+      if (!c.passed())
+        progress(fmt::format("spot check max |dS| = {:.3g} > tol; repeating with a larger image bound",
+                             c.max_abs_error));
+      return c;
+    };
+    const compare::CheckedSq result = compare::checked_structure_factor(o, evaluate, check);
+    S = result.S;
+    rep = result.report;
+    attempts = result.attempts;
+    t_check = result.seconds_check;
+    prov.extra.push_back(rep.summary());
+    if (!folded_summary.empty()) prov.extra.push_back(folded_summary);
+    if (a.check > 0)
       prov.extra.push_back(fmt::format(
           "spot check against the direct sum on {} vectors: max |dS| = {:.3g} (tol {:.3g}){}",
-          c.n_compared, c.max_abs_error, a.tol,
-          attempt ? fmt::format(", after {} repeat(s) with a larger image bound", attempt) : ""));
-      break;
-    }
-    if (attempt == 2)
-      throw NumericalError(fmt::format(
-          "the fast S(q) missed its tolerance: max |dS| = {:.3g} > tol = {:.3g} on the spot-check "
-          "vectors (at |q| = {:.6g}) after {} attempts; rerun with a smaller --tol or --method "
-          "reference",
-          c.max_abs_error, a.tol, c.max_error_at_q, attempt + 1));
-    const double r = 2 * c.max_abs_error / a.tol;
-    s_bound_guess = std::max(rep.s_bound, s_bound_guess) * std::max(4.0, r * r);
-    progress(fmt::format("spot check max |dS| = {:.3g} > tol; repeating with image bound {:.4g}",
-                         c.max_abs_error, s_bound_guess));
+          result.check.n_compared, result.check.max_abs_error, a.tol,
+          attempts > 1 ? fmt::format(", after {} repeat(s) with a larger image bound", attempts - 1)
+                       : ""));
   }
   const double t_compute = since(t_start) - t_compute_start - t_check;
 

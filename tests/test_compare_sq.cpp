@@ -4,6 +4,7 @@
 #include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
 
+#include "compare/sq_checked.hpp"
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
 #include "compare/test_configurations.hpp"
@@ -111,6 +112,50 @@ BOOST_AUTO_TEST_CASE(spot_check_detects_a_wrong_value) {
   const auto r = compare::spot_check_sq(c.points, c.set, S, 1e-6, 4);
   BOOST_TEST(!r.passed());
   BOOST_TEST(r.max_abs_error >= 9e-4);
+}
+
+// The production retry (compare/sq_checked.hpp, used by `jampack sq`): a spot check that reports
+// a miss makes the plan repeat with the image bound raised by max(4, (2 err/tol)^2); the repeat
+// is checked by the real direct sum; three misses end in NumericalError.
+BOOST_AUTO_TEST_CASE(a_missed_spot_check_repeats_with_a_larger_image_bound) {
+  const auto& c = cases()[0];
+  fast::SqOptions o;
+  o.tol = 1e-6;
+  int calls = 0;
+  std::vector<double> bounds;
+  auto evaluate = [&](const fast::SqOptions& opt, fast::SqReport& rep) {
+    bounds.push_back(opt.s_bound_guess);
+    return fast::structure_factor(c.points, c.set, opt, &rep);
+  };
+  auto miss_once = [&](const std::vector<double>& S) {
+    compare::SqComparison r = compare::spot_check_sq(c.points, c.set, S, o.tol, 8);
+    if (calls++ == 0) r.max_abs_error = 3 * o.tol;  // as if the plan had missed by 3x
+    return r;
+  };
+  const auto result = compare::checked_structure_factor(o, evaluate, miss_once);
+  BOOST_TEST(result.attempts == 2);
+  BOOST_REQUIRE(bounds.size() == 2u);
+  BOOST_TEST(bounds[1] >= 36 * bounds[0]);  // (2 * 3)^2
+  BOOST_TEST(result.report.s_bound >= bounds[1]);
+  BOOST_TEST(result.check.passed());
+  // The repeat is at least as accurate on every vector.
+  const auto full = compare::compare_sq(c.name, c.points, c.set, o);
+  BOOST_TEST(full.max_abs_error <= o.tol);
+  auto always_miss = [&](const std::vector<double>&) {
+    compare::SqComparison r;
+    r.tol = o.tol;
+    r.max_abs_error = 2 * o.tol;
+    return r;
+  };
+  bounds.clear();
+  try {
+    compare::checked_structure_factor(o, evaluate, always_miss);
+    BOOST_FAIL("no error after three misses");
+  } catch (const NumericalError& e) {
+    BOOST_TEST(std::string(e.what()).find("after 3 attempts") != std::string::npos);
+  }
+  BOOST_TEST(bounds.size() == 3u);
+  BOOST_TEST(bounds[2] > bounds[1]);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
