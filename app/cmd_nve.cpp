@@ -117,6 +117,9 @@ void run_nve(const NveArgs& a, Provenance prov) {
   s.contact_history = engine->history();
   s.wall_history = engine->wall_history();
   s.list_reference_position = engine->list_reference();
+  // The kernel's list is not needed for writing: free it first (the write is the peak otherwise).
+  const std::string engine_description = engine->description();
+  engine.reset();
   s.list_skin = s.list_reference_position.empty() ? 0.0 : skin;
   if ((!s.contact_history.empty() || !s.wall_history.empty()) && out_format != io::Format::h5md)
     throw InputError(fmt::format(
@@ -125,7 +128,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
-                                   s.step - a.steps, engine->description()));
+                                   s.step - a.steps, engine_description));
   io::write_snapshot(a.output, out_format, s, prov);
   const double rate = seconds > 0 ? static_cast<double>(n) * a.steps / seconds : 0.0;
   std::string walls;
@@ -134,7 +137,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
                         f.wall_force(0), f.wall_force(1), f.wall_force(2));
   fmt::print("jampack nve: N = {}, {} steps in {:.3f} s = {:.4g} particle-steps/s ({} threads, {}); "
              "contacts {}{}, P = {:.6g} -> {}\n",
-             n, a.steps, seconds, rate, threads, engine->description(), f.n_contacts, walls,
+             n, a.steps, seconds, rate, threads, engine_description, f.n_contacts, walls,
              P.trace() / 3, a.output);
 }
 

@@ -64,6 +64,7 @@ ContactKernel::ContactKernel(const InteractionParams& law, double skin, int thre
 
 std::vector<HistoryRecord> ContactKernel::touching_records() const {
   std::vector<HistoryRecord> out;
+  out.reserve(static_cast<std::size_t>(std::count(touching_.begin(), touching_.end(), 1)));
   for (std::size_t q = 0; q < pair_i_.size(); ++q) {
     if (!touching_[q]) continue;
     HistoryRecord r;

@@ -153,25 +153,30 @@ void write_contact_history(const Writer& w, hid_t jampack_group,
                            const std::vector<ContactHistoryRecord>& h, bool walls = false) {
   GroupHandle g = walls ? w.group(jampack_group, "wall_history", wall_history_path)
                         : w.group(jampack_group, "contact_history", history_path);
+  // One dataset at a time, each from its own short-lived buffer (a run's peak memory is here).
   const hsize_t n = h.size();
-  std::vector<std::int64_t> pairs(2 * n), particle(n);
-  std::vector<double> xi(3 * n), roll(3 * n), twist(n);
-  for (hsize_t k = 0; k < n; ++k) {
-    pairs[2 * k] = h[k].id_i;
-    pairs[2 * k + 1] = h[k].id_j;
-    particle[k] = h[k].id_i;
-    for (int c = 0; c < 3; ++c) {
-      xi[3 * k + c] = h[k].xi[c];
-      roll[3 * k + c] = h[k].xi_roll[c];
-    }
-    twist[k] = h[k].xi_twist;
-  }
-  if (walls)
+  if (walls) {
+    std::vector<std::int64_t> particle(n);
+    for (hsize_t k = 0; k < n; ++k) particle[k] = h[k].id_i;
     plain_dataset(w, g.get(), "particle", H5T_STD_I64LE, H5T_NATIVE_INT64, {n}, particle.data());
-  else
+  } else {
+    std::vector<std::int64_t> pairs(2 * n);
+    for (hsize_t k = 0; k < n; ++k) {
+      pairs[2 * k] = h[k].id_i;
+      pairs[2 * k + 1] = h[k].id_j;
+    }
     plain_dataset(w, g.get(), "pairs", H5T_STD_I64LE, H5T_NATIVE_INT64, {n, 2}, pairs.data());
-  plain_dataset(w, g.get(), "tangential", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, xi.data());
-  plain_dataset(w, g.get(), "rolling", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, roll.data());
+  }
+  auto vector_set = [&](const char* name, auto member) {
+    std::vector<double> v(3 * n);
+    for (hsize_t k = 0; k < n; ++k)
+      for (int c = 0; c < 3; ++c) v[3 * k + c] = (h[k].*member)[c];
+    plain_dataset(w, g.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, 3}, v.data());
+  };
+  vector_set("tangential", &ContactHistoryRecord::xi);
+  vector_set("rolling", &ContactHistoryRecord::xi_roll);
+  std::vector<double> twist(n);
+  for (hsize_t k = 0; k < n; ++k) twist[k] = h[k].xi_twist;
   plain_dataset(w, g.get(), "twisting", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, twist.data());
 }
 
