@@ -44,6 +44,12 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
         "gravity m g ({} {} {}); the virial below is the pairs' only",
         f.n_wall_contacts, f.wall_force(0), f.wall_force(1), f.wall_force(2), d.scene.gravity[0],
         d.scene.gravity[1], d.scene.gravity[2]));
+  if (d.scene.walls.any())
+    prov.extra.push_back(fmt::format(
+        "walls: z wall force per x-y cross-section lx ly = {:.17g} (the normal stress the walls "
+        "carry); the pressure tensor below divides by the box volume, which for a bed between "
+        "walls is the box's z extent, not the bed's",
+        f.wall_force(2) / (s.box.lx() * s.box.ly())));
   prov.extra.push_back(fmt::format(
       "pair virial W (rows a, columns b; W_ab = sum r_a F_b): {:.17g} {:.17g} {:.17g} / {:.17g} "
       "{:.17g} {:.17g} / {:.17g} {:.17g} {:.17g}",

@@ -390,6 +390,11 @@ BOOST_AUTO_TEST_CASE(nve_between_walls_under_gravity_restarts_bit_for_bit) {
       in >> wall[0] >> wall[1] >> wall[2];
     }
   BOOST_TEST(wall[2] != 0.0);
+  double per_area = 0;
+  for (const auto& c : t.comments)
+    if (auto at = c.find("z wall force per x-y cross-section lx ly = "); at != std::string::npos)
+      per_area = std::stod(c.substr(at + 43));
+  BOOST_TEST(per_area == wall[2] / (bed.box.lx() * bed.box.ly()), boost::test_tools::tolerance(1e-12));
   for (const auto& row : t.rows)
     for (int c = 0; c < 3; ++c) {
       sum[c] += row[1 + c];
