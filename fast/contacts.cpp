@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fmt/format.h>
 #include <limits>
@@ -241,9 +242,10 @@ void ContactKernel::build(const Box& box, const Particles& p) {
 
   struct SlabPairs {
     std::vector<std::uint32_t> i, j;
-    std::vector<std::int32_t> shift;
+    std::vector<std::int16_t> shift;
   };
   std::vector<SlabPairs> slab_pairs(K);
+  std::atomic<bool> shift_overflow{false};  // set by any thread that meets a too-large shift
   const double* R = p.radius.data();
   const std::int64_t* id = p.id.data();
 #pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
@@ -283,27 +285,33 @@ void ContactKernel::build(const Box& box, const Particles& p) {
                     const bool a_first = id[a] < id[b];
                     out.i.push_back(a_first ? a : b);
                     out.j.push_back(a_first ? b : a);
-                    for (int d = 0; d < 3; ++d) out.shift.push_back(a_first ? shift[d] : -shift[d]);
+                    for (int d = 0; d < 3; ++d) {
+                      const int n_d = a_first ? shift[d] : -shift[d];
+                      if (n_d > 32767 || n_d < -32767) shift_overflow.store(true, std::memory_order_relaxed);
+                      out.shift.push_back(static_cast<std::int16_t>(n_d));
+                    }
                   }
                 }
             }
           }
         }
   }
+  if (shift_overflow.load())
+    throw NumericalError(
+        "a particle lies more than 32767 box lengths from the cell: the contact list stores image "
+        "shifts as 16-bit integers; wrap the positions into the box");
   slab_begin_.assign(K + 1, 0);
   for (int k = 0; k < K; ++k) slab_begin_[k + 1] = slab_begin_[k] + slab_pairs[k].i.size();
   const std::size_t n_pairs = slab_begin_[K];
   pair_i_.resize(n_pairs);
   pair_j_.resize(n_pairs);
-  pair_offset_.resize(3 * n_pairs);
+  pair_shift_.resize(3 * n_pairs);
   for (int k = 0; k < K; ++k) {
     std::copy(slab_pairs[k].i.begin(), slab_pairs[k].i.end(), pair_i_.begin() + slab_begin_[k]);
     std::copy(slab_pairs[k].j.begin(), slab_pairs[k].j.end(), pair_j_.begin() + slab_begin_[k]);
-    for (std::size_t q = 0; q < slab_pairs[k].i.size(); ++q) {
-      const std::int32_t* n_img = &slab_pairs[k].shift[3 * q];
-      const Vec offset = H * Vec(n_img[0], n_img[1], n_img[2]);  // H n, exact for n = 0
-      store3(pair_offset_.data(), slab_begin_[k] + q, offset);
-    }
+    std::copy(slab_pairs[k].shift.begin(), slab_pairs[k].shift.end(),
+              pair_shift_.begin() + 3 * slab_begin_[k]);
+    slab_pairs[k] = SlabPairs{};  // free as we go: lowers the build's peak memory
   }
   touching_.assign(n_pairs, 0);
   xi_.assign(features_.tangential_history ? 3 * n_pairs : 0, 0.0);
@@ -376,6 +384,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   const int K = static_cast<int>(slab_begin_.size()) - 1;
   SlabSums sums(K);
   const InteractionParams& law = law_;
+  const Eigen::Matrix3d H = box.matrix();
 
   auto slab = [&](int k) {
     Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
@@ -383,7 +392,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     double overlap = 0;
     for (std::size_t q = slab_begin_[k]; q < slab_begin_[k + 1]; ++q) {
       const std::uint32_t i = pair_i_[q], j = pair_j_[q];
-      const Vec r_ij = load3(x, i) - load3(x, j) + load3(pair_offset_.data(), q);
+      const std::int16_t* n_img = &pair_shift_[3 * q];
+      const Vec r_ij = load3(x, i) - load3(x, j) + H * Vec(n_img[0], n_img[1], n_img[2]);  // + H n
       const double Ri = R[i], Rj = R[j];
       const double r2 = r_ij.squaredNorm(), touch = Ri + Rj;
       // Separated: r^2 clearly above (R_i + R_j)^2 (no sqrt), or, near the edge, the reference's

@@ -105,11 +105,12 @@ class ContactKernel {
   std::vector<double> built_position_;
   std::vector<std::int64_t> built_id_;
 
-  // The list: pair p joins particle indices pair_i_[p] (smaller id) and pair_j_[p], image offset
-  // pair_offset_[3p..3p+2] = H n (r_ij = x_i - x_j + H n); pairs of slab k are
+  // The list: pair p joins particle indices pair_i_[p] (smaller id) and pair_j_[p], image shift
+  // n = pair_shift_[3p..3p+2] (r_ij = x_i - x_j + H n; 6 bytes where H n would take 24); pairs of
+  // slab k are
   // [slab_begin_[k], slab_begin_[k+1]).
   std::vector<std::uint32_t> pair_i_, pair_j_;
-  std::vector<double> pair_offset_;
+  std::vector<std::int16_t> pair_shift_;
   std::vector<std::size_t> slab_begin_;
   std::vector<std::uint8_t> touching_;
   // History per pair, only for the enabled slots.
