@@ -268,6 +268,30 @@ BOOST_AUTO_TEST_CASE(a_box_too_small_for_the_cutoff_is_refused_with_the_widths) 
   }
 }
 
+BOOST_AUTO_TEST_CASE(an_image_shift_beyond_16_bits_is_refused_with_a_message) {
+  // The list stores image shifts as int16: a particle 40000 box lengths away (an unwrapped
+  // position after a very long flow) is refused, not silently wrapped around.
+  Snapshot s = compare::dense_random_spheres(compare::gate_config(1));
+  s.particles.position[0] += 40000 * s.box.lx();
+  const auto mass = sphere_masses(s.particles, 1.0);
+  fast::ContactKernel kernel(compare::standard_laws()[0].law, 0.1);
+  ContactForces f;
+  try {
+    kernel.compute(s.box, s.particles, mass, 0.01, false, f);
+    BOOST_FAIL("no error");
+  } catch (const NumericalError& e) {
+    BOOST_TEST(std::string(e.what()).find("32767 box lengths") != std::string::npos);
+  }
+  // 30000 box lengths still work. The coordinate (~2e5) carries an absolute rounding of ~3e-11,
+  // which both kernels turn into separations differently: force errors ~1e-11 of the largest
+  // force (measured 2e-11), hence 1e-9 here, not the gate's 1e-12.
+  Snapshot t = compare::dense_random_spheres(compare::gate_config(1));
+  t.particles.position[0] += 30000 * t.box.lx();
+  const auto c = compare::compare_contact_forces(t, mass, compare::standard_laws()[0].law, 2);
+  BOOST_TEST(c.same_contact_set);
+  BOOST_TEST(c.force_error <= 1e-9);
+}
+
 BOOST_AUTO_TEST_CASE(library_check_passes_for_the_paper_scene_and_reports_both_kernels) {
   const Scene scene = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_all0.3.toml");
   const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, 300, 500, 2);
