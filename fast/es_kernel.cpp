@@ -1,5 +1,7 @@
 #include "fast/es_kernel.hpp"
 
+#include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <gsl/gsl_integration.h>
@@ -77,6 +79,81 @@ double EsKernel::fourier(double xi) const {
            std::cos(std::numbers::pi * xi * width * std::sin(th)) * std::cos(th);
   }
   return width * sum;
+}
+
+EsPolynomial EsPolynomial::fit(const EsKernel& kernel) {
+  const int w = kernel.width;
+  const double tolerance_edge = 2 * std::exp(-kernel.beta);
+  const double tolerance_interior = std::max(1e-3 * std::exp(-kernel.beta), 1e-14);
+  constexpr int samples = 1000;  // error check points per interval, z = 0 .. 1
+  for (int degree = 2; degree <= w + 12; ++degree) {
+    EsPolynomial p;
+    p.width = w;
+    p.degree = degree;
+    p.coefficients.assign(static_cast<std::size_t>((degree + 1) * w), 0.0);
+    const int m = 4 * (degree + 1);
+    Eigen::MatrixXd vandermonde(m, degree + 1);
+    Eigen::VectorXd node(m);
+    for (int i = 0; i < m; ++i) {
+      node(i) = std::cos(std::numbers::pi * (i + 0.5) / m);  // y, Chebyshev points of [-1, 1]
+      double power = 1;
+      for (int d = 0; d <= degree; ++d, power *= node(i)) vandermonde(i, d) = power;
+    }
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(vandermonde);
+    for (int c = 0; c < w; ++c) {
+      Eigen::VectorXd target(m);
+      for (int i = 0; i < m; ++i) target(i) = kernel.value(0.5 * (node(i) + 1) + c - 0.5 * w);
+      const Eigen::VectorXd a = qr.solve(target);
+      for (int d = 0; d <= degree; ++d) p.coefficients[static_cast<std::size_t>(d * w + c)] = a(d);
+    }
+    for (int c = 0; c < w; ++c) {
+      double worst = 0;
+      for (int i = 0; i <= samples; ++i) {
+        const double z = static_cast<double>(i) / samples;
+        worst = std::max(worst, std::abs(p.piece(c, 2 * z - 1) - kernel.value(z + c - 0.5 * w)));
+      }
+      double& slot = (c == 0 || c == w - 1) ? p.error_edge : p.error_interior;
+      slot = std::max(slot, worst);
+    }
+    if (p.error_edge <= tolerance_edge && p.error_interior <= tolerance_interior) return p;
+  }
+  throw NumericalError(fmt::format(
+      "no polynomial of degree <= {} fits the width-{} ES kernel (beta {:.4g}) to {:.2g}", w + 12, w,
+      kernel.beta, tolerance_interior));
+}
+
+double EsPolynomial::value(double t) const {
+  // Interval c holds t in [c - w/2, c + 1 - w/2); the last one includes its right end.
+  const double shifted = t + 0.5 * width;
+  if (!(shifted >= 0 && shifted <= width)) return 0.0;
+  const int c = std::min(static_cast<int>(shifted), width - 1);
+  return piece(c, 2 * (shifted - c) - 1);
+}
+
+double EsPolynomial::piece(int c, double y) const {
+  double acc = coefficients[static_cast<std::size_t>(degree * width + c)];
+  for (int d = degree - 1; d >= 0; --d) acc = acc * y + coefficients[static_cast<std::size_t>(d * width + c)];
+  return acc;
+}
+
+double EsPolynomial::fourier(double xi) const {
+  // int P(t) cos(2 pi xi t) dt over the w unit intervals, t = c - w/2 + (y + 1)/2, dt = dy / 2.
+  // The integrand is a degree-D polynomial times a cosine whose argument changes by at most pi per
+  // interval (|xi| <= 1/2 on the grid): 32 Gauss-Legendre nodes are exact to rounding.
+  const int n = 32;  // a tabulated GSL rule
+  gsl_integration_glfixed_table* table = gsl_integration_glfixed_table_alloc(n);
+  double sum = 0;
+  for (int c = 0; c < width; ++c) {
+    for (int i = 0; i < n; ++i) {
+      double y, weight;
+      gsl_integration_glfixed_point(-1.0, 1.0, i, &y, &weight, table);
+      const double acc = piece(c, y);
+      const double t = c - 0.5 * width + 0.5 * (y + 1);
+      sum += 0.5 * weight * acc * std::cos(2 * std::numbers::pi * xi * t);
+    }
+  }
+  gsl_integration_glfixed_table_free(table);
+  return sum;
 }
 
 }  // namespace jampack::fast

@@ -35,33 +35,31 @@ struct EsKernel {
   mutable std::vector<double> nodes_, weights_;  // quadrature in theta on [0, pi/2], built on first use
 };
 
-// exp(y) for -708 < y <= 0 with only arithmetic, so the spreader's kernel loop vectorises
-// (std::exp is a library call per value). y = n ln2 + r with |r| <= ln2/2 (Cody-Waite split of
-// ln2), e^r by its Taylor series to r^13 (truncation < 2e-16 relative), times 2^n through the
-// exponent bits. Agrees with std::exp to a few ulp (tests/test_structure_factor.cpp).
-// The spreader evaluates the kernel with it; y = beta (sqrt(1 - x^2) - 1) lies in [-beta, 0]..
-inline double exp_nonpositive(double y) {
-  constexpr double log2e = 1.4426950408889634, ln2_hi = 0.693147180369123816490,
-                   ln2_lo = 1.90821492927058770002e-10, round_magic = 6755399441055744.0;  // 1.5*2^52
-  const double nd = y * log2e + round_magic;
-  const double n = nd - round_magic;  // round to nearest
-  const double r = (y - n * ln2_hi) - n * ln2_lo;
-  double p = 1.0 / 6227020800.0;  // 1/13!
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
-  const std::int64_t bits = (static_cast<std::int64_t>(n) + 1023) << 52;
-  return p * std::bit_cast<double>(bits);
-}
+// The kernel as the spreader evaluates it: one polynomial per unit interval of its support
+// (FINUFFT's "Horner" form, without sqrt or exp in the hot loop). A point at grid coordinate u
+// touches cells start + c, c = 0..w-1, start = ceil(u - w/2), with offset z = start - u + w/2
+// in [0, 1); its kernel values are
+//
+//   phi(z + c - w/2) ~= P_c(y) = sum_{d <= D} a[d][c] y^d,    y = 2 z - 1 in [-1, 1],
+//
+// so one Horner recurrence in y, vectorised over c, gives the whole row. Each P_c is the least-
+// squares fit at 4 (D + 1) Chebyshev nodes; D is the smallest degree whose measured error (1000
+// points per interval) is at most max(1e-3 e^-beta, 1e-14) on the interior intervals and
+// 2 e^-beta on the two edge intervals, where the sqrt edge of phi (a jump of e^-beta at |t| = w/2,
+// the kernel's own truncation) stops any polynomial near 1.3 e^-beta. The deconvolution divides by
+// fourier() of this piecewise polynomial itself, so the fit error leaves the main term of every
+// mode exact and only enters the aliased images, at the level of the kernel's own truncation.
+struct EsPolynomial {
+  int width = 0;
+  int degree = 0;
+  std::vector<double> coefficients;  // a[d][c] at d * width + c, (degree + 1) * width values
+  double error_interior = 0;         // measured max |P_c - phi|, intervals 1..w-2
+  double error_edge = 0;             // same on intervals 0 and w-1
+
+  static EsPolynomial fit(const EsKernel& kernel);
+  double value(double t) const;     // P at t in grid units (0 for |t| > w/2)
+  double piece(int c, double y) const;  // P_c(y), y in [-1, 1]
+  double fourier(double xi) const;  // int P(t) cos(2 pi xi t) dt, Gauss-Legendre per interval (exact)
+};
 
 }  // namespace jampack::fast

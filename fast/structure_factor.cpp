@@ -70,19 +70,28 @@ double memory_limit_bytes(const SqOptions& o) {
   return 8e9;
 }
 
-// Kernel values at the w grid points a point at grid coordinate u touches:
-// start = ceil(u - w/2), values phi(start + c - u), c = 0..w-1.
+// Kernel values at the w grid points a point at grid coordinate u touches: start = ceil(u - w/2),
+// values phi(start + c - u), c = 0..w-1, from the piecewise polynomial (EsPolynomial: Horner in
+// y = 2 (start - u + w/2) - 1, one lane per c).
+struct KernelRows {
+  const double* coefficients;  // a[d][c] at d * W + c
+  int degree;
+};
+
 template <int W>
-inline long kernel_row(double u, double beta, double* ker) {
+inline long kernel_row(double u, const KernelRows& kr, double* ker) {
   const long start = static_cast<long>(std::ceil(u - 0.5 * W));
-  const double x0 = static_cast<double>(start) - u;
+  const double y = 2.0 * (static_cast<double>(start) - u + 0.5 * W) - 1.0;
+  const double* a = kr.coefficients;
+  double acc[W];
 #pragma omp simd
-  for (int c = 0; c < W; ++c) {
-    const double x = 2.0 * (x0 + c) / W;
-    const double r = 1.0 - x * x;
-    const double v = exp_nonpositive(beta * (std::sqrt(r > 0 ? r : 0.0) - 1.0));
-    ker[c] = r > 0 ? v : 0.0;
+  for (int c = 0; c < W; ++c) acc[c] = a[kr.degree * W + c];
+  for (int d = kr.degree - 1; d >= 0; --d) {
+#pragma omp simd
+    for (int c = 0; c < W; ++c) acc[c] = acc[c] * y + a[d * W + c];
   }
+#pragma omp simd
+  for (int c = 0; c < W; ++c) ker[c] = acc[c];
   return start;
 }
 
@@ -113,11 +122,11 @@ BinShape bin_shape(const GridShape& g) {
 // Kernel footprint of a point at local coordinate u (grid units, relative to its bin's first cell)
 // in a buffer whose rows are `lx` doubles and planes `ly` rows: W^dims contiguous-row updates.
 template <int W>
-inline void spread_point_to_buffer(int dims, double beta, double u1, double u2, double u3,
+inline void spread_point_to_buffer(int dims, const KernelRows& kr, double u1, double u2, double u3,
                                    long lx, long ly, double* buf) {
   alignas(64) double k1[W], k2[W], k3[W];
-  const long i1 = kernel_row<W>(u1, beta, k1);
-  const long i2 = kernel_row<W>(u2, beta, k2);
+  const long i1 = kernel_row<W>(u1, kr, k1);
+  const long i2 = kernel_row<W>(u2, kr, k2);
   auto add_plane = [&](double* plane, double weight) {
     for (int b = 0; b < W; ++b) {
       double* __restrict r = plane + (i2 + b) * lx + i1;
@@ -129,7 +138,7 @@ inline void spread_point_to_buffer(int dims, double beta, double u1, double u2, 
   if (dims == 2) {
     add_plane(buf, 1.0);
   } else {
-    const long i3 = kernel_row<W>(u3, beta, k3);
+    const long i3 = kernel_row<W>(u3, kr, k3);
     for (int a = 0; a < W; ++a) add_plane(buf + (i3 + a) * ly * lx, k3[a]);
   }
 }
@@ -139,7 +148,7 @@ inline void spread_point_to_buffer(int dims, double beta, double u1, double u2, 
 // clipped at the grid's end; exactly that region of the buffer is zeroed and added back, so two
 // slabs of one parity never write the same cell (see sort_points for the slab thickness).
 template <int W>
-void spread_bins(const GridShape& g, const BinShape& bs, double beta, const double* u1,
+void spread_bins(const GridShape& g, const BinShape& bs, const KernelRows& kr, const double* u1,
                  const double* u2, const double* u3, const std::size_t* point_begin,
                  std::size_t bin_begin, std::size_t bin_end, double* grid) {
   const long lx = ((bs.b[0] + W - 1 + 7) / 8) * 8, ly = bs.b[1] + W - 1,
@@ -162,7 +171,7 @@ void spread_bins(const GridShape& g, const BinShape& bs, double beta, const doub
     for (long z = 0; z < reach[2]; ++z)
       for (long y = 0; y < reach[1]; ++y) std::fill_n(buf + (z * ly + y) * lx, reach[0], 0.0);
     for (std::size_t p = p0; p < p1; ++p)
-      spread_point_to_buffer<W>(g.dims, beta, u1[p], u2[p], u3 ? u3[p] : 0.0, lx, ly, buf);
+      spread_point_to_buffer<W>(g.dims, kr, u1[p], u2[p], u3 ? u3[p] : 0.0, lx, ly, buf);
     // Add the buffer to the grid; x wraps at most once (n1 >= 2W), and only near x = n1.
     const long x_direct = std::min(reach[0], g.n1 - origin[0]);
     for (long z = 0; z < reach[2]; ++z) {
@@ -179,7 +188,7 @@ void spread_bins(const GridShape& g, const BinShape& bs, double beta, const doub
   }
 }
 
-using SpreadFn = void (*)(const GridShape&, const BinShape&, double, const double*, const double*,
+using SpreadFn = void (*)(const GridShape&, const BinShape&, const KernelRows&, const double*, const double*,
                           const double*, const std::size_t*, std::size_t, std::size_t, double*);
 
 template <int W>
@@ -342,12 +351,15 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long i = 0; i < static_cast<long>(g.reals()); ++i) G[i] = 0.0;
   const SpreadFn spread = spread_dispatch(kernel.width);
+  const EsPolynomial poly = EsPolynomial::fit(kernel);
+  const KernelRows rows{poly.coefficients.data(), poly.degree};
+  rep.kernel_degree = poly.degree;
   const long K = static_cast<long>(sp.slab_begin.size()) - 1;
   const double* u3 = sp.u3.empty() ? nullptr : sp.u3.data();
   for (int parity = 0; parity < 2; ++parity) {
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
     for (long k = parity; k < K; k += 2)
-      spread(g, sp.bins, kernel.beta, sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
+      spread(g, sp.bins, rows, sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
              sp.slab_begin[k], sp.slab_begin[k + 1], G);
     if (K == 1) break;
   }
@@ -377,13 +389,14 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
   rep.seconds_fft += seconds_since(t0);
 
   t0 = Clock::now();
-  // Deconvolution factors 1/phi_hat(h/n) for |h| <= M per axis (phi_hat is even).
+  // Deconvolution factors 1/phi_hat(h/n) for |h| <= M per axis, phi_hat the transform of the
+  // kernel the spreader used (the piecewise polynomial; even to rounding).
   std::array<std::vector<double>, 3> inv_hat;
   const long ns[3] = {g.n1, g.n2, g.n3};
   for (int a = 0; a < set.dims; ++a) {
     inv_hat[a].resize(set.max_reduced[a] + 1);
     for (int h = 0; h <= set.max_reduced[a]; ++h)
-      inv_hat[a][h] = 1.0 / kernel.fourier(static_cast<double>(h) / ns[a]);
+      inv_hat[a][h] = 1.0 / poly.fourier(static_cast<double>(h) / ns[a]);
   }
   const auto* F = reinterpret_cast<const std::complex<double>*>(G);
   const long row = g.n1 / 2 + 1;
@@ -413,10 +426,10 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
 
 std::string SqReport::summary() const {
   return fmt::format(
-      "nufft: kernel w={} beta={:.4g} upsampling={} eps_kernel={:.3g} grid={}x{}x{} modes<={},{},{} "
+      "nufft: kernel w={} beta={:.4g} degree={} upsampling={} eps_kernel={:.3g} grid={}x{}x{} modes<={},{},{} "
       "S_bound={:.4g} S_max={:.4g} predicted_error<={:.3g} (rounding {:.2g}) passes={} bytes={} "
       "t_sort={:.3f}s t_spread={:.3f}s t_fft={:.3f}s t_deconv={:.3f}s",
-      kernel.width, kernel.beta, kernel.upsampling, eps_kernel, grid[0], grid[1], grid[2],
+      kernel.width, kernel.beta, kernel_degree, kernel.upsampling, eps_kernel, grid[0], grid[1], grid[2],
       modes[0], modes[1], modes[2], s_bound, s_max_found, predicted_error, rounding_floor, passes,
       bytes,
       seconds_sort, seconds_spread, seconds_fft, seconds_deconvolve);

@@ -51,6 +51,7 @@ struct SqOptions {
 
 struct SqReport {
   EsKernel kernel;
+  int kernel_degree = 0;     // degree of the spreader's piecewise polynomial (EsPolynomial)
   std::array<long, 3> grid{1, 1, 1};    // fine grid n1, n2, n3 (n3 = 1 in 2D)
   std::array<long, 3> modes{0, 0, 0};   // M_i: reduced indices |h_i| <= M_i
   double eps_kernel = 0;

@@ -290,14 +290,58 @@ BOOST_AUTO_TEST_CASE(es_kernel_fourier_transform_matches_adaptive_quadrature) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(vectorisable_exp_agrees_with_std_exp_to_a_few_ulp) {
-  double worst = 0;
-  for (int i = 0; i <= 200000; ++i) {
-    const double y = -40.0 * i / 200000;  // the kernel's range: [-beta, 0], beta <= 2.3 * 16
-    const double e = std::exp(y);
-    worst = std::max(worst, std::abs(fast::exp_nonpositive(y) - e) / e);
+// The spreader's piecewise polynomial: within 1e-3 e^-beta (or 1e-14) of phi inside, within
+// 2 e^-beta on the two edge intervals (the sqrt edge), for every width at both upsamplings; its
+// own Fourier transform agrees with adaptive quadrature of the polynomial, and with phi_hat to
+// the edge error (the difference is what the deconvolution by the polynomial's transform removes).
+BOOST_AUTO_TEST_CASE(piecewise_polynomial_kernel_reproduces_phi_and_its_transform) {
+  gsl_set_error_handler_off();
+  for (double sigma : {2.0, 1.25}) {
+    for (int w = 2; w <= fast::EsKernel::max_width; ++w) {
+      fast::EsKernel k;
+      k.width = w;
+      k.upsampling = sigma;
+      k.beta = sigma == 2.0 ? 2.30 * w : 0.97 * std::numbers::pi * (1 - 1 / (2 * sigma)) * w;
+      const fast::EsPolynomial p = fast::EsPolynomial::fit(k);
+      BOOST_TEST_CONTEXT("sigma " << sigma << " w " << w << " degree " << p.degree) {
+        BOOST_TEST(p.degree <= w + 12);
+        const double eb = std::exp(-k.beta);
+        double inside = 0, edge = 0;
+        for (int i = 0; i <= 20000; ++i) {
+          const double t = -0.5 * w + w * (i + 0.5) / 20001.0;  // never on an interval end
+          const double e = std::abs(p.value(t) - k.value(t));
+          double& slot = std::abs(t) < 0.5 * w - 1 ? inside : edge;
+          slot = std::max(slot, e);
+        }
+        BOOST_TEST(inside <= std::max(1e-3 * eb, 1e-14) * 1.01);
+        BOOST_TEST(edge <= 2 * eb * 1.01);
+        BOOST_TEST(p.value(0.5 * w + 1e-9) == 0.0);
+        BOOST_TEST(p.value(-0.5 * w - 1e-9) == 0.0);
+        for (double xi : {0.0, 0.13, 0.25, 0.4}) {
+          struct Q {
+            const fast::EsPolynomial* p;
+            double xi;
+          } q{&p, xi};
+          gsl_function f;
+          f.function = [](double t, void* v) {
+            auto* r = static_cast<Q*>(v);
+            return r->p->value(t) * std::cos(2 * std::numbers::pi * r->xi * t);
+          };
+          f.params = &q;
+          gsl_integration_workspace* ws = gsl_integration_workspace_alloc(2000);
+          double total = 0, r, err;
+          for (int c = 0; c < w; ++c) {  // per interval: the polynomial pieces join with jumps
+            gsl_integration_qag(&f, c - 0.5 * w, c + 1 - 0.5 * w, 0, 1e-13, 2000,
+                                GSL_INTEG_GAUSS61, ws, &r, &err);
+            total += r;
+          }
+          gsl_integration_workspace_free(ws);
+          BOOST_TEST(std::abs(p.fourier(xi) - total) <= 1e-12 * std::abs(total));
+          BOOST_TEST(std::abs(p.fourier(xi) - k.fourier(xi)) <= 2 * 2 * eb + 1e-14 * w);
+        }
+      }
+    }
   }
-  BOOST_TEST(worst <= 4e-16);
 }
 
 BOOST_AUTO_TEST_CASE(too_large_a_grid_is_refused_before_allocation_with_suggestions) {

@@ -330,7 +330,15 @@ class Reader {
     for (hsize_t k : sample) total *= k;
     resize_large(out, total);
     if (total == 0) return sample;
-    SpaceHandle memory(H5Screate_simple(1, &total, nullptr));
+    // The memory space has the selection's own shape (1 x N x 3 for a sample): with a flat memory
+    // space of the same size HDF5 1.10 falls back to element-wise iteration (H5S_select_iterate),
+    // 4x slower on a 1e7-particle position dataset.
+    std::vector<hsize_t> memory_dims = dims;
+    if (row >= 0) memory_dims[0] = 1;
+    SpaceHandle memory(memory_dims.empty()
+                           ? H5Screate(H5S_SCALAR)
+                           : H5Screate_simple(static_cast<int>(memory_dims.size()),
+                                              memory_dims.data(), nullptr));
     if (H5Dread(d.get(), memory_type, memory.get(), row >= 0 ? space.get() : H5S_ALL, H5P_DEFAULT,
                 out.data()) < 0)
       fail(object, memory_type == H5T_NATIVE_DOUBLE ? "cannot be read as numbers"
