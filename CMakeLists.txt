@@ -50,6 +50,13 @@ target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp fast/contacts.cpp
   fast/walls.cpp)
 target_compile_options(jampack_fast PRIVATE -fno-math-errno)  # lets sqrt vectorise; IEEE results unchanged
+# The spreader's rows are w doubles (w = 9 at tol 1e-6): GCC's default 256-bit preference on AVX-512
+# CPUs splits them 4+4+1; 512-bit vectors take them as 8+1 (1.3x the w = 7, 9, 12 spreading rate,
+# measured on a 2-core Xeon VM). A preference only: CPUs without AVX-512 keep 256-bit code.
+if(JAMPACK_NATIVE)
+  set_source_files_properties(fast/structure_factor.cpp PROPERTIES COMPILE_OPTIONS
+    "$<$<CONFIG:Release>:-mprefer-vector-width=512>")
+endif()
 target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_OMP_LIBRARY}
   GSL::gsl OpenMP::OpenMP_CXX)
 

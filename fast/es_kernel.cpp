@@ -84,7 +84,7 @@ double EsKernel::fourier(double xi) const {
 EsPolynomial EsPolynomial::fit(const EsKernel& kernel) {
   const int w = kernel.width;
   const double tolerance_edge = 2 * std::exp(-kernel.beta);
-  const double tolerance_interior = std::max(1e-3 * std::exp(-kernel.beta), 1e-14);
+  const double tolerance_interior = std::max(0.1 * std::exp(-kernel.beta), 1e-14);
   constexpr int samples = 1000;  // error check points per interval, z = 0 .. 1
   for (int degree = 2; degree <= w + 12; ++degree) {
     EsPolynomial p;

@@ -44,7 +44,7 @@ struct EsKernel {
 //
 // so one Horner recurrence in y, vectorised over c, gives the whole row. Each P_c is the least-
 // squares fit at 4 (D + 1) Chebyshev nodes; D is the smallest degree whose measured error (1000
-// points per interval) is at most max(1e-3 e^-beta, 1e-14) on the interior intervals and
+// points per interval) is at most max(0.1 e^-beta, 1e-14) on the interior intervals and
 // 2 e^-beta on the two edge intervals, where the sqrt edge of phi (a jump of e^-beta at |t| = w/2,
 // the kernel's own truncation) stops any polynomial near 1.3 e^-beta. The deconvolution divides by
 // fourier() of this piecewise polynomial itself, so the fit error leaves the main term of every

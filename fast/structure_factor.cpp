@@ -107,13 +107,15 @@ inline long wrap_index(long i, long n) {
 // grid once, with periodic wrapping. Measured on a 2-core EPYC VM: 1.3-1.5x the rate of spreading
 // straight onto a 270^3 grid at w = 9.
 struct BinShape {
-  long b[3];   // cells per bin along x, y, z (b[2] = 1 in 2D)
-  long nb[3];  // bins per axis (nb[2] = 1 in 2D)
+  long b[3];      // cells per bin along x, y, z (b[2] = 1 in 2D), powers of two
+  int log2_b[3];  // b = 2^log2_b: the per-point bin of sort_points is a shift, not a division
+  long nb[3];     // bins per axis (nb[2] = 1 in 2D)
   std::size_t count() const { return static_cast<std::size_t>(nb[0] * nb[1] * nb[2]); }
 };
 
 BinShape bin_shape(const GridShape& g) {
-  BinShape s{{16, g.dims == 3 ? 4L : 8L, g.dims == 3 ? 4L : 1L}, {1, 1, 1}};
+  BinShape s{{16, g.dims == 3 ? 4L : 8L, g.dims == 3 ? 4L : 1L}, {0, 0, 0}, {1, 1, 1}};
+  for (int a = 0; a < 3; ++a) s.log2_b[a] = std::countr_zero(static_cast<unsigned long>(s.b[a]));
   const long n[3] = {g.n1, g.n2, g.n3};
   for (int a = 0; a < 3; ++a) s.nb[a] = (n[a] + s.b[a] - 1) / s.b[a];
   return s;
@@ -266,16 +268,22 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     const double r = t - std::floor(t);
     return r >= 1.0 ? 0.0 : r;
   };
-  // Per axis: u = s n, first footprint cell start = ceil(u - w/2), wrapped into [0, n).
-  auto first_cell = [half](double u, long n_axis) {
-    return wrap_index(static_cast<long>(std::ceil(u - half)), n_axis);
+  // Per axis: u = s n in [0, n), first footprint cell start = ceil(u - w/2) in [-w/2, n), wrapped
+  // into [0, n) by one conditional add (no integer division in the per-point loops: a 64-bit
+  // idiv costs 40-90 cycles, and there were four per point and axis).
+  auto wrap_once = [](long i, long n_axis) {
+    i += i < 0 ? n_axis : 0;
+    return i >= n_axis ? i - n_axis : i;
+  };
+  auto first_cell = [half, wrap_once](double u, long n_axis) {
+    return wrap_once(static_cast<long>(std::ceil(u - half)), n_axis);
   };
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long j = 0; j < static_cast<long>(n); ++j) {
     std::size_t k = 0;
     for (int a = d - 1; a >= 0; --a) {
       const long c = first_cell(folded(pts.s[d * j + a]) * static_cast<double>(ns[a]), ns[a]);
-      k = k * static_cast<std::size_t>(bs.nb[a]) + static_cast<std::size_t>(c / bs.b[a]);
+      k = k * static_cast<std::size_t>(bs.nb[a]) + static_cast<std::size_t>(c >> bs.log2_b[a]);
     }
     key[j] = static_cast<std::uint32_t>(k);
   }
@@ -289,7 +297,10 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int t = 0; t < T; ++t) {
     std::size_t* count = offset.data() + static_cast<std::size_t>(t) * n_keys;
-    for (std::size_t j = chunk_begin(t); j < chunk_begin(t + 1); ++j) ++count[key[j]];
+    // (Bounds hoisted: through `count` the compiler cannot prove them loop-invariant and would
+    // redo the 64-bit division per point.)
+    const std::size_t j0 = chunk_begin(t), j1 = chunk_begin(t + 1);
+    for (std::size_t j = j0; j < j1; ++j) ++count[key[j]];
   }
   sp.point_begin.assign(n_keys + 1, 0);
   std::size_t running = 0;
@@ -313,13 +324,14 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int t = 0; t < T; ++t) {
     std::size_t* cursor = offset.data() + static_cast<std::size_t>(t) * n_keys;
-    for (std::size_t j = chunk_begin(t); j < chunk_begin(t + 1); ++j) {
+    const std::size_t j0 = chunk_begin(t), j1 = chunk_begin(t + 1);
+    for (std::size_t j = j0; j < j1; ++j) {
       const std::size_t p = cursor[key[j]]++;
       for (int a = 0; a < d; ++a) {
         const double u = folded(pts.s[d * j + a]) * static_cast<double>(ns[a]);
         const long start = static_cast<long>(std::ceil(u - half));
-        const long wrapped = wrap_index(start, ns[a]);
-        out[a][p] = (u - static_cast<double>(start)) + static_cast<double>(wrapped % bs.b[a]);
+        const long wrapped = wrap_once(start, ns[a]);
+        out[a][p] = (u - static_cast<double>(start)) + static_cast<double>(wrapped & (bs.b[a] - 1));
       }
     }
   }
@@ -480,6 +492,20 @@ std::vector<double> structure_factor(const FractionalPoints& points, const QVect
     return std::vector<double>(set.size(), 0.0);
   }
   check_memory(set, points.size(), options);
+  std::size_t outside = 0;  // values not in [0, 1), NaN included
+  double s_lo = 0, s_hi = 0;
+#pragma omp parallel for num_threads(threads) reduction(+ : outside) reduction(min : s_lo) \
+    reduction(max : s_hi)
+  for (std::size_t i = 0; i < points.s.size(); ++i) {
+    const double v = points.s[i];
+    outside += !(v >= 0 && v < 1);
+    s_lo = std::min(s_lo, v);
+    s_hi = std::max(s_hi, v);
+  }
+  if (outside)
+    throw InputError(fmt::format("{} fractional coordinates lie outside [0, 1) or are NaN (range "
+                                 "{} .. {}); wrap them first (fractional_points in core/qvectors "
+                                 "does)", outside, s_lo, s_hi));
   double s_bound = options.s_bound_guess;
   PassResult res;
   for (;;) {

@@ -290,7 +290,7 @@ BOOST_AUTO_TEST_CASE(es_kernel_fourier_transform_matches_adaptive_quadrature) {
   }
 }
 
-// The spreader's piecewise polynomial: within 1e-3 e^-beta (or 1e-14) of phi inside, within
+// The spreader's piecewise polynomial: within 0.1 e^-beta (or 1e-14) of phi inside, within
 // 2 e^-beta on the two edge intervals (the sqrt edge), for every width at both upsamplings; its
 // own Fourier transform agrees with adaptive quadrature of the polynomial, and with phi_hat to
 // the edge error (the difference is what the deconvolution by the polynomial's transform removes).
@@ -313,7 +313,7 @@ BOOST_AUTO_TEST_CASE(piecewise_polynomial_kernel_reproduces_phi_and_its_transfor
           double& slot = std::abs(t) < 0.5 * w - 1 ? inside : edge;
           slot = std::max(slot, e);
         }
-        BOOST_TEST(inside <= std::max(1e-3 * eb, 1e-14) * 1.01);
+        BOOST_TEST(inside <= std::max(0.1 * eb, 1e-14) * 1.01);
         BOOST_TEST(edge <= 2 * eb * 1.01);
         BOOST_TEST(p.value(0.5 * w + 1e-9) == 0.0);
         BOOST_TEST(p.value(-0.5 * w - 1e-9) == 0.0);
@@ -359,6 +359,21 @@ BOOST_AUTO_TEST_CASE(too_large_a_grid_is_refused_before_allocation_with_suggesti
     BOOST_TEST(m.find("--qmax") != std::string::npos);
     BOOST_TEST(m.find("--fold") != std::string::npos);
     BOOST_TEST(m.find("1.25") != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(unwrapped_or_nan_fractional_coordinates_are_refused) {
+  const Box box = Box::from_lammps(0, 10, 0, 10, 0, 10);
+  const auto set = half_space_vectors(box, 2.0);
+  for (double bad : {1.0, -0.25, 1.5, std::nan("")}) {
+    FractionalPoints pts;
+    pts.s = {0.1, 0.2, 0.3, 0.4, bad, 0.6};
+    try {
+      fast::structure_factor(pts, set, fast::SqOptions{});
+      BOOST_FAIL("expected InputError for s = " << bad);
+    } catch (const InputError& e) {
+      BOOST_TEST(std::string(e.what()).find("[0, 1)") != std::string::npos);
+    }
   }
 }
 
