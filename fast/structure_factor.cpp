@@ -72,21 +72,17 @@ double memory_limit_bytes(const SqOptions& o) {
 
 // Kernel values at the w grid points a point at grid coordinate u touches: start = ceil(u - w/2),
 // values phi(start + c - u), c = 0..w-1, from the piecewise polynomial (EsPolynomial: Horner in
-// y = 2 (start - u + w/2) - 1, one lane per c).
-struct KernelRows {
-  const double* coefficients;  // a[d][c] at d * W + c
-  int degree;
-};
-
-template <int W>
-inline long kernel_row(double u, const KernelRows& kr, double* ker) {
+// y = 2 (start - u + w/2) - 1, one lane per c). The degree D is a compile-time constant (a runtime
+// degree cost 20-30% of the spreading rate): the fitted coefficients are padded with zero leading
+// terms up to D, which leaves every value bit for bit unchanged.
+template <int W, int D>
+inline long kernel_row(double u, const double* a, double* ker) {
   const long start = static_cast<long>(std::ceil(u - 0.5 * W));
   const double y = 2.0 * (static_cast<double>(start) - u + 0.5 * W) - 1.0;
-  const double* a = kr.coefficients;
   double acc[W];
 #pragma omp simd
-  for (int c = 0; c < W; ++c) acc[c] = a[kr.degree * W + c];
-  for (int d = kr.degree - 1; d >= 0; --d) {
+  for (int c = 0; c < W; ++c) acc[c] = a[D * W + c];
+  for (int d = D - 1; d >= 0; --d) {
 #pragma omp simd
     for (int c = 0; c < W; ++c) acc[c] = acc[c] * y + a[d * W + c];
   }
@@ -94,6 +90,15 @@ inline long kernel_row(double u, const KernelRows& kr, double* ker) {
   for (int c = 0; c < W; ++c) ker[c] = acc[c];
   return start;
 }
+
+// Degree the spreader is compiled for at width w: the fitted degree at upsampling 2 (the default;
+// measured by EsPolynomial::fit), and max_spread_degree for anything else (other upsampling
+// factors fit degrees <= 13 for sigma in [1.25, 4]).
+constexpr int default_spread_degree(int w) {
+  constexpr int table[17] = {0, 0, 3, 6, 7, 6, 7, 8, 9, 10, 11, 11, 12, 12, 12, 12, 12};
+  return table[w];
+}
+constexpr int max_spread_degree = 16;
 
 inline long wrap_index(long i, long n) {
   i %= n;
@@ -123,12 +128,12 @@ BinShape bin_shape(const GridShape& g) {
 
 // Kernel footprint of a point at local coordinate u (grid units, relative to its bin's first cell)
 // in a buffer whose rows are `lx` doubles and planes `ly` rows: W^dims contiguous-row updates.
-template <int W>
-inline void spread_point_to_buffer(int dims, const KernelRows& kr, double u1, double u2, double u3,
+template <int W, int D>
+inline void spread_point_to_buffer(int dims, const double* a, double u1, double u2, double u3,
                                    long lx, long ly, double* buf) {
   alignas(64) double k1[W], k2[W], k3[W];
-  const long i1 = kernel_row<W>(u1, kr, k1);
-  const long i2 = kernel_row<W>(u2, kr, k2);
+  const long i1 = kernel_row<W, D>(u1, a, k1);
+  const long i2 = kernel_row<W, D>(u2, a, k2);
   auto add_plane = [&](double* plane, double weight) {
     for (int b = 0; b < W; ++b) {
       double* __restrict r = plane + (i2 + b) * lx + i1;
@@ -140,7 +145,7 @@ inline void spread_point_to_buffer(int dims, const KernelRows& kr, double u1, do
   if (dims == 2) {
     add_plane(buf, 1.0);
   } else {
-    const long i3 = kernel_row<W>(u3, kr, k3);
+    const long i3 = kernel_row<W, D>(u3, a, k3);
     for (int a = 0; a < W; ++a) add_plane(buf + (i3 + a) * ly * lx, k3[a]);
   }
 }
@@ -149,8 +154,8 @@ inline void spread_point_to_buffer(int dims, const KernelRows& kr, double u1, do
 // A bin's points reach cells [origin, origin + extent + W - 1) per axis, extent = the bin's width
 // clipped at the grid's end; exactly that region of the buffer is zeroed and added back, so two
 // slabs of one parity never write the same cell (see sort_points for the slab thickness).
-template <int W>
-void spread_bins(const GridShape& g, const BinShape& bs, const KernelRows& kr, const double* u1,
+template <int W, int D>
+void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
                  const double* u2, const double* u3, const std::size_t* point_begin,
                  std::size_t bin_begin, std::size_t bin_end, double* grid) {
   const long lx = ((bs.b[0] + W - 1 + 7) / 8) * 8, ly = bs.b[1] + W - 1,
@@ -173,7 +178,7 @@ void spread_bins(const GridShape& g, const BinShape& bs, const KernelRows& kr, c
     for (long z = 0; z < reach[2]; ++z)
       for (long y = 0; y < reach[1]; ++y) std::fill_n(buf + (z * ly + y) * lx, reach[0], 0.0);
     for (std::size_t p = p0; p < p1; ++p)
-      spread_point_to_buffer<W>(g.dims, kr, u1[p], u2[p], u3 ? u3[p] : 0.0, lx, ly, buf);
+      spread_point_to_buffer<W, D>(g.dims, a, u1[p], u2[p], u3 ? u3[p] : 0.0, lx, ly, buf);
     // Add the buffer to the grid; x wraps at most once (n1 >= 2W), and only near x = n1.
     const long x_direct = std::min(reach[0], g.n1 - origin[0]);
     for (long z = 0; z < reach[2]; ++z) {
@@ -190,32 +195,43 @@ void spread_bins(const GridShape& g, const BinShape& bs, const KernelRows& kr, c
   }
 }
 
-using SpreadFn = void (*)(const GridShape&, const BinShape&, const KernelRows&, const double*, const double*,
-                          const double*, const std::size_t*, std::size_t, std::size_t, double*);
+using SpreadFn = void (*)(const GridShape&, const BinShape&, const double*, const double*,
+                          const double*, const double*, const std::size_t*, std::size_t, std::size_t,
+                          double*);
+
+struct Spreader {
+  SpreadFn spread;
+  int degree;  // coefficients are padded to this degree
+};
 
 template <int W>
-SpreadFn spread_for() {
-  return &spread_bins<W>;
+Spreader spreader_for(int fitted_degree) {
+  constexpr int d = default_spread_degree(W);
+  if (fitted_degree <= d) return {&spread_bins<W, d>, d};
+  return {&spread_bins<W, max_spread_degree>, max_spread_degree};
 }
 
-// The one runtime -> compile-time dispatch point for the kernel width.
-SpreadFn spread_dispatch(int w) {
+// The one runtime -> compile-time dispatch point for the kernel width and degree.
+Spreader spreader_dispatch(int w, int fitted_degree) {
+  if (fitted_degree > max_spread_degree)
+    throw NumericalError(fmt::format("the width-{} kernel polynomial has degree {} > {}", w,
+                                     fitted_degree, max_spread_degree));
   switch (w) {
-    case 2: return spread_for<2>();
-    case 3: return spread_for<3>();
-    case 4: return spread_for<4>();
-    case 5: return spread_for<5>();
-    case 6: return spread_for<6>();
-    case 7: return spread_for<7>();
-    case 8: return spread_for<8>();
-    case 9: return spread_for<9>();
-    case 10: return spread_for<10>();
-    case 11: return spread_for<11>();
-    case 12: return spread_for<12>();
-    case 13: return spread_for<13>();
-    case 14: return spread_for<14>();
-    case 15: return spread_for<15>();
-    case 16: return spread_for<16>();
+    case 2: return spreader_for<2>(fitted_degree);
+    case 3: return spreader_for<3>(fitted_degree);
+    case 4: return spreader_for<4>(fitted_degree);
+    case 5: return spreader_for<5>(fitted_degree);
+    case 6: return spreader_for<6>(fitted_degree);
+    case 7: return spreader_for<7>(fitted_degree);
+    case 8: return spreader_for<8>(fitted_degree);
+    case 9: return spreader_for<9>(fitted_degree);
+    case 10: return spreader_for<10>(fitted_degree);
+    case 11: return spreader_for<11>(fitted_degree);
+    case 12: return spreader_for<12>(fitted_degree);
+    case 13: return spreader_for<13>(fitted_degree);
+    case 14: return spreader_for<14>(fitted_degree);
+    case 15: return spreader_for<15>(fitted_degree);
+    case 16: return spreader_for<16>(fitted_degree);
   }
   throw NumericalError(fmt::format("no spreader for kernel width {}", w));
 }
@@ -362,16 +378,18 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
   advise_huge_pages(G, g.reals() * sizeof(double));
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long i = 0; i < static_cast<long>(g.reals()); ++i) G[i] = 0.0;
-  const SpreadFn spread = spread_dispatch(kernel.width);
   const EsPolynomial poly = EsPolynomial::fit(kernel);
-  const KernelRows rows{poly.coefficients.data(), poly.degree};
+  const Spreader spreader = spreader_dispatch(kernel.width, poly.degree);
+  const SpreadFn spread = spreader.spread;
+  std::vector<double> padded(static_cast<std::size_t>((spreader.degree + 1) * kernel.width), 0.0);
+  std::copy(poly.coefficients.begin(), poly.coefficients.end(), padded.begin());
   rep.kernel_degree = poly.degree;
   const long K = static_cast<long>(sp.slab_begin.size()) - 1;
   const double* u3 = sp.u3.empty() ? nullptr : sp.u3.data();
   for (int parity = 0; parity < 2; ++parity) {
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
     for (long k = parity; k < K; k += 2)
-      spread(g, sp.bins, rows, sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
+      spread(g, sp.bins, padded.data(), sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
              sp.slab_begin[k], sp.slab_begin[k + 1], G);
     if (K == 1) break;
   }

@@ -296,7 +296,7 @@ BOOST_AUTO_TEST_CASE(es_kernel_fourier_transform_matches_adaptive_quadrature) {
 // the edge error (the difference is what the deconvolution by the polynomial's transform removes).
 BOOST_AUTO_TEST_CASE(piecewise_polynomial_kernel_reproduces_phi_and_its_transform) {
   gsl_set_error_handler_off();
-  for (double sigma : {2.0, 1.25}) {
+  for (double sigma : {2.0, 1.25, 4.0}) {
     for (int w = 2; w <= fast::EsKernel::max_width; ++w) {
       fast::EsKernel k;
       k.width = w;
@@ -304,7 +304,7 @@ BOOST_AUTO_TEST_CASE(piecewise_polynomial_kernel_reproduces_phi_and_its_transfor
       k.beta = sigma == 2.0 ? 2.30 * w : 0.97 * std::numbers::pi * (1 - 1 / (2 * sigma)) * w;
       const fast::EsPolynomial p = fast::EsPolynomial::fit(k);
       BOOST_TEST_CONTEXT("sigma " << sigma << " w " << w << " degree " << p.degree) {
-        BOOST_TEST(p.degree <= w + 12);
+        BOOST_TEST(p.degree <= 16);  // the spreader's compile-time cap (max_spread_degree)
         const double eb = std::exp(-k.beta);
         double inside = 0, edge = 0;
         for (int i = 0; i <= 20000; ++i) {
