@@ -362,6 +362,32 @@ BOOST_AUTO_TEST_CASE(too_large_a_grid_is_refused_before_allocation_with_suggesti
   }
 }
 
+// Upsampling 4 (and 3) fits kernel polynomials of higher degree than upsampling 2 at most widths,
+// so it runs the spreader's generic degree-16 instances (zero-padded coefficients); they must meet
+// tol as the tuned ones do. Also a tilted box and 1.25, whose degrees are lower than the table's.
+BOOST_AUTO_TEST_CASE(every_spreader_instance_meets_tol_against_the_direct_sum) {
+  const Box box = Box::from_lammps(0, 7, 0, 8, 0, 9, 2.5, -3.0, 4.0);
+  const Snapshot snap = compare::random_configuration(400, box, 11);
+  const FractionalPoints pts = fractional_points(snap.box, snap.particles);
+  const auto set = half_space_vectors(snap.box, 4.0);
+  const std::vector<double> S_ref = reference::structure_factor(pts, set);
+  for (double sigma : {4.0, 3.0, 1.25}) {
+    for (double tol : {1e-1, 1e-2, 1e-4, 1e-6}) {
+      fast::SqOptions o;
+      o.tol = tol;
+      o.upsampling = sigma;
+      fast::SqReport rep;
+      const std::vector<double> S = fast::structure_factor(pts, set, o, &rep);
+      double worst = 0;
+      for (std::size_t i = 0; i < S.size(); ++i) worst = std::max(worst, std::abs(S[i] - S_ref[i]));
+      BOOST_TEST_CONTEXT("upsampling " << sigma << " tol " << tol << " w " << rep.kernel.width
+                                       << " degree " << rep.kernel_degree) {
+        BOOST_TEST(worst <= tol);
+      }
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(unwrapped_or_nan_fractional_coordinates_are_refused) {
   const Box box = Box::from_lammps(0, 10, 0, 10, 0, 10);
   const auto set = half_space_vectors(box, 2.0);
