@@ -73,8 +73,8 @@ void run_sq(const SqArgs& a, Provenance prov) {
   io::ReadOptions ro;
   ro.frame = a.frame;
   ro.positions_only = true;
-  const Snapshot snap = a.from.empty() ? io::read_snapshot(a.input, ro)
-                                       : io::read_snapshot(a.input, io::parse_format(a.from), ro);
+  Snapshot snap = a.from.empty() ? io::read_snapshot(a.input, ro)
+                                 : io::read_snapshot(a.input, io::parse_format(a.from), ro);
   prov.set_input(a.input);
   const double t_read = since(t0);
 
@@ -82,6 +82,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
   double z0 = 0, z1 = 0;
   if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
   const FractionalPoints pts = fractional_points(snap.box, snap.particles, dims, z0, z1);
+  snap.particles = Particles{};  // only the fractional copy is used from here (N = 1e7: -0.3 GB peak)
   if (pts.size() == 0)
     throw InputError(fmt::format("{}: no particles {}", a.input,
                                  a.slab.empty() ? "in the file" : "in the slab " + a.slab));
