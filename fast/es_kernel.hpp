@@ -12,8 +12,6 @@
 // is computed by Gauss-Legendre quadrature (GSL) in the variable t = (w/2) sin(theta), where the
 // integrand is analytic; its relative error is at rounding level (checked in tests).
 #pragma once
-#include <bit>
-#include <cstdint>
 #include <vector>
 
 namespace jampack::fast {

@@ -47,6 +47,26 @@ Snapshot two_particles(const Box& box, const Eigen::Vector3d& r1, const Eigen::V
   return s;
 }
 
+// int_a^b f(t) cos(2 pi xi t) dt by GSL's adaptive Gauss-Kronrod (61 points), to rel. error `rel`.
+template <typename F>
+double cosine_transform_piece(const F& f, double xi, double a, double b, double rel) {
+  struct Params {
+    const F* f;
+    double xi;
+  } params{&f, xi};
+  gsl_function g;
+  g.function = [](double t, void* v) {
+    auto* q = static_cast<Params*>(v);
+    return (*q->f)(t) * std::cos(2 * std::numbers::pi * q->xi * t);
+  };
+  g.params = &params;
+  gsl_integration_workspace* ws = gsl_integration_workspace_alloc(2000);
+  double r, err;
+  gsl_integration_qag(&g, a, b, 0, rel, 2000, GSL_INTEG_GAUSS61, ws, &r, &err);
+  gsl_integration_workspace_free(ws);
+  return r;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(structure_factor)
@@ -271,20 +291,8 @@ BOOST_AUTO_TEST_CASE(es_kernel_fourier_transform_matches_adaptive_quadrature) {
     const fast::EsKernel k = fast::EsKernel::for_tolerance(std::pow(10.0, -(w - 1)), 2.0);
     BOOST_TEST(k.width == w);
     for (double xi : {0.0, 0.1, 0.2, 0.25, 0.4}) {
-      struct P {
-        const fast::EsKernel* k;
-        double xi;
-      } p{&k, xi};
-      gsl_function f;
-      f.function = [](double t, void* v) {
-        auto* q = static_cast<P*>(v);
-        return q->k->value(t) * std::cos(2 * std::numbers::pi * q->xi * t);
-      };
-      f.params = &p;
-      gsl_integration_workspace* ws = gsl_integration_workspace_alloc(2000);
-      double r, err;
-      gsl_integration_qag(&f, 0, 0.5 * w, 0, 1e-12, 2000, GSL_INTEG_GAUSS61, ws, &r, &err);
-      gsl_integration_workspace_free(ws);
+      const double r = cosine_transform_piece([&k](double t) { return k.value(t); }, xi, 0,
+                                              0.5 * w, 1e-12);
       BOOST_TEST(std::abs(k.fourier(xi) - 2 * r) <= 1e-11 * std::abs(2 * r));
     }
   }
@@ -318,24 +326,10 @@ BOOST_AUTO_TEST_CASE(piecewise_polynomial_kernel_reproduces_phi_and_its_transfor
         BOOST_TEST(p.value(0.5 * w + 1e-9) == 0.0);
         BOOST_TEST(p.value(-0.5 * w - 1e-9) == 0.0);
         for (double xi : {0.0, 0.13, 0.25, 0.4}) {
-          struct Q {
-            const fast::EsPolynomial* p;
-            double xi;
-          } q{&p, xi};
-          gsl_function f;
-          f.function = [](double t, void* v) {
-            auto* r = static_cast<Q*>(v);
-            return r->p->value(t) * std::cos(2 * std::numbers::pi * r->xi * t);
-          };
-          f.params = &q;
-          gsl_integration_workspace* ws = gsl_integration_workspace_alloc(2000);
-          double total = 0, r, err;
-          for (int c = 0; c < w; ++c) {  // per interval: the polynomial pieces join with jumps
-            gsl_integration_qag(&f, c - 0.5 * w, c + 1 - 0.5 * w, 0, 1e-13, 2000,
-                                GSL_INTEG_GAUSS61, ws, &r, &err);
-            total += r;
-          }
-          gsl_integration_workspace_free(ws);
+          double total = 0;
+          for (int c = 0; c < w; ++c)  // per interval: the polynomial pieces join with jumps
+            total += cosine_transform_piece([&p](double t) { return p.value(t); }, xi,
+                                            c - 0.5 * w, c + 1 - 0.5 * w, 1e-13);
           BOOST_TEST(std::abs(p.fourier(xi) - total) <= 1e-12 * std::abs(total));
           BOOST_TEST(std::abs(p.fourier(xi) - k.fourier(xi)) <= 2 * 2 * eb + 1e-14 * w);
         }
