@@ -57,6 +57,20 @@ if(JAMPACK_NATIVE)
   set_source_files_properties(fast/structure_factor.cpp PROPERTIES COMPILE_OPTIONS
     "$<$<CONFIG:Release>:-mprefer-vector-width=512>")
 endif()
+# The pair law runs as one `omp simd` loop of selects (fast/contact_law.hpp): GCC vectorises it only
+# when it may evaluate both sides of a select, i.e. when divisions and comparisons are not assumed
+# to trap. Values are unchanged (IEEE results; only the floating-point exception flags, which
+# jampack never reads, may differ).
+set(JAMPACK_CONTACT_LAW_FLAGS -fno-trapping-math)
+# Hardware gathers cost ~4x four scalar loads on the Xeon VM of BENCHMARKS.md (13.5 against 3.2 ns
+# per 4 doubles); with GCC's emulated gathers (scalar loads and inserts) the sliding law on a hot
+# batch took 29-40 ns per contact there instead of 57-65 (a stand-alone loop, noisy VM).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather" JAMPACK_HAVE_NO_GATHER)
+if(JAMPACK_HAVE_NO_GATHER)
+  list(APPEND JAMPACK_CONTACT_LAW_FLAGS "-mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather")
+endif()
+set_source_files_properties(fast/contacts.cpp PROPERTIES COMPILE_OPTIONS "${JAMPACK_CONTACT_LAW_FLAGS}")
 target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_OMP_LIBRARY}
   GSL::gsl OpenMP::OpenMP_CXX)
 

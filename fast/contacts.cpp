@@ -9,7 +9,7 @@
 #include <limits>
 
 #include "core/errors.hpp"
-#include "fast/frame_correction.hpp"
+#include "fast/contact_law.hpp"
 
 namespace jampack::fast {
 namespace {
@@ -58,7 +58,8 @@ ContactKernel::ContactKernel(const InteractionParams& law, double skin, int thre
       features_(features_of(law)),
       skin_(skin),
       threads_(resolved_threads(threads)),
-      periodic_z_(periodic_z) {
+      periodic_z_(periodic_z),
+      near_skin_(0.25 * skin) {
   if (!(skin > 0) || !std::isfinite(skin))
     throw InputError(fmt::format("neighbour-list skin = {} must be a positive length", skin));
 }
@@ -105,22 +106,38 @@ void ContactKernel::set_history(std::vector<HistoryRecord> records) {
   rebuild_requested_ = true;
 }
 
-bool ContactKernel::needs_build(const Box& box, const Particles& p) const {
+bool ContactKernel::list_stale(const Box& box, const Particles& p) const {
   if (rebuild_requested_ || p.size() != built_id_.size() || box.matrix() != built_H_) return true;
-  if (!std::equal(p.id.begin(), p.id.end(), built_id_.begin())) return true;  // re-ordered
+  return !std::equal(p.id.begin(), p.id.end(), built_id_.begin());  // re-ordered
+}
+
+double ContactKernel::max_displacement(const Particles& p, double* moved_since_near) const {
   const long n = static_cast<long>(p.size());
-  const double limit2 = 0.25 * skin_ * skin_;
-  double worst2 = 0;
-#pragma omp parallel for num_threads(threads_) reduction(max : worst2) schedule(static)
+  const bool near = moved_since_near && near_valid_ && near_position_.size() == p.position.size();
+  const double* x = p.position.data();
+  const double* xb = built_position_.data();
+  const double* xn = near ? near_position_.data() : nullptr;
+  double worst2 = 0, worst_near2 = 0;
+#pragma omp parallel for num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
   for (long i = 0; i < n; ++i) {
-    double d2 = 0;
+    double d2 = 0, e2 = 0;
     for (int c = 0; c < 3; ++c) {
-      const double d = p.position[3 * i + c] - built_position_[3 * i + c];
+      const double d = x[3 * i + c] - xb[3 * i + c];
       d2 += d * d;
+      if (near) {
+        const double e = x[3 * i + c] - xn[3 * i + c];
+        e2 += e * e;
+      }
     }
     worst2 = std::max(worst2, d2);
+    worst_near2 = std::max(worst_near2, e2);
   }
-  return worst2 > limit2;
+  if (moved_since_near) *moved_since_near = near ? std::sqrt(worst_near2) : INFINITY;
+  return std::sqrt(worst2);
+}
+
+bool ContactKernel::needs_build(const Box& box, const Particles& p) const {
+  return list_stale(box, p) || max_displacement(p) > 0.5 * skin_;
 }
 
 void ContactKernel::build(const Box& box, const Particles& p) {
@@ -358,6 +375,7 @@ void ContactKernel::build(const Box& box, const Particles& p) {
     }
   }
   pending_.clear();
+  near_valid_ = false;
   built_H_ = H;
   built_position_ = xb;
   reference_positions_.clear();
@@ -367,175 +385,167 @@ void ContactKernel::build(const Box& box, const Particles& p) {
 }
 
 // The pair law of reference/contacts.cpp, instantiated per feature set so that disabled slots
-// cost nothing (no branches, no history arrays). Equations and units: see there.
+// cost nothing (no branches, no history arrays). Per slab, three passes: (A) the list entries,
+// in order: the touching test (the reference's exact !(r < R_i + R_j) near the edge, so both
+// kernels find the same contacts), springs of entries that stopped touching set to zero, the
+// touching ones gathered into a ContactBatch; (B) the law on the batch, vectorised
+// (fast/contact_law.hpp; equations and units there); (C) forces, torques, virial and contact
+// numbers added in list order, the same for any thread count.
 template <Tangential T, bool Rolling, Twisting Tw>
 void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                                 double dt, bool update_history, ContactForces& out) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
   const double* x = p.position.data();
-  const double* v = p.velocity.data();
-  const double* w = p.omega.data();
   const double* R = p.radius.data();
-  const double* m = mass.data();
   double* F_out = out.force.data();
   double* T_out = out.torque.data();
   int* Z_out = out.contacts.data();
   double* PV = per_particle_virial_ ? out.particle_virial.data() : nullptr;
   const int K = static_cast<int>(slab_begin_.size()) - 1;
   SlabSums sums(K);
-  const InteractionParams& law = law_;
   const Eigen::Matrix3d H = box.matrix();
+  const LawInputs inputs{p.velocity.data(), p.omega.data(), R, mass.data(),
+                         xi_.data(), xi_roll_.data(), xi_twist_.data()};
+  batches_.resize(threads_);
+  // The near list serves this step if no entry left out of it can have closed (see contacts.hpp;
+  // the factor 0.999 covers rounding in the displacements); otherwise this step scans the whole
+  // list and makes a new one.
+  const bool use_near = near_valid_ && 2 * moved_since_near_ < 0.999 * near_skin_;
+  const bool make_near = !use_near && near_skin_ > 0;
+  near_steps_ += use_near;
+  near_.resize(K);  // (a full scan overwrites each slab's near list in place)
+  const double near_skin = near_skin_;
 
   auto slab = [&](int k) {
-    Eigen::Matrix3d virial = Eigen::Matrix3d::Zero();
-    std::size_t contacts = 0;
-    double overlap = 0;
-    for (std::size_t q = slab_begin_[k]; q < slab_begin_[k + 1]; ++q) {
-      const std::uint32_t i = pair_i_[q], j = pair_j_[q];
-      const std::int16_t* n_img = &pair_shift_[3 * q];
-      const Vec r_ij = load3(x, i) - load3(x, j) + H * Vec(n_img[0], n_img[1], n_img[2]);  // + H n
-      const double Ri = R[i], Rj = R[j];
-      const double r2 = r_ij.squaredNorm(), touch = Ri + Rj;
-      // Separated: r^2 clearly above (R_i + R_j)^2 (no sqrt), or, near the edge, the reference's
-      // exact test !(r < R_i + R_j) so that both kernels find the same contacts.
-      const bool apart = r2 > touch * touch * (1 + 8 * std::numeric_limits<double>::epsilon());
-      const double r = apart ? 0.0 : std::sqrt(r2);
-      if (apart || !(r < touch)) {
-        if (touching_[q]) {
-          touching_[q] = 0;
-          if constexpr (T == Tangential::linear_history) store3(xi_.data(), q, Vec::Zero());
-          if constexpr (Rolling) store3(xi_roll_.data(), q, Vec::Zero());
-          if constexpr (Tw != Twisting::none) xi_twist_[q] = 0;
-        }
-        continue;
+    ContactBatch& b = batches_[omp_get_thread_num()];
+    b.reserve_slots(slab_begin_[k + 1] - slab_begin_[k]);
+    // Raw pointers in locals: the stores below (touching_ is uint8_t, which may alias anything)
+    // would otherwise make the compiler reload every vector's data pointer per entry.
+    std::uint32_t *const bq = b.q.data(), *const bi = b.i.data(), *const bj = b.j.data();
+    double *const brx = b.rx.data(), *const bry = b.ry.data(), *const brz = b.rz.data(),
+                 *const br2 = b.r2.data();
+    const std::uint32_t *const pi = pair_i_.data(), *const pj = pair_j_.data();
+    const std::int16_t* const shift = pair_shift_.data();
+    std::uint8_t* const was_touching = touching_.data();
+    double *const xi = xi_.data(), *const xi_roll = xi_roll_.data(), *const xi_twist = xi_twist_.data();
+    const double* const xs = x;
+    const double* const Rs = R;
+    const double H00 = H(0, 0), H01 = H(0, 1), H02 = H(0, 2), H11 = H(1, 1), H12 = H(1, 2),
+                 H22 = H(2, 2);  // upper triangular (LAMMPS convention)
+    std::size_t count = 0;
+    constexpr double eps8 = 8 * std::numeric_limits<double>::epsilon();
+    // The entries to scan: the slab's near list, or all of the slab's entries (then the near list
+    // is made on the way).
+    const std::size_t q_begin = slab_begin_[k], q_end = slab_begin_[k + 1];
+    std::vector<std::uint32_t>& near = near_[k];
+    const std::size_t n_scan = use_near ? near.size() : q_end - q_begin;
+    if (make_near) near.resize(n_scan);
+    std::uint32_t* const near_q = near.data();
+    std::size_t n_near = 0;
+    for (std::size_t e = 0; e < n_scan; ++e) {
+      const std::size_t q = use_near ? near_q[e] : q_begin + e;
+      const std::uint32_t i = pi[q], j = pj[q];
+      const double n0 = shift[3 * q], n1 = shift[3 * q + 1], n2 = shift[3 * q + 2];
+      // r_ij = x_i - x_j + H n
+      const double rx = xs[3 * i] - xs[3 * j] + (H00 * n0 + H01 * n1 + H02 * n2);
+      const double ry = xs[3 * i + 1] - xs[3 * j + 1] + (H11 * n1 + H12 * n2);
+      const double rz = xs[3 * i + 2] - xs[3 * j + 2] + H22 * n2;
+      const double r2 = rx * rx + ry * ry + rz * rz, touch = Rs[i] + Rs[j], touch2 = touch * touch;
+      // Touching: r^2 clearly below (R_i + R_j)^2 (no sqrt), or, in the narrow band about it, the
+      // reference's exact test r < R_i + R_j, so that both kernels find the same contacts.
+      // (Bitwise & and |: one rarely taken branch each, not a 50/50 one per entry.)
+      bool touching = r2 < touch2 * (1 - eps8);
+      if ((r2 <= touch2 * (1 + eps8)) & !touching) [[unlikely]]
+        touching = std::sqrt(r2) < touch;
+      if (!touching & (was_touching[q] != 0)) [[unlikely]] {  // the contact opened: springs to zero
+        if constexpr (T == Tangential::linear_history) xi[3 * q] = xi[3 * q + 1] = xi[3 * q + 2] = 0;
+        if constexpr (Rolling) xi_roll[3 * q] = xi_roll[3 * q + 1] = xi_roll[3 * q + 2] = 0;
+        if constexpr (Tw != Twisting::none) xi_twist[q] = 0;
       }
-      touching_[q] = 1;
-      const Vec nrm = r_ij / r;
-      const double delta = Ri + Rj - r;
-      const double R_eff = Ri * Rj / (Ri + Rj);
-      const double m_eff = m[i] * m[j] / (m[i] + m[j]);
-      const Vec v_r = load3(v, i) - load3(v, j);
-      const double v_n = v_r.dot(nrm);
-
-      double eta_n = 0;
-      switch (law.damping) {
-        case Damping::velocity: eta_n = law.gamma_n; break;
-        case Damping::mass_velocity: eta_n = law.gamma_n * m_eff; break;
-        case Damping::viscoelastic: eta_n = law.gamma_n * m_eff * std::sqrt(R_eff * delta); break;
-        case Damping::coeff_restitution: eta_n = normal_gamma(law, m_eff); break;
+      was_touching[q] = touching;
+      bq[count] = static_cast<std::uint32_t>(q);
+      bi[count] = i;
+      bj[count] = j;
+      brx[count] = rx;
+      bry[count] = ry;
+      brz[count] = rz;
+      br2[count] = r2;
+      count += touching;
+      if (make_near) {
+        const double reach = touch + near_skin;
+        near_q[n_near] = static_cast<std::uint32_t>(q);
+        n_near += r2 < reach * reach;
       }
-      double F_n = law.kn * delta - eta_n * v_n;
-      if (law.limit_damping && F_n < 0) F_n = 0;
-      const double F_ncrit = std::abs(F_n);
-      Vec F = F_n * nrm;
-      Vec tau_i = Vec::Zero(), tau_j = Vec::Zero();
-
+    }
+    b.n = count;
+    if (make_near) near.resize(n_near);
+    const double overlap = contact_law_batch<T, Rolling, Tw>(law_, inputs, dt, update_history, b);
+    // Sums in list order. W_ab = sum r_a F_b, as nine locals (an Eigen matrix here lived on the
+    // stack, a store and reload per contact).
+    const double *const fx = b.fx.data(), *const fy = b.fy.data(), *const fz = b.fz.data();
+    const double *const tix = b.ti_x.data(), *const tiy = b.ti_y.data(), *const tiz = b.ti_z.data();
+    const double *const tjx = b.tj_x.data(), *const tjy = b.tj_y.data(), *const tjz = b.tj_z.data();
+    double w00 = 0, w01 = 0, w02 = 0, w10 = 0, w11 = 0, w12 = 0, w20 = 0, w21 = 0, w22 = 0;
+    for (std::size_t t = 0; t < count; ++t) {
+      const std::uint32_t i = bi[t], j = bj[t];
+      const double Fx = fx[t], Fy = fy[t], Fz = fz[t], rx = brx[t], ry = bry[t], rz = brz[t];
+      F_out[3 * i] += Fx;
+      F_out[3 * i + 1] += Fy;
+      F_out[3 * i + 2] += Fz;
+      F_out[3 * j] -= Fx;
+      F_out[3 * j + 1] -= Fy;
+      F_out[3 * j + 2] -= Fz;
       if constexpr (has_torque) {
-        const Vec wi = load3(w, i), wj = load3(w, j);
-        if constexpr (T != Tangential::none) {
-          const Vec v_t = v_r - v_n * nrm;
-          const Vec v_tr = v_t - (Ri * wi + Rj * wj).cross(nrm);
-          const double eta_t = law.xgamma_t * eta_n;
-          const double F_scrit = law.mu_s * F_ncrit;
-          Vec F_t = Vec::Zero();
-          if constexpr (T == Tangential::linear_history) {
-            Vec xi = load3(xi_.data(), q);
-            if (update_history) {
-              rotate_into_tangent_plane(xi, nrm, law.kt, F_scrit);
-              xi += v_tr * dt;
-            }
-            F_t = -law.kt * xi - eta_t * v_tr;
-            const double F_t_mag = F_t.norm();
-            if (F_t_mag > F_scrit) {
-              if (xi.norm() != 0) {
-                F_t *= F_scrit / F_t_mag;
-                if (update_history) xi = -(F_t + eta_t * v_tr) / law.kt;
-              } else {
-                F_t.setZero();
-              }
-            }
-            if (update_history) store3(xi_.data(), q, xi);
-          } else {
-            const double speed = v_tr.norm();
-            if (speed > 0) F_t = -std::min(F_scrit, eta_t * speed) * v_tr / speed;
-          }
-          F += F_t;
-          const Vec tau_t = -nrm.cross(F_t);
-          tau_i = (Ri - 0.5 * delta) * tau_t;
-          tau_j = (Rj - 0.5 * delta) * tau_t;
-        }
-        if constexpr (Rolling) {
-          const Vec v_roll = R_eff * (wi - wj).cross(nrm);
-          Vec xi_r = load3(xi_roll_.data(), q);
-          if (update_history) {
-            rotate_into_tangent_plane(xi_r, nrm, law.k_roll, law.mu_roll * F_ncrit);
-            xi_r += v_roll * dt;
-          }
-          Vec F_r = -law.k_roll * xi_r - law.gamma_roll * v_roll;
-          const double F_r_mag = F_r.norm(), F_rcrit = law.mu_roll * F_ncrit;
-          if (F_r_mag > F_rcrit) {
-            if (xi_r.norm() != 0) {
-              F_r *= F_rcrit / F_r_mag;
-              if (update_history) xi_r = -(F_r + law.gamma_roll * v_roll) / law.k_roll;
-            } else {
-              F_r.setZero();
-            }
-          }
-          if (update_history) store3(xi_roll_.data(), q, xi_r);
-          const Vec tau_r = R_eff * nrm.cross(F_r);
-          tau_i += tau_r;
-          tau_j -= tau_r;
-        }
-        if constexpr (Tw != Twisting::none) {
-          double k_tw = law.k_twist, g_tw = law.gamma_twist, mu_tw = law.mu_twist;
-          if constexpr (Tw == Twisting::marshall) {
-            const double a = std::sqrt(R_eff * delta);  // contact radius
-            k_tw = 0.5 * law.kt * a * a;
-            g_tw = 0.5 * (law.xgamma_t * eta_n) * a * a;
-            mu_tw = 2.0 / 3.0 * a * law.mu_s;
-          }
-          const double Omega = (wi - wj).dot(nrm);
-          double xi_tw = xi_twist_[q];
-          if (update_history) xi_tw += Omega * dt;
-          double M = -k_tw * xi_tw - g_tw * Omega;
-          const double M_crit = mu_tw * F_ncrit;
-          if (std::abs(M) > M_crit) {
-            const double sign = Omega > 0 ? 1.0 : (Omega < 0 ? -1.0 : 0.0);
-            M = -M_crit * sign;
-            if (update_history && k_tw > 0) xi_tw = -(M + g_tw * Omega) / k_tw;
-          }
-          if (update_history) xi_twist_[q] = xi_tw;
-          tau_i += M * nrm;
-          tau_j -= M * nrm;
+        T_out[3 * i] += tix[t];
+        T_out[3 * i + 1] += tiy[t];
+        T_out[3 * i + 2] += tiz[t];
+        T_out[3 * j] += tjx[t];
+        T_out[3 * j + 1] += tjy[t];
+        T_out[3 * j + 2] += tjz[t];
+      }
+      w00 += rx * Fx, w01 += rx * Fy, w02 += rx * Fz;
+      w10 += ry * Fx, w11 += ry * Fy, w12 += ry * Fz;
+      w20 += rz * Fx, w21 += rz * Fy, w22 += rz * Fz;
+      if (PV) {
+        const double half[9] = {0.5 * rx * Fx, 0.5 * rx * Fy, 0.5 * rx * Fz,
+                                0.5 * ry * Fx, 0.5 * ry * Fy, 0.5 * ry * Fz,
+                                0.5 * rz * Fx, 0.5 * rz * Fy, 0.5 * rz * Fz};
+        for (int a = 0; a < 9; ++a) {
+          PV[9 * i + a] += half[a];
+          PV[9 * j + a] += half[a];
         }
       }
-
-      for (int c = 0; c < 3; ++c) {
-        F_out[3 * i + c] += F(c);
-        F_out[3 * j + c] -= F(c);
-        if constexpr (has_torque) {
-          T_out[3 * i + c] += tau_i(c);
-          T_out[3 * j + c] += tau_j(c);
-        }
-      }
-      const Eigen::Matrix3d W = r_ij * F.transpose();
-      virial += W;
-      if (PV)
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) {
-            PV[9 * i + 3 * a + b] += 0.5 * W(a, b);
-            PV[9 * j + 3 * a + b] += 0.5 * W(a, b);
-          }
       ++Z_out[i];
       ++Z_out[j];
-      ++contacts;
-      overlap = std::max(overlap, delta / std::min(Ri, Rj));
     }
+    if (update_history) {  // the advanced springs back to their list entries
+      const std::uint32_t* const bq_const = bq;
+      for (std::size_t t = 0; t < count; ++t) {
+        const std::size_t q = bq_const[t];
+        if constexpr (T == Tangential::linear_history) {
+          xi[3 * q] = b.xi_x[t];
+          xi[3 * q + 1] = b.xi_y[t];
+          xi[3 * q + 2] = b.xi_z[t];
+        }
+        if constexpr (Rolling) {
+          xi_roll[3 * q] = b.roll_x[t];
+          xi_roll[3 * q + 1] = b.roll_y[t];
+          xi_roll[3 * q + 2] = b.roll_z[t];
+        }
+        if constexpr (Tw != Twisting::none) xi_twist[q] = b.twist[t];
+      }
+    }
+    Eigen::Matrix3d virial;
+    virial << w00, w01, w02, w10, w11, w12, w20, w21, w22;
     sums.virial[k] = virial;
-    sums.contacts[k] = contacts;
+    sums.contacts[k] = b.size();
     sums.overlap[k] = overlap;
   };
   run_parity_phases(K, threads_, slab);
+  if (make_near) {
+    near_valid_ = true;
+    near_position_ = p.position;
+  }
   sums.add_to(out);
 }
 
@@ -546,12 +556,14 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   if (p.radius.size() != n || p.velocity.size() != 3 * n || p.omega.size() != 3 * n ||
       mass.size() != n)
     throw InputError("the fast contact kernel needs radius, velocity, omega and mass for every particle");
-  if (needs_build(box, p)) {
+  moved_since_near_ = INFINITY;
+  if (list_stale(box, p) || max_displacement(p, &moved_since_near_) > 0.5 * skin_) {
     const bool from_reference = !reference_positions_.empty();
     build(box, p);
     // A list rebuilt from a checkpoint's reference positions: if the uninterrupted run would
     // have rebuilt from the current positions at this very call, do so too.
-    if (from_reference && needs_build(box, p)) build(box, p);
+    if (from_reference && max_displacement(p) > 0.5 * skin_) build(box, p);
+    moved_since_near_ = INFINITY;  // build() dropped the near list
   }
   out.force.resize(3 * n);
   out.torque.resize(3 * n);

@@ -42,6 +42,7 @@
 #include "core/contact_history.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
+#include "fast/contact_law.hpp"
 
 namespace jampack::fast {
 
@@ -80,12 +81,23 @@ class ContactKernel {
     rebuild_requested_ = true;
   }
 
+  // Near-list skin (default skin / 4; 0 scans the whole list every step, for tests and audits:
+  // the forces are bitwise the same either way). near_steps: computes served by the near list.
+  void set_near_skin(double near_skin) {
+    near_skin_ = near_skin;
+    near_valid_ = false;
+  }
+  std::size_t near_steps() const { return near_steps_; }
+
   std::size_t builds() const { return builds_; }
   std::size_t list_pairs() const { return pair_i_.size(); }
 
  private:
   void build(const Box& box, const Particles& p);
   bool needs_build(const Box& box, const Particles& p) const;
+  bool list_stale(const Box& box, const Particles& p) const;  // box, count, order or request
+  // max |x - x_build|; with moved_since_near also max |x - x_near| (INFINITY without a near list).
+  double max_displacement(const Particles& p, double* moved_since_near = nullptr) const;
   std::vector<HistoryRecord> touching_records() const;  // unsorted, list order
   template <Tangential T, bool Rolling, Twisting Tw>
   void pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
@@ -119,6 +131,20 @@ class ContactKernel {
   std::vector<HistoryRecord> pending_;
   bool pending_set_ = false;
   std::vector<double> reference_positions_;  // for the next build, if set (restart)
+  std::vector<ContactBatch> batches_;          // scratch of pair_forces, one per thread
+
+  // Near list, a second Verlet level inside the first: per slab, the list entries q with
+  // r < R_i + R_j + near_skin at the step it was made (in list order), and the positions then.
+  // While no particle has moved more than near_skin / 2 since, an entry left out cannot touch, so
+  // the step scans only the near entries and finds exactly the contacts (in the same order) that
+  // a full scan finds: results are bitwise those of a full scan. In a packing at rest the near
+  // list holds ~1.5 entries per contact against ~3 for the full list.
+  double near_skin_ = 0;          // skin / 4 (set in the constructor)
+  double moved_since_near_ = 0;   // of the current compute
+  bool near_valid_ = false;
+  std::size_t near_steps_ = 0;
+  std::vector<double> near_position_;
+  std::vector<std::vector<std::uint32_t>> near_;  // per slab
 };
 
 }  // namespace jampack::fast

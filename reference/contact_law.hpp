@@ -2,7 +2,8 @@
 // and wall (reference/walls.cpp) kernels: LAMMPS pair_style granular / fix wall/gran granular,
 // 2022-01-06 (dem-model.md §1). The callers supply the contact's geometry and relative motion
 // (a wall is a second body at rest, infinitely heavy and flat); these functions apply the law.
-// The fast kernels keep their own copy (fast/contact_law.hpp), so that the gate compares two
+// The fast kernels keep their own copies (fast/contact_law.hpp for pairs, fast/walls.cpp with
+// fast/frame_correction.hpp for walls), so that the gate compares two
 // independent codes.
 #pragma once
 #include <Eigen/Dense>

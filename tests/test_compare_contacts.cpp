@@ -122,6 +122,58 @@ BOOST_AUTO_TEST_CASE(one_and_two_threads_give_bitwise_identical_trajectories) {
   BOOST_TEST((w1 == w2));
 }
 
+// The near list (fast/contacts.hpp) only skips entries that cannot touch: trajectories with it
+// and with a full scan every step are bitwise equal, in a relaxation (slow: the near list serves
+// most steps) and a hot flow (it is remade often), for the sliding and the all-friction law.
+BOOST_DATA_TEST_CASE(the_near_list_changes_no_bit_of_a_trajectory, bdata::xrange(2) * bdata::xrange(2),
+                     flow, law_k) {
+  const char* names[] = {"+ sliding (linear_history)", "all (mu_s = mu_r = mu_t = 0.3)"};
+  const InteractionParams law = law_named(names[law_k]);
+  const Snapshot s = compare::dense_random_spheres(flow == 0 ? compare::relaxation_spec()
+                                                             : compare::hot_flow_spec());
+  const auto mass = sphere_masses(s.particles, 1.0);
+  const int steps = 1500;
+  auto run = [&](bool near) {
+    Particles p = s.particles;
+    fast::ContactKernel kernel(law, 0.1, 2);
+    if (!near) kernel.set_near_skin(0);
+    ContactForces f;
+    bool update = false;
+    auto forces = [&](Particles& q) {
+      kernel.compute(s.box, q, mass, 0.02, update, f);
+      q.force = f.force;
+      q.torque = f.torque;
+    };
+    forces(p);
+    update = true;
+    for (int step = 0; step < steps; ++step) sim::velocity_verlet_step(p, mass, 0.02, forces);
+    return std::make_tuple(p, f, kernel.history(), kernel.near_steps(), kernel.builds());
+  };
+  const auto [p1, f1, h1, near1, builds1] = run(true);
+  const auto [p0, f0, h0, near0, builds0] = run(false);
+  BOOST_TEST_INFO(names[law_k] << (flow == 0 ? ", relaxation" : ", hot flow") << ": near list served "
+                  << near1 << " of " << steps + 1 << " steps, " << builds1 << " list builds");
+  BOOST_TEST(near0 == 0u);
+  BOOST_TEST(near1 > (flow == 0 ? steps / 2 : 10));
+  BOOST_TEST(builds1 == builds0);
+  BOOST_TEST(p1.position == p0.position);
+  BOOST_TEST(p1.velocity == p0.velocity);
+  BOOST_TEST(p1.omega == p0.omega);
+  BOOST_TEST(f1.force == f0.force);
+  BOOST_TEST(f1.torque == f0.torque);
+  BOOST_TEST((f1.virial == f0.virial));
+  BOOST_TEST(f1.n_contacts == f0.n_contacts);
+  BOOST_REQUIRE(h1.size() == h0.size());
+  bool same_history = true;
+  for (std::size_t r = 0; r < h1.size(); ++r) {
+    same_history = same_history && h1[r].id_i == h0[r].id_i && h1[r].id_j == h0[r].id_j &&
+                   h1[r].xi_twist == h0[r].xi_twist;
+    for (int c = 0; c < 3; ++c)
+      same_history = same_history && h1[r].xi[c] == h0[r].xi[c] && h1[r].xi_roll[c] == h0[r].xi_roll[c];
+  }
+  BOOST_TEST(same_history);
+}
+
 // A checkpoint (state, forces, springs, list reference positions) continued by a new kernel
 // equals the uninterrupted run bit for bit, in a hot flow whose list is rebuilt many times.
 BOOST_AUTO_TEST_CASE(a_run_continued_from_a_checkpoint_is_bitwise_the_uninterrupted_run) {

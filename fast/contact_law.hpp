@@ -1,0 +1,329 @@
+// The granular pair law of the fast kernel over a batch of touching contacts, written for the
+// vectoriser: one `#pragma omp simd` loop, every branch of the law a select, so that the
+// compiler evaluates 4 or 8 contacts per instruction (AVX2 / AVX-512) and the square roots and
+// divisions of different contacts overlap instead of forming one long dependent chain per
+// contact (which is where the scalar law spent its time: perf, session 3).
+//
+// The law is that of reference/contact_law.hpp (LAMMPS pair_style granular 2022-01-06,
+// dem-model.md §1), term by term; units as there (forces in force units, springs xi in length,
+// the twist angle in radians). fast/contacts.cpp finds the touching entries of a slab of its list
+// (ContactBatch), calls contact_law_batch, and adds the per-contact forces and torques to the
+// particles in list order (deterministic for any thread count and vector width).
+//
+// A select evaluates both sides, so masked-off lanes may hold Inf or NaN (0/0 for a zero spring)
+// that are never selected; the damping model is a loop-invariant choice among coefficients (zeros
+// add exactly). Where reference/contact_law.hpp divides, this law multiplies by one reciprocal
+// (n = r_ij / r, R_eff and m_eff, the spring resets by 1/k, the frame correction's length ratio as
+// one root): results within a few ulp of the reference's, far inside the gate's 1e-12. r itself is
+// the same sqrt(r^2), so the overlap delta = R_i + R_j - r (which cancels) is bit for bit the
+// reference's.
+//
+// Measured (Xeon VM, BENCHMARKS.md): GCC 12 vectorises this loop only with -fno-trapping-math
+// (CMakeLists.txt), and hardware gathers were slower there than scalar loads, so the loop is built
+// with GCC's emulated gathers: a sliding contact took 29-40 ns on that core (57-65 with hardware
+// gathers) in a stand-alone loop over a hot batch. The
+// loop is bound by its ~25 gathered values and its roots and divisions, not by branches.
+#pragma once
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/contact_params.hpp"
+
+namespace jampack::fast {
+
+// The touching entries of one slab of the list, structure of arrays: list index q, particles i
+// (smaller id) and j, r_ij = x_i - x_j + H n and its squared length (as the touching test computed
+// it); then the law's output per contact: the force on i (j gets minus it) and the two torques.
+struct ContactBatch {
+  std::vector<std::uint32_t> q, i, j;
+  std::vector<double> rx, ry, rz, r2;
+  std::vector<double> fx, fy, fz, ti_x, ti_y, ti_z, tj_x, tj_y, tj_z;
+  // The springs after this step, per contact, for the caller to store at entry q (a scatter
+  // from the loop does not vectorise with GCC 12 at 256 bits): sliding, rolling, twist.
+  std::vector<double> xi_x, xi_y, xi_z, roll_x, roll_y, roll_z, twist;
+  std::size_t n = 0;  // contacts in the batch (the arrays may be longer)
+  std::size_t size() const { return n; }
+  // Room for `entries` contacts in every array; the finder writes slot n unconditionally and
+  // advances n only for a touching entry (no unpredictable branch per list entry).
+  void reserve_slots(std::size_t entries) {
+    n = 0;
+    if (q.size() >= entries) return;
+    for (auto* v : {&q, &i, &j}) v->resize(entries);
+    for (auto* v : {&rx, &ry, &rz, &r2, &fx, &fy, &fz, &ti_x, &ti_y, &ti_z, &tj_x, &tj_y, &tj_z})
+      v->resize(entries);
+  }
+  // The spring outputs, only for the enabled slots.
+  void reserve_springs(std::size_t entries, bool sliding, bool rolling, bool twisting) {
+    if (sliding && xi_x.size() < entries)
+      for (auto* v : {&xi_x, &xi_y, &xi_z}) v->resize(entries);
+    if (rolling && roll_x.size() < entries)
+      for (auto* v : {&roll_x, &roll_y, &roll_z}) v->resize(entries);
+    if (twisting && twist.size() < entries) twist.resize(entries);
+  }
+};
+
+// Per-particle inputs (SoA as in core/particles.hpp: x,y,z interleaved per particle) and the
+// history arrays of the list (3 per entry for the springs, 1 for the twist; null when the slot is
+// disabled).
+struct LawInputs {
+  const double* velocity;
+  const double* omega;
+  const double* radius;
+  const double* mass;
+  const double* xi;
+  const double* xi_roll;
+  const double* xi_twist;
+};
+
+// Returns the largest overlap ratio delta / min(R_i, R_j) of the batch.
+template <Tangential T, bool Rolling, Twisting Tw>
+double contact_law_batch(const InteractionParams& law, const LawInputs& in, double dt,
+                         bool update_history, ContactBatch& b) {
+  constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
+  const long n = static_cast<long>(b.size());
+  b.reserve_springs(b.size(), T == Tangential::linear_history, Rolling, Tw != Twisting::none);
+  // The law's constants as locals: the stores below (history, outputs) cannot alias them.
+  const double kn = law.kn, kt = law.kt, xgamma_t = law.xgamma_t, mu_s = law.mu_s;
+  const double k_roll = law.k_roll, gamma_roll = law.gamma_roll, mu_roll = law.mu_roll;
+  const double inv_kt = 1.0 / law.kt, inv_k_roll = 1.0 / law.k_roll;  // unused when 0 (inf)
+  const double k_twist = law.k_twist, gamma_twist = law.gamma_twist, mu_twist = law.mu_twist;
+  // Runtime switches enter the loop as numbers, not booleans (GCC 12 cannot vectorise a select
+  // on a loop-invariant bool): u = 1 with update_history, 0 without; the springs advance by
+  // v dt_u and rotate or reset only where u |x| exceeds a threshold >= 0.
+  const double u = update_history ? 1.0 : 0.0, dt_u = u * dt;
+  const double F_n_floor = law.limit_damping ? 0.0 : -INFINITY;  // limit_damping: F_n >= 0
+  // eta_n = c_velocity + c_mass m_eff + c_visco m_eff sqrt(R_eff delta) + c_restitution
+  // sqrt(kn m_eff): exactly one coefficient is non-zero (dem-model.md §1.2).
+  double c_velocity = 0, c_mass = 0, c_visco = 0, c_restitution = 0;
+  switch (law.damping) {
+    case Damping::velocity: c_velocity = law.gamma_n; break;
+    case Damping::mass_velocity: c_mass = law.gamma_n; break;
+    case Damping::viscoelastic: c_visco = law.gamma_n; break;
+    case Damping::coeff_restitution: {
+      const double l = std::log(law.restitution);
+      c_restitution = 2 * (-l / std::sqrt(M_PI * M_PI + l * l));
+      break;
+    }
+  }
+  // The one root the damping needs: sqrt(c_ra R_eff delta + c_km kn m_eff) (0 for the linear models).
+  const double c_ra = law.damping == Damping::viscoelastic ? 1.0 : 0.0;
+  const double c_km = law.damping == Damping::coeff_restitution ? 1.0 : 0.0;
+  // sds twisting resets its spring only with k_twist > 0 (marshall: per contact).
+  const double u_twist = Tw == Twisting::sds && !(law.k_twist > 0) ? 0.0 : u;
+  const double* v = in.velocity;
+  const double* w = in.omega;
+  const double* R = in.radius;
+  const double* m = in.mass;
+  const double* xi_s = in.xi;
+  const double* xi_r = in.xi_roll;
+  const double* xi_tw = in.xi_twist;
+  double *xs_x = b.xi_x.data(), *xs_y = b.xi_y.data(), *xs_z = b.xi_z.data();
+  double *xr_x = b.roll_x.data(), *xr_y = b.roll_y.data(), *xr_z = b.roll_z.data();
+  double* xt = b.twist.data();
+  const std::uint32_t* qa = b.q.data();
+  const std::uint32_t* ia = b.i.data();
+  const std::uint32_t* ja = b.j.data();
+  const double *rxa = b.rx.data(), *rya = b.ry.data(), *rza = b.rz.data(), *r2a = b.r2.data();
+  double *fxa = b.fx.data(), *fya = b.fy.data(), *fza = b.fz.data();
+  double *tix = b.ti_x.data(), *tiy = b.ti_y.data(), *tiz = b.ti_z.data();
+  double *tjx = b.tj_x.data(), *tjy = b.tj_y.data(), *tjz = b.tj_z.data();
+  double overlap = 0;
+
+#pragma omp simd reduction(max : overlap)
+  for (long t = 0; t < n; ++t) {
+    const std::size_t i = ia[t], j = ja[t], q = qa[t];
+    // Divisions and roots bound the loop's speed (a few cycles each per lane): n takes one
+    // reciprocal, R_eff and m_eff share one (each within an ulp or two of the direct quotient).
+    // r itself is the correctly rounded sqrt(r^2) the touching test used: delta = R_i + R_j - r
+    // cancels, so r must not carry an extra rounding.
+    const double r = std::sqrt(r2a[t]);
+    const double inv_r = 1.0 / r;
+    const double nx = rxa[t] * inv_r, ny = rya[t] * inv_r, nz = rza[t] * inv_r;  // n = r_ij / r
+    const double Ri = R[i], Rj = R[j], mi = m[i], mj = m[j];
+    const double delta = Ri + Rj - r;
+    const double inv_sums = 1.0 / ((Ri + Rj) * (mi + mj));
+    const double R_eff = Ri * Rj * (mi + mj) * inv_sums;
+    const double m_eff = mi * mj * (Ri + Rj) * inv_sums;
+    const double vrx = v[3 * i] - v[3 * j], vry = v[3 * i + 1] - v[3 * j + 1],
+                 vrz = v[3 * i + 2] - v[3 * j + 2];
+    const double v_n = vrx * nx + vry * ny + vrz * nz;
+    // Contact radius a = sqrt(R_eff delta) (viscoelastic damping) or sqrt(kn m_eff)
+    // (coeff_restitution).
+    const double root = std::sqrt(c_ra * (R_eff * delta) + c_km * (kn * m_eff));
+    const double eta_n = c_velocity + c_mass * m_eff + c_visco * m_eff * root + c_restitution * root;
+    const double F_n = std::max(kn * delta - eta_n * v_n, F_n_floor);
+    const double F_ncrit = std::abs(F_n);
+    double Fx = F_n * nx, Fy = F_n * ny, Fz = F_n * nz;
+    double Tix = 0, Tiy = 0, Tiz = 0, Tjx = 0, Tjy = 0, Tjz = 0;
+
+    if constexpr (has_torque) {
+      const double wix = w[3 * i], wiy = w[3 * i + 1], wiz = w[3 * i + 2];
+      const double wjx = w[3 * j], wjy = w[3 * j + 1], wjz = w[3 * j + 2];
+      const double eta_t = xgamma_t * eta_n;
+      if constexpr (T != Tangential::none) {
+        // v_t = v_r - v_n n; v_tr = v_t - (R_i w_i + R_j w_j) x n.
+        const double sx = Ri * wix + Rj * wjx, sy = Ri * wiy + Rj * wjy, sz = Ri * wiz + Rj * wjz;
+        const double vtrx = vrx - v_n * nx - (sy * nz - sz * ny);
+        const double vtry = vry - v_n * ny - (sz * nx - sx * nz);
+        const double vtrz = vrz - v_n * nz - (sx * ny - sy * nx);
+        const double F_scrit = mu_s * F_ncrit;
+        double Ftx = 0, Fty = 0, Ftz = 0;
+        if constexpr (T == Tangential::linear_history) {
+          double ex = xi_s[3 * q], ey = xi_s[3 * q + 1], ez = xi_s[3 * q + 2];
+          // Frame correction (Luding eq. 17) and the explicit increment xi += v_tr dt.
+          const double along = ex * nx + ey * ny + ez * nz;
+          const double px = ex - along * nx, py = ey - along * ny, pz = ez - along * nz;
+          // |xi| / |xi_projected| as one root of the squared ratio.
+          const double projected2 = px * px + py * py + pz * pz;
+          const double ratio = std::sqrt((ex * ex + ey * ey + ez * ez) / projected2);
+          const double scale = projected2 > 0 ? ratio : 0.0;
+          const bool rotate = u * std::abs(along) * kt > 1e-10 * F_scrit;
+          ex = rotate ? px * scale : ex;
+          ey = rotate ? py * scale : ey;
+          ez = rotate ? pz * scale : ez;
+          ex += vtrx * dt_u;
+          ey += vtry * dt_u;
+          ez += vtrz * dt_u;
+          Ftx = -kt * ex - eta_t * vtrx;
+          Fty = -kt * ey - eta_t * vtry;
+          Ftz = -kt * ez - eta_t * vtrz;
+          // Coulomb cap with the spring reset to the capped force (Luding eq. 20); a zero spring
+          // gives no capped force.
+          const double F_t_mag = std::sqrt(Ftx * Ftx + Fty * Fty + Ftz * Ftz);
+          const bool slip = F_t_mag > F_scrit;
+          const bool spring = ex * ex + ey * ey + ez * ez != 0;
+          const double capped = F_scrit / F_t_mag;
+          const double cap = slip ? (spring ? capped : 0.0) : 1.0;
+          Ftx *= cap;
+          Fty *= cap;
+          Ftz *= cap;
+          const bool reset = u * F_t_mag > F_scrit && spring;
+          const double sx_ = -(Ftx + eta_t * vtrx) * inv_kt, sy_ = -(Fty + eta_t * vtry) * inv_kt,
+                       sz_ = -(Ftz + eta_t * vtrz) * inv_kt;
+          ex = reset ? sx_ : ex;
+          ey = reset ? sy_ : ey;
+          ez = reset ? sz_ : ez;
+          xs_x[t] = ex;  // unchanged without update_history (every select kept xi)
+          xs_y[t] = ey;
+          xs_z[t] = ez;
+        } else {
+          // linear_nohistory: |F_t| = min(mu_s F_ncrit, eta_t |v_tr|) against v_tr.
+          const double speed = std::sqrt(vtrx * vtrx + vtry * vtry + vtrz * vtrz);
+          const double f_all = -std::min(F_scrit, eta_t * speed) / speed;
+          const double f = speed > 0 ? f_all : 0.0;
+          Ftx = f * vtrx;
+          Fty = f * vtry;
+          Ftz = f * vtrz;
+        }
+        Fx += Ftx;
+        Fy += Fty;
+        Fz += Ftz;
+        // tau_t = -n x F_t, levers R - delta/2.
+        const double ttx = -(ny * Ftz - nz * Fty), tty = -(nz * Ftx - nx * Ftz),
+                     ttz = -(nx * Fty - ny * Ftx);
+        const double li = Ri - 0.5 * delta, lj = Rj - 0.5 * delta;
+        Tix = li * ttx;
+        Tiy = li * tty;
+        Tiz = li * ttz;
+        Tjx = lj * ttx;
+        Tjy = lj * tty;
+        Tjz = lj * ttz;
+      }
+      if constexpr (Rolling) {
+        // v_roll = R_eff (w_i - w_j) x n; F_r = -k_roll xi_r - gamma_roll v_roll, capped at
+        // mu_roll F_ncrit; torque on i R_eff n x F_r, on j minus it.
+        const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
+        const double vlx = R_eff * (dwy * nz - dwz * ny), vly = R_eff * (dwz * nx - dwx * nz),
+                     vlz = R_eff * (dwx * ny - dwy * nx);
+        const double F_rcrit = mu_roll * F_ncrit;
+        double ex = xi_r[3 * q], ey = xi_r[3 * q + 1], ez = xi_r[3 * q + 2];
+        const double along = ex * nx + ey * ny + ez * nz;
+        const double px = ex - along * nx, py = ey - along * ny, pz = ez - along * nz;
+        const double projected2 = px * px + py * py + pz * pz;
+        const double ratio = std::sqrt((ex * ex + ey * ey + ez * ez) / projected2);
+        const double scale = projected2 > 0 ? ratio : 0.0;
+        const bool rotate = u * std::abs(along) * k_roll > 1e-10 * F_rcrit;
+        ex = rotate ? px * scale : ex;
+        ey = rotate ? py * scale : ey;
+        ez = rotate ? pz * scale : ez;
+        ex += vlx * dt_u;
+        ey += vly * dt_u;
+        ez += vlz * dt_u;
+        double Frx = -k_roll * ex - gamma_roll * vlx;
+        double Fry = -k_roll * ey - gamma_roll * vly;
+        double Frz = -k_roll * ez - gamma_roll * vlz;
+        const double F_r_mag = std::sqrt(Frx * Frx + Fry * Fry + Frz * Frz);
+        const bool slip = F_r_mag > F_rcrit;
+        const bool spring = ex * ex + ey * ey + ez * ez != 0;
+        const double capped = F_rcrit / F_r_mag;
+        const double cap = slip ? (spring ? capped : 0.0) : 1.0;
+        Frx *= cap;
+        Fry *= cap;
+        Frz *= cap;
+        const bool reset = u * F_r_mag > F_rcrit && spring;
+        const double sx_ = -(Frx + gamma_roll * vlx) * inv_k_roll,
+                     sy_ = -(Fry + gamma_roll * vly) * inv_k_roll,
+                     sz_ = -(Frz + gamma_roll * vlz) * inv_k_roll;
+        ex = reset ? sx_ : ex;
+        ey = reset ? sy_ : ey;
+        ez = reset ? sz_ : ez;
+        xr_x[t] = ex;  // unchanged without update_history (every select kept xi)
+        xr_y[t] = ey;
+        xr_z[t] = ez;
+        const double trx = R_eff * (ny * Frz - nz * Fry), try_ = R_eff * (nz * Frx - nx * Frz),
+                     trz = R_eff * (nx * Fry - ny * Frx);
+        Tix += trx;
+        Tiy += try_;
+        Tiz += trz;
+        Tjx -= trx;
+        Tjy -= try_;
+        Tjz -= trz;
+      }
+      if constexpr (Tw != Twisting::none) {
+        // M = -k_tw xi_tw - gamma_tw Omega capped at mu_tw F_ncrit, Omega = (w_i - w_j) . n;
+        // marshall: k = k_t a^2/2, gamma = eta_t a^2/2, mu = 2/3 a mu_s.
+        double k_tw = k_twist, g_tw = gamma_twist, mu_tw = mu_twist;
+        if constexpr (Tw == Twisting::marshall) {
+          const double a_contact = std::sqrt(R_eff * delta);
+          k_tw = 0.5 * kt * a_contact * a_contact;
+          g_tw = 0.5 * eta_t * a_contact * a_contact;
+          mu_tw = 2.0 / 3.0 * a_contact * mu_s;
+        }
+        const double Omega = (wix - wjx) * nx + (wiy - wjy) * ny + (wiz - wjz) * nz;
+        double e = xi_tw[q];
+        e += Omega * dt_u;
+        const double M_free = -k_tw * e - g_tw * Omega;
+        const double M_crit = mu_tw * F_ncrit;
+        const bool slip = std::abs(M_free) > M_crit;
+        const double sign = Omega > 0 ? 1.0 : (Omega < 0 ? -1.0 : 0.0);
+        const double M = slip ? -M_crit * sign : M_free;
+        const double e_reset = -(M + g_tw * Omega) / k_tw;
+        bool reset = u_twist * std::abs(M_free) > M_crit;
+        if constexpr (Tw == Twisting::marshall) reset = reset && k_tw > 0;
+        e = reset ? e_reset : e;
+        xt[t] = e;
+        Tix += M * nx;
+        Tiy += M * ny;
+        Tiz += M * nz;
+        Tjx -= M * nx;
+        Tjy -= M * ny;
+        Tjz -= M * nz;
+      }
+    }
+    fxa[t] = Fx;
+    fya[t] = Fy;
+    fza[t] = Fz;
+    tix[t] = Tix;
+    tiy[t] = Tiy;
+    tiz[t] = Tiz;
+    tjx[t] = Tjx;
+    tjy[t] = Tjy;
+    tjz[t] = Tjz;
+    overlap = std::max(overlap, delta / std::min(Ri, Rj));
+  }
+  return overlap;
+}
+
+}  // namespace jampack::fast
