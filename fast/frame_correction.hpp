@@ -1,5 +1,5 @@
-// Luding's frame correction for the fast pair and wall kernels (reference/frame_correction.hpp is
-// the twin's own copy, kept separate so that the gate compares two independent codes).
+// Luding's frame correction for the fast wall kernel (the fast pair law, fast/contact_law.hpp, applies
+// the same step as selects over a batch; reference/contact_law.hpp holds the twin's own copy).
 #pragma once
 #include <Eigen/Dense>
 #include <cmath>
