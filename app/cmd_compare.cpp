@@ -23,7 +23,7 @@ namespace {
 struct CompareSqArgs {
   std::string input, sweep, plot, sizes = "1e4,1e5,1e6";
   std::vector<double> tols{1e-3, 1e-6, 1e-9};
-  double q_max = 0, upsampling = 2.0;
+  double q_max = 0, upsampling = 0;  // 0: automatic, as jampack sq
   std::size_t subset = 0;
   long frame = -1;
   int repeats = 3;
@@ -83,15 +83,16 @@ void run_sweep(const CompareSqArgs& a) {
   std::vector<std::string> notes;
   const auto rows = compare::run_error_sweep(o, &notes);
   std::string csv = fmt::format("# jampack compare sq --sweep, q_max = {}, uniform random points at "
-                                "rho = 1.2; t_fast median of {} runs\n",
+                                "rho = 1.2; t_fast median of {} runs; upsampling 0 = automatic "
+                                "(sigma: the factor it chose)\n",
                                 o.q_max, o.repeats);
   for (const auto& n : notes) csv += "# skipped: " + n + "\n";
   csv += compare::sweep_csv_header();
   for (const auto& r : rows) {
     csv += compare::sweep_csv_row(r);
-    fmt::print("N={:<8} up={:<4} tol={:<7.0e} w={:<2} max|dS|={:<9.3g} rms={:<9.3g} t_fast={:.4f}s "
+    fmt::print("N={:<8} up={:<4} sigma={:<4} tol={:<7.0e} w={:<2} max|dS|={:<9.3g} rms={:<9.3g} t_fast={:.4f}s "
                "t_ref(all vectors)={:.3g}s speedup={:.3g}\n",
-               r.n, r.upsampling, r.tol, r.width, r.max_error, r.rms_error, r.t_fast, r.t_ref_all,
+               r.n, r.upsampling > 0 ? fmt::format("{}", r.upsampling) : "auto", r.sigma, r.tol, r.width, r.max_error, r.rms_error, r.t_fast, r.t_ref_all,
                r.t_ref_all / r.t_fast);
   }
   write_text_file_atomically(a.sweep, csv);
@@ -225,8 +226,9 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
   sq->add_option("--frame", args->frame, "frame of INPUT");
   sq->add_option("--tol", args->tols, "tolerances to check")->default_str("1e-3 1e-6 1e-9");
   sq->add_option("--qmax", args->q_max, "largest |q| for INPUT or the sweep");
-  sq->add_option("--upsampling", args->upsampling, "fine grid / modes (2 or 1.25)")
-      ->default_val(2.0);
+  sq->add_option("--upsampling", args->upsampling,
+                 "fine grid / modes for the gate: 0 = automatic (as jampack sq), or e.g. 2, 3, 1.25")
+      ->default_val(0.0);
   sq->add_option("--subset", args->subset,
                  "compare on this many vectors only (largest S + fixed-seed random)");
   sq->add_option("--sweep", args->sweep, "write the error-vs-run-time table (CSV) here");

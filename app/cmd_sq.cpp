@@ -27,7 +27,8 @@ namespace {
 struct SqArgs {
   std::string input, output, per_vector, plot, method = "fast", slab, from;
   long frame = -1;
-  double q_max = 0, dq = 0, tol = 1e-6, upsampling = 2.0, max_memory_gb = 0;
+  double q_max = 0, dq = 0, tol = 1e-6, max_memory_gb = 0;
+  std::string upsampling = "auto";
   int fold = 1, threads = 0;
   std::size_t check = 8;
   bool two_d = false;
@@ -57,7 +58,21 @@ std::pair<double, double> parse_slab(const std::string& s) {
   }
 }
 
+// "auto" -> 0 (fast::SqOptions: automatic choice), else a number > 1.
+double parse_upsampling(const std::string& s) {
+  if (s == "auto") return 0;
+  try {
+    std::size_t used;
+    const double v = std::stod(s, &used);
+    if (used != s.size() || !(v > 1) || !std::isfinite(v)) throw std::invalid_argument("");
+    return v;
+  } catch (const std::logic_error&) {
+    throw InputError(fmt::format("--upsampling '{}': expected auto or a number > 1 (e.g. 2, 1.25)", s));
+  }
+}
+
 void run_sq(const SqArgs& a, Provenance prov) {
+  const double upsampling = parse_upsampling(a.upsampling);
   if (a.method != "fast" && a.method != "reference")
     throw InputError(fmt::format("--method '{}': expected 'fast' or 'reference'", a.method));
   if (!a.slab.empty() && !a.two_d)
@@ -123,7 +138,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
     // (compare/sq_checked.hpp).
     fast::SqOptions o;
     o.tol = a.tol;
-    o.upsampling = a.upsampling;
+    o.upsampling = upsampling;
     o.threads = a.threads;
     o.memory_limit_gb = a.max_memory_gb;
     o.s_bound_guess = s_bound_guess;
@@ -230,9 +245,10 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
                  "sub-lattice q = M (h,k,l) b, from (M s) mod 1 on an M-times smaller grid")
       ->default_val(1);
   sq->add_option("--upsampling", args->upsampling,
-                 "fine grid / modes: 2 (default) or 1.25 (about 4x less memory, wider kernel, "
-                 "tol >= ~1e-8)")
-      ->default_val(2.0);
+                 "fine grid / modes: auto (default: 2, or 3 where the grid is small next to the "
+                 "points, so a narrower kernel is cheaper), or a number > 1, e.g. 1.25 (about 4x "
+                 "less memory than 2, wider kernel, tol >= ~1e-8)")
+      ->default_val("auto");
   sq->add_option("--max-memory", args->max_memory_gb,
                  "refuse if the fast method would need more (GB; default 90% of available)");
   sq->add_option("--check", args->check,

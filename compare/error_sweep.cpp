@@ -59,6 +59,7 @@ std::vector<SweepRow> run_error_sweep(const SweepOptions& o, std::vector<std::st
             S = fast::structure_factor(pts, set, fo, &rep);
             times.push_back(since(t0));
             r.width = rep.kernel.width;
+            r.sigma = rep.kernel.upsampling;
           }
         } catch (const NumericalError& e) {
           if (notes) notes->push_back(fmt::format("N={} upsampling={} tol={:.0e}: {}", n, up, tol, e.what()));
@@ -80,12 +81,12 @@ std::vector<SweepRow> run_error_sweep(const SweepOptions& o, std::vector<std::st
 }
 
 std::string sweep_csv_header() {
-  return "n,vectors,compared,upsampling,tol,width,max_error,rms_error,t_fast,t_ref_compared,t_ref_all\n";
+  return "n,vectors,compared,upsampling,sigma,tol,width,max_error,rms_error,t_fast,t_ref_compared,t_ref_all\n";
 }
 
 std::string sweep_csv_row(const SweepRow& r) {
-  return fmt::format("{},{},{},{},{:.1e},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", r.n, r.vectors,
-                     r.compared, r.upsampling, r.tol, r.width, r.max_error, r.rms_error, r.t_fast,
+  return fmt::format("{},{},{},{},{},{:.1e},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", r.n, r.vectors,
+                     r.compared, r.upsampling, r.sigma, r.tol, r.width, r.max_error, r.rms_error, r.t_fast,
                      r.t_ref_compared, r.t_ref_all);
 }
 

@@ -13,7 +13,8 @@ namespace jampack::compare {
 
 struct SweepRow {
   std::size_t n = 0, vectors = 0, compared = 0;
-  double tol = 0, upsampling = 0;
+  double tol = 0, upsampling = 0;  // requested; 0 = automatic (fast::SqOptions)
+  double sigma = 0;                // the upsampling the plan used
   int width = 0;
   double max_error = 0, rms_error = 0;
   double t_fast = 0, t_ref_compared = 0, t_ref_all = 0;
@@ -22,7 +23,7 @@ struct SweepRow {
 struct SweepOptions {
   std::vector<std::size_t> sizes{10000, 100000, 1000000};
   std::vector<double> tols{1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12};
-  std::vector<double> upsamplings{2.0, 1.25};
+  std::vector<double> upsamplings{0.0, 2.0, 1.25};  // 0: automatic (2 or 3)
   double q_max = 4.0;
   double full_limit = 2e9;   // N * vectors above which the reference uses a subset
   std::size_t subset = 1000;

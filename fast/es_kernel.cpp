@@ -36,6 +36,14 @@ EsKernel EsKernel::for_tolerance(double eps, double upsampling) {
         "{} (about {:.1g}); use upsampling 2, a looser tolerance, or --method reference",
         eps, max_width, upsampling, floor_eps));
   }
+  return with_width(w, upsampling);
+}
+
+EsKernel EsKernel::with_width(int w, double upsampling) {
+  if (w < 2 || w > max_width)
+    throw NumericalError(fmt::format("kernel width {} outside [2, {}]", w, max_width));
+  EsKernel k;
+  k.upsampling = upsampling;
   k.width = w;
   if (upsampling == 2.0) {
     double f = 2.30;
@@ -134,6 +142,36 @@ double EsPolynomial::piece(int c, double y) const {
   double acc = coefficients[static_cast<std::size_t>(degree * width + c)];
   for (int d = degree - 1; d >= 0; --d) acc = acc * y + coefficients[static_cast<std::size_t>(d * width + c)];
   return acc;
+}
+
+double EsPolynomial::aliasing_error(double upsampling) const {
+  // eps(xi, x) = sum_m P(m - x) exp(-2 pi i xi (m - x)) / P_hat(xi) - 1 for a point at offset x
+  // in [0, 1) from a grid cell and a mode xi = h / n: the relative error of its contribution to
+  // F(h) after spreading, FFT and deconvolution. Its mean over x is exactly 0 (the p = 0 Poisson
+  // term), its mean square the sum of the aliased images' weights |P_hat(xi + p) / P_hat(xi)|^2.
+  // Max over 17 modes spanning [0, 1 / (2 sigma)] of the rms over 64 offsets.
+  const int n_modes = 16, n_offsets = 64;
+  double worst = 0;
+  for (int j = 0; j <= n_modes; ++j) {
+    const double xi = j / (2.0 * upsampling * n_modes);
+    const double p_hat = fourier(xi);
+    double sum_sq = 0;
+    for (int k = 0; k < n_offsets; ++k) {
+      const double x = (k + 0.5) / n_offsets;
+      double re = 0, im = 0;
+      for (int m = -width; m <= width; ++m) {
+        const double t = m - x;
+        const double v = value(t);
+        re += v * std::cos(2 * std::numbers::pi * xi * t);
+        im -= v * std::sin(2 * std::numbers::pi * xi * t);
+      }
+      re = re / p_hat - 1;
+      im = im / p_hat;
+      sum_sq += re * re + im * im;
+    }
+    worst = std::max(worst, std::sqrt(sum_sq / n_offsets));
+  }
+  return worst;
 }
 
 double EsPolynomial::fourier(double xi) const {

@@ -24,6 +24,8 @@ struct EsKernel {
   // Smallest width (<= 16) that reaches eps at this upsampling; throws NumericalError naming the
   // achievable floor if eps is below it, InputError if upsampling <= 1 or eps not in (0,1).
   static EsKernel for_tolerance(double eps, double upsampling);
+  // The kernel of width w with FINUFFT's shape beta at this upsampling (the rule above).
+  static EsKernel with_width(int w, double upsampling);
   static constexpr int max_width = 16;
 
   double value(double t) const;    // phi(t)
@@ -58,6 +60,11 @@ struct EsPolynomial {
   double value(double t) const;     // P at t in grid units (0 for |t| > w/2)
   double piece(int c, double y) const;  // P_c(y), y in [-1, 1]
   double fourier(double xi) const;  // int P(t) cos(2 pi xi t) dt, Gauss-Legendre per interval (exact)
+  // Aliasing error of the whole plan for one point, relative to its exact contribution: the rms
+  // over the point's offset from the grid of |deconvolved spread mode / exact mode - 1|, at the
+  // worst mode |h| / n <= 1 / (2 upsampling). Used to give every upsampling the accuracy of the
+  // validated upsampling-2 rule (fast/structure_factor.cpp, kernel_for).
+  double aliasing_error(double upsampling) const;
 };
 
 }  // namespace jampack::fast

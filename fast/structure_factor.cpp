@@ -13,8 +13,10 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
+#include <tuple>
 
 #include "core/errors.hpp"
 #include "core/memory.hpp"
@@ -70,32 +72,62 @@ double memory_limit_bytes(const SqOptions& o) {
   return 8e9;
 }
 
+// Lanes of one kernel row: w rounded up to whole 8-double vectors. The coefficient table is stored
+// with this row length (zeros in lanes c >= w), 64-byte aligned, so the Horner steps below are
+// whole aligned vector operations with no scalar tail (at w = 9 the tail took a third of the
+// spreading time).
+constexpr int row_lanes(int w) { return 8 * ((w + 7) / 8); }
+
+// Cells each kernel row updates in the buffer: w, or more where a wider row is faster. The
+// lanes c >= w of a row carry kernel value 0 and add v * 0 = +0 to their cells, which changes no
+// value; what it saves is the scalar or odd-width tail (measured on the Xeon VM, N = 1e6 on 60^3,
+// 1 thread: w = 10 / 11 spread 0.55 / 0.83 s as rows of 8 + 2 / 8 + 3, 0.40 / 0.55 s as rows of 12;
+// w = 9 as 12 and w = 13 as 16 were slower than 8 + 1 and 8 + 5).
+constexpr int update_lanes(int w) { return w <= 9 || w > 12 ? w : 12; }
+
 // Kernel values at the w grid points a point at grid coordinate u touches: start = ceil(u - w/2),
 // values phi(start + c - u), c = 0..w-1, from the piecewise polynomial (EsPolynomial: Horner in
-// y = 2 (start - u + w/2) - 1, one lane per c). The degree D is a compile-time constant (a runtime
-// degree cost 20-30% of the spreading rate): the fitted coefficients are padded with zero leading
-// terms up to D, which leaves every value bit for bit unchanged.
-template <int W, int D>
-inline long kernel_row(double u, const double* a, double* ker) {
-  const long start = static_cast<long>(std::ceil(u - 0.5 * W));
-  const double y = 2.0 * (static_cast<double>(start) - u + 0.5 * W) - 1.0;
-  double acc[W];
-#pragma omp simd
-  for (int c = 0; c < W; ++c) acc[c] = a[D * W + c];
-  for (int d = D - 1; d >= 0; --d) {
-#pragma omp simd
-    for (int c = 0; c < W; ++c) acc[c] = acc[c] * y + a[d * W + c];
+// y = 2 (start - u + w/2) - 1, one lane per c), for the dims axes at once (three independent
+// recurrences interleaved). The degree D is a compile-time constant (a runtime degree cost 20-30%
+// of the spreading rate): the fitted coefficients are padded with zero leading terms up to D,
+// which leaves every value bit for bit unchanged; so do the zero lanes c >= w, which are never used.
+template <int W, int D, int Dims>
+inline void kernel_rows(const double* u, const double* __restrict a, long* start,
+                        double (*__restrict ker)[row_lanes(W)]) {
+  constexpr int L = row_lanes(W);
+  a = std::assume_aligned<64>(a);
+  double y[Dims];
+  for (int k = 0; k < Dims; ++k) {
+    start[k] = static_cast<long>(std::ceil(u[k] - 0.5 * W));
+    y[k] = 2.0 * (static_cast<double>(start[k]) - u[k] + 0.5 * W) - 1.0;
   }
+  alignas(64) double acc[Dims][L];
+  for (int k = 0; k < Dims; ++k) {
+#pragma omp simd aligned(a : 64)
+    for (int c = 0; c < L; ++c) acc[k][c] = a[D * L + c];
+  }
+  for (int d = D - 1; d >= 0; --d) {
+    for (int k = 0; k < Dims; ++k) {
+#pragma omp simd aligned(a : 64)
+      for (int c = 0; c < L; ++c) acc[k][c] = acc[k][c] * y[k] + a[d * L + c];
+    }
+  }
+  for (int k = 0; k < Dims; ++k) {
 #pragma omp simd
-  for (int c = 0; c < W; ++c) ker[c] = acc[c];
-  return start;
+    for (int c = 0; c < L; ++c) ker[k][c] = acc[k][c];
+  }
 }
 
-// Degree the spreader is compiled for at width w: the fitted degree at upsampling 2 (the default;
-// measured by EsPolynomial::fit), and max_spread_degree for anything else (other upsampling
-// factors fit degrees <= 13 for sigma in [1.25, 4]).
-constexpr int default_spread_degree(int w) {
+// Degrees the spreader is compiled for at width w: the fitted degrees (EsPolynomial::fit) of the
+// two upsampling factors the automatic choice uses, 2 and 3, and max_spread_degree for anything
+// else (upsampling 1.25, 4, ...: degrees <= 13 for sigma in [1.25, 4]). A fit of lower degree
+// runs on the next instance up with zero leading coefficients (bitwise the same values).
+constexpr int spread_degree_sigma2(int w) {
   constexpr int table[17] = {0, 0, 3, 6, 7, 6, 7, 8, 9, 10, 11, 11, 12, 12, 12, 12, 12};
+  return table[w];
+}
+constexpr int spread_degree_sigma3(int w) {
+  constexpr int table[17] = {0, 0, 3, 6, 7, 8, 9, 9, 9, 10, 11, 12, 13, 12, 13, 12, 12};
   return table[w];
 }
 constexpr int max_spread_degree = 16;
@@ -128,25 +160,26 @@ BinShape bin_shape(const GridShape& g) {
 
 // Kernel footprint of a point at local coordinate u (grid units, relative to its bin's first cell)
 // in a buffer whose rows are `lx` doubles and planes `ly` rows: W^dims contiguous-row updates.
-template <int W, int D>
-inline void spread_point_to_buffer(int dims, const double* a, double u1, double u2, double u3,
-                                   long lx, long ly, double* buf) {
-  alignas(64) double k1[W], k2[W], k3[W];
-  const long i1 = kernel_row<W, D>(u1, a, k1);
-  const long i2 = kernel_row<W, D>(u2, a, k2);
+template <int W, int D, int Dims>
+inline void spread_point_to_buffer(const double* a, double u1, double u2, double u3, long lx, long ly,
+                                   double* buf) {
+  alignas(64) double k[Dims][row_lanes(W)];
+  long start[Dims];
+  const double u[3] = {u1, u2, u3};
+  kernel_rows<W, D, Dims>(u, a, start, k);
+  const long i1 = start[0], i2 = start[1];
   auto add_plane = [&](double* plane, double weight) {
     for (int b = 0; b < W; ++b) {
       double* __restrict r = plane + (i2 + b) * lx + i1;
-      const double v = weight * k2[b];
+      const double v = weight * k[1][b];
 #pragma omp simd
-      for (int c = 0; c < W; ++c) r[c] += v * k1[c];
+      for (int c = 0; c < update_lanes(W); ++c) r[c] += v * k[0][c];
     }
   };
-  if (dims == 2) {
+  if constexpr (Dims == 2) {
     add_plane(buf, 1.0);
   } else {
-    const long i3 = kernel_row<W, D>(u3, a, k3);
-    for (int a = 0; a < W; ++a) add_plane(buf + (i3 + a) * ly * lx, k3[a]);
+    for (int a = 0; a < W; ++a) add_plane(buf + (start[2] + a) * ly * lx, k[2][a]);
   }
 }
 
@@ -158,7 +191,9 @@ template <int W, int D>
 void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
                  const double* u2, const double* u3, const std::size_t* point_begin,
                  std::size_t bin_begin, std::size_t bin_end, double* grid) {
-  const long lx = ((bs.b[0] + W - 1 + 7) / 8) * 8, ly = bs.b[1] + W - 1,
+  // (Rows of the buffer hold the update_lanes(W) cells of a footprint that starts at the bin's
+  // last cell, rounded up to whole 64-byte lines.)
+  const long lx = ((bs.b[0] - 1 + update_lanes(W) + 7) / 8) * 8, ly = bs.b[1] + W - 1,
              lz = g.dims == 3 ? bs.b[2] + W - 1 : 1;
   std::vector<double> buffer(static_cast<std::size_t>(lx * ly * lz));
   double* buf = buffer.data();
@@ -177,8 +212,12 @@ void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const 
     }
     for (long z = 0; z < reach[2]; ++z)
       for (long y = 0; y < reach[1]; ++y) std::fill_n(buf + (z * ly + y) * lx, reach[0], 0.0);
-    for (std::size_t p = p0; p < p1; ++p)
-      spread_point_to_buffer<W, D>(g.dims, a, u1[p], u2[p], u3 ? u3[p] : 0.0, lx, ly, buf);
+    if (g.dims == 3)
+      for (std::size_t p = p0; p < p1; ++p)
+        spread_point_to_buffer<W, D, 3>(a, u1[p], u2[p], u3[p], lx, ly, buf);
+    else
+      for (std::size_t p = p0; p < p1; ++p)
+        spread_point_to_buffer<W, D, 2>(a, u1[p], u2[p], 0.0, lx, ly, buf);
     // Add the buffer to the grid; x wraps at most once (n1 >= 2W), and only near x = n1.
     const long x_direct = std::min(reach[0], g.n1 - origin[0]);
     for (long z = 0; z < reach[2]; ++z) {
@@ -206,8 +245,11 @@ struct Spreader {
 
 template <int W>
 Spreader spreader_for(int fitted_degree) {
-  constexpr int d = default_spread_degree(W);
-  if (fitted_degree <= d) return {&spread_bins<W, d>, d};
+  constexpr int d2 = spread_degree_sigma2(W), d3 = spread_degree_sigma3(W);
+  constexpr int lo = d2 < d3 ? d2 : d3, hi = d2 < d3 ? d3 : d2;
+  if (fitted_degree <= lo) return {&spread_bins<W, lo>, lo};
+  if constexpr (hi != lo)
+    if (fitted_degree <= hi) return {&spread_bins<W, hi>, hi};
   return {&spread_bins<W, max_spread_degree>, max_spread_degree};
 }
 
@@ -265,9 +307,12 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   // write the same cell.
   const long layers = bs.nb[outer_axis], layer_cells = bs.b[outer_axis];
   const long layers_per_slab = (w + layer_cells - 1) / layer_cells;
-  long K = layers / layers_per_slab;
-  if (K % 2) --K;
-  if (K < 2) K = 1;
+  // K a multiple of 4 where the grid allows (each parity then splits into whole rounds for 1, 2
+  // or 4 threads: 10 slabs on 2 threads took 3 rounds of 5 slabs per parity, 8 slabs take 2 of
+  // fewer, thicker ones, ~17% faster at N = 1e6 on 90^3). K must not depend on the thread count:
+  // the slab boundaries fix the order in which cells receive contributions.
+  const long K_max = layers / layers_per_slab;
+  const long K = K_max >= 4 ? K_max - K_max % 4 : K_max >= 2 ? 2 : 1;
   const std::size_t bins_per_layer = bs.count() / static_cast<std::size_t>(layers);
   sp.slab_begin.resize(K + 1);
   for (long k = 0; k <= K; ++k) sp.slab_begin[k] = static_cast<std::size_t>(k * layers / K) * bins_per_layer;
@@ -354,6 +399,27 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   return sp;
 }
 
+// The fitted polynomial of a kernel and its aliasing error at the kernel's upsampling, computed
+// once per process (a fit takes 2-8 ms: a plan at sigma 3 compares two kernels, and the pass then
+// spreads one of them).
+struct FittedKernel {
+  EsPolynomial poly;
+  double aliasing_error;
+};
+const FittedKernel& fitted(const EsKernel& k) {
+  static std::mutex mutex;
+  static std::map<std::tuple<int, double, double>, FittedKernel> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto key = std::make_tuple(k.width, k.beta, k.upsampling);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    EsPolynomial p = EsPolynomial::fit(k);
+    const double e = p.aliasing_error(k.upsampling);
+    it = cache.emplace(key, FittedKernel{std::move(p), e}).first;
+  }
+  return it->second;  // (std::map: references stay valid as the cache grows)
+}
+
 struct PassResult {
   std::vector<double> S;
   double s_max = 0;
@@ -378,18 +444,23 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
   advise_huge_pages(G, g.reals() * sizeof(double));
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long i = 0; i < static_cast<long>(g.reals()); ++i) G[i] = 0.0;
-  const EsPolynomial poly = EsPolynomial::fit(kernel);
+  const EsPolynomial& poly = fitted(kernel).poly;
   const Spreader spreader = spreader_dispatch(kernel.width, poly.degree);
   const SpreadFn spread = spreader.spread;
-  std::vector<double> padded(static_cast<std::size_t>((spreader.degree + 1) * kernel.width), 0.0);
-  std::copy(poly.coefficients.begin(), poly.coefficients.end(), padded.begin());
+  // Coefficients a[d][c] at d * L + c, L = row_lanes(w) (zero for c >= w and d > fitted degree),
+  // 64-byte aligned (kernel_rows).
+  const std::size_t lanes = static_cast<std::size_t>(row_lanes(kernel.width));
+  std::vector<double> table((spreader.degree + 1) * lanes + 8, 0.0);
+  double* padded = table.data() + (8 - reinterpret_cast<std::uintptr_t>(table.data()) / 8 % 8) % 8;
+  for (int d = 0; d <= poly.degree; ++d)
+    std::copy_n(poly.coefficients.begin() + d * kernel.width, kernel.width, padded + d * lanes);
   rep.kernel_degree = poly.degree;
   const long K = static_cast<long>(sp.slab_begin.size()) - 1;
   const double* u3 = sp.u3.empty() ? nullptr : sp.u3.data();
   for (int parity = 0; parity < 2; ++parity) {
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
     for (long k = parity; k < K; k += 2)
-      spread(g, sp.bins, padded.data(), sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
+      spread(g, sp.bins, padded, sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
              sp.slab_begin[k], sp.slab_begin[k + 1], G);
     if (K == 1) break;
   }
@@ -469,15 +540,79 @@ std::string SqReport::summary() const {
 // error exceeds it for few points (coherent images: measured 1.5 tol with kappa = 1 for N = 2) and
 // at upsampling 1.25 (1.6 tol with kappa = 1 for N = 2000), hence the margins kappa = 4 at
 // upsampling 2 and 16 otherwise; compare/ measures the result.
+//
+// FINUFFT's width rule for sigma != 2 is less conservative than its sigma = 2 rule (at sigma = 3,
+// tol 1e-9 the compare suite measured 1.05 tol with kappa = 16), so at any other sigma the width
+// is then raised until the kernel's aliasing error (EsPolynomial::aliasing_error: rms over point
+// offsets at the worst mode of the band) is at most that of the sigma = 2 kernel the same tol and
+// S_b would use: every upsampling gets the accuracy the gate validates at sigma = 2.
 static EsKernel kernel_for(double tol, double s_bound, double upsampling, double* eps_k) {
   const double kappa = upsampling == 2.0 ? 4.0 : 16.0;
   *eps_k = tol / (2.0 * s_bound * kappa);
-  return EsKernel::for_tolerance(std::min(*eps_k, 0.1), upsampling);
+  EsKernel k = EsKernel::for_tolerance(std::min(*eps_k, 0.1), upsampling);
+  if (upsampling == 2.0) return k;
+  double eps_2;
+  const EsKernel reference = kernel_for(tol, s_bound, 2.0, &eps_2);
+  const double target = fitted(reference).aliasing_error;
+  while (fitted(k).aliasing_error > target) {
+    if (k.width == EsKernel::max_width)
+      throw NumericalError(fmt::format(
+          "tol = {:.3g} needs a kernel wider than {} at upsampling {}; use upsampling 2, a looser "
+          "tolerance, or --method reference", tol, EsKernel::max_width, upsampling));
+    k = EsKernel::with_width(k.width + 1, upsampling);
+  }
+  return k;
+}
+
+// Relative run time of a plan (spreading + FFT + grid zeroing), for the automatic upsampling.
+// Spreading: ns per point at width w, measured with one thread on the Xeon VM of BENCHMARKS.md
+// (N = 1e6 on a 60^3 grid, 3D; w >= 14 extrapolated as w^3); a 2D point has w times fewer rows.
+// Grid: FFT ~1.1 ns per cell and log2(cells), zeroing and first touch of fresh memory ~14 ns per
+// cell (1.7 s/GB). Only the ratio between two plans matters.
+double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& kernel) {
+  constexpr double spread_ns[17] = {0,   60,  60,  80,  94,  101, 150,  230,  205,
+                                    320, 400, 550, 700, 1070, 1340, 1640, 1990};
+  const GridShape g = grid_shape(set, kernel);
+  const double cells = static_cast<double>(g.reals());
+  const double per_point = spread_ns[kernel.width] / (set.dims == 3 ? 1.0 : kernel.width);
+  return static_cast<double>(n_points) * per_point + cells * (1.1 * std::log2(cells) + 14.0);
+}
+
+// The kernel of a pass: at options.upsampling if set, else (0 = automatic) at 2 or 3, whichever
+// plan_cost prefers at this tol and S_b, provided its grid fits the memory limit. A larger sigma
+// allows a narrower kernel for the same accuracy, so it wins where the grid is small next to the
+// points (N = 1e6 at q sigma <= 1: w = 8 on 90^3 instead of w = 9 on 60^3); sigma = 2 wins where
+// the FFT and its memory dominate. (The sigma-3 width is first bounded below by FINUFFT's rule,
+// which needs no polynomial fit, so a plan sigma 3 cannot win costs nothing to reject.)
+EsKernel kernel_for_pass(const QVectorSet& set, std::size_t n_points, const SqOptions& o,
+                         double s_bound, double* eps_k) {
+  if (o.upsampling > 0) return kernel_for(o.tol, s_bound, o.upsampling, eps_k);
+  double eps_2, eps_3;
+  const EsKernel k2 = kernel_for(o.tol, s_bound, 2.0, &eps_2);
+  *eps_k = eps_2;
+  const double cost_2 = plan_cost(set, n_points, k2);
+  const double eps_3_rule = o.tol / (2.0 * s_bound * 16.0);
+  if (eps_3_rule >= 0.1) return k2;
+  EsKernel k3;
+  try {
+    k3 = EsKernel::for_tolerance(eps_3_rule, 3.0);
+    const GridShape g3 = grid_shape(set, k3);
+    const double bytes3 = static_cast<double>(g3.reals() * 8 + n_points * (8 * set.dims + 12));
+    if (bytes3 > memory_limit_bytes(o) || plan_cost(set, n_points, k3) >= cost_2) return k2;
+    k3 = kernel_for(o.tol, s_bound, 3.0, &eps_3);
+  } catch (const NumericalError&) {
+    return k2;  // tol beyond the width-16 kernel at sigma 3
+  }
+  if (plan_cost(set, n_points, k3) >= cost_2) return k2;
+  *eps_k = eps_3;
+  return k3;
 }
 
 std::size_t estimate_bytes(const QVectorSet& set, std::size_t n_points, const SqOptions& o) {
   double eps_k;
-  const EsKernel kernel = kernel_for(o.tol, o.s_bound_guess, o.upsampling, &eps_k);
+  // (Automatic upsampling falls back to 2, the smaller grid, when 3 would not fit.)
+  const EsKernel kernel =
+      kernel_for(o.tol, o.s_bound_guess, o.upsampling > 0 ? o.upsampling : 2.0, &eps_k);
   const GridShape g = grid_shape(set, kernel);
   return g.reals() * 8 + n_points * (8 * static_cast<std::size_t>(set.dims) + 8 + 4) +
          set.size() * 8;
@@ -491,7 +626,8 @@ void check_memory(const QVectorSet& set, std::size_t n_points, const SqOptions& 
         "the fast S(q) needs about {:.2f} GB (fine grid for |h|,|k|,|l| <= {},{},{} at upsampling "
         "{}) but {:.2f} GB are available; use a smaller --qmax, --fold M to reach high q on a "
         "sub-lattice, --upsampling 1.25, or --max-memory to raise the limit",
-        need * 1e-9, set.max_reduced[0], set.max_reduced[1], set.max_reduced[2], o.upsampling,
+        need * 1e-9, set.max_reduced[0], set.max_reduced[1], set.max_reduced[2],
+        o.upsampling > 0 ? o.upsampling : 2.0,
         limit * 1e-9));
 }
 
@@ -527,7 +663,7 @@ std::vector<double> structure_factor(const FractionalPoints& points, const QVect
   double s_bound = options.s_bound_guess;
   PassResult res;
   for (;;) {
-    rep.kernel = kernel_for(options.tol, s_bound, options.upsampling, &rep.eps_kernel);
+    rep.kernel = kernel_for_pass(set, points.size(), options, s_bound, &rep.eps_kernel);
     rep.s_bound = s_bound;
     res = run_pass(points, set, rep.kernel, threads, rep);
     ++rep.passes;

@@ -3,7 +3,8 @@
 // Because q.r = 2 pi (h s1 + k s2 + l s3) (core/box.hpp), F(h,k,l) = sum_j exp(-2 pi i h.s_j) is a
 // Fourier series in the fractional coordinates: a triclinic box needs nothing special. The plan
 //   1. spreads each point (unit strength, so the fine grid is real) with the ES kernel
-//      (fast/es_kernel.hpp) onto a fine grid of n_i >= sigma (2 M_i + 1) cells per axis,
+//      (fast/es_kernel.hpp) onto a fine grid of n_i >= sigma (2 M_i + 1) cells per axis
+//      (sigma = 2, or 3 where that plan is cheaper: kernel_for_pass in structure_factor.cpp),
 //   2. takes a real-to-complex FFT (FFTW, threads),
 //   3. divides mode (h,k,l) by phi_hat(h/n1) phi_hat(k/n2) phi_hat(l/n3) (deconvolution),
 //   4. returns S = |F|^2 / N for every vector of the set.
@@ -43,7 +44,8 @@ namespace jampack::fast {
 
 struct SqOptions {
   double tol = 1e-6;          // absolute error bound on each S value
-  double upsampling = 2.0;    // fine grid / modes: 2 (default) or 1.25 (less memory, w larger)
+  double upsampling = 0;      // fine grid / modes: 0 = automatic (2 or 3, see upsampling_for),
+                              // or a fixed factor > 1 (1.25: less memory, w larger)
   int threads = 0;            // 0: OpenMP's default
   double memory_limit_gb = 0; // 0: 90% of MemAvailable
   double s_bound_guess = 4.0; // assumed max S at aliased wavevectors in the first pass

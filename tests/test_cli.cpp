@@ -177,6 +177,11 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_with_one_clear_line_and_keep_existing_out
   BOOST_TEST(r.output.find("--fold") != std::string::npos);
   r = run("sq " + packing + " --upsampling 1.25 --tol 1e-13 -o " + out);
   BOOST_TEST(r.status == 3);
+  r = run("sq " + packing + " --upsampling 1 -o " + out);
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.output.find("expected auto or a number > 1") != std::string::npos);
+  r = run("sq " + packing + " --upsampling two -o " + out);
+  BOOST_TEST(r.status == 2);
   std::ifstream f(out);
   std::string content;
   std::getline(f, content);

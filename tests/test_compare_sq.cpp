@@ -36,14 +36,20 @@ BOOST_DATA_TEST_CASE(fast_agrees_with_direct_sum_within_tol_on_every_vector,
   BOOST_TEST(r.max_abs_error <= tol);
 }
 
-BOOST_DATA_TEST_CASE(upsampling_one_point_two_five_also_honours_tol,
-                     bdata::xrange(7) * bdata::make({1e-3, 1e-5}), case_index, tol) {
+// Fixed upsampling factors: 1.25 (the low-memory option) and 3 (the automatic choice's other
+// factor, taken where the grid is small next to the points; the standard cases mostly get 2).
+const std::pair<double, double> fixed_upsampling_tols[] = {
+    {1.25, 1e-3}, {1.25, 1e-5}, {3.0, 1e-3}, {3.0, 1e-6}, {3.0, 1e-9}};
+
+BOOST_DATA_TEST_CASE(fixed_upsampling_factors_also_honour_tol,
+                     bdata::xrange(7) * bdata::xrange(5), case_index, which) {
   const auto& c = cases()[case_index];
+  const auto [sigma, tol] = fixed_upsampling_tols[which];
   fast::SqOptions o;
   o.tol = tol;
-  o.upsampling = 1.25;
+  o.upsampling = sigma;
   const auto r = compare::compare_sq(c.name, c.points, c.set, o);
-  BOOST_TEST_MESSAGE(compare::format_comparison(r) << " (upsampling 1.25)");
+  BOOST_TEST_MESSAGE(compare::format_comparison(r) << " (upsampling " << sigma << ")");
   BOOST_TEST(r.max_abs_error <= tol);
 }
 

@@ -382,6 +382,37 @@ BOOST_AUTO_TEST_CASE(every_spreader_instance_meets_tol_against_the_direct_sum) {
   }
 }
 
+// Automatic upsampling (SqOptions::upsampling = 0): sigma = 3 (narrower kernel on a larger grid)
+// where the points outweigh the grid, sigma = 2 where the grid dominates; either way within tol
+// of the direct sum.
+BOOST_AUTO_TEST_CASE(automatic_upsampling_picks_the_cheaper_plan_and_meets_tol) {
+  struct Scene {
+    std::size_t n;
+    double q_max;
+    double expected_sigma;
+  };
+  // Box 25^3: N = 2e4 at q <= 1.5 has a 30^3 grid at sigma 2 (points dominate); N = 500 at q <= 4
+  // a 66^3 one (the sigma-3 grid would cost ~3.7x the whole sigma-2 plan).
+  for (const Scene sc : {Scene{20000, 1.5, 3.0}, Scene{500, 4.0, 2.0}}) {
+    const Box box = Box::from_lammps(0, 25, 0, 25, 0, 25, 1.5, -2.0, 0.5);
+    const Snapshot snap = compare::random_configuration(sc.n, box, 5);
+    const FractionalPoints pts = fractional_points(snap.box, snap.particles);
+    const auto set = half_space_vectors(snap.box, sc.q_max);
+    const std::vector<double> S_ref = reference::structure_factor(pts, set);
+    fast::SqOptions o;
+    o.tol = 1e-6;
+    BOOST_REQUIRE(o.upsampling == 0.0);  // automatic is the default
+    fast::SqReport rep;
+    const std::vector<double> S = fast::structure_factor(pts, set, o, &rep);
+    double worst = 0;
+    for (std::size_t i = 0; i < S.size(); ++i) worst = std::max(worst, std::abs(S[i] - S_ref[i]));
+    BOOST_TEST_CONTEXT("N " << sc.n << " q_max " << sc.q_max << ": " << rep.summary()) {
+      BOOST_TEST(rep.kernel.upsampling == sc.expected_sigma);
+      BOOST_TEST(worst <= o.tol);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(unwrapped_or_nan_fractional_coordinates_are_refused) {
   const Box box = Box::from_lammps(0, 10, 0, 10, 0, 10);
   const auto set = half_space_vectors(box, 2.0);

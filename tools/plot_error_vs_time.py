@@ -28,7 +28,7 @@ def main():
             m = (d["n"] == n) & (d["upsampling"] == up)
             if not m.any():
                 continue
-            lab = f"N={int(n):.0e}, sigma={up:g}"
+            lab = f"N={int(n):.0e}, sigma={up:g}" if up > 0 else f"N={int(n):.0e}, sigma auto"
             err = np.maximum(d["max_error"][m], 1e-17)
             ax1.loglog(d["tol"][m], err, "o-", ms=3, label=lab)
             l = ax2.loglog(d["t_fast"][m], err, "o-", ms=3, label=lab)[0]
