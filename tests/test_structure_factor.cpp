@@ -382,6 +382,29 @@ BOOST_AUTO_TEST_CASE(every_spreader_instance_meets_tol_against_the_direct_sum) {
   }
 }
 
+// The aliasing error that sets the width at sigma != 2 (EsPolynomial::aliasing_error) falls by
+// about a decade per unit of width at sigma = 2 (FINUFFT's rule: eps ~ 10^-(w-1)), faster at
+// sigma = 3, and is smaller at sigma = 3 than at 2 for every width; the ratio to FINUFFT's
+// nominal eps stays within [0.1, 10] at sigma = 2 (measured 0.8-7 for w = 5..12).
+BOOST_AUTO_TEST_CASE(kernel_aliasing_error_falls_with_width_and_upsampling) {
+  double previous_2 = 1, previous_3 = 1;
+  for (int w = 4; w <= 12; ++w) {
+    const double e2 = fast::EsPolynomial::fit(fast::EsKernel::with_width(w, 2.0)).aliasing_error(2.0);
+    const double e3 = fast::EsPolynomial::fit(fast::EsKernel::with_width(w, 3.0)).aliasing_error(3.0);
+    BOOST_TEST_CONTEXT("w " << w << " sigma-2 error " << e2 << " sigma-3 error " << e3) {
+      BOOST_TEST(e2 < previous_2);
+      BOOST_TEST(e3 < previous_3);
+      BOOST_TEST(e3 < e2);
+      if (w >= 5) {
+        BOOST_TEST(e2 / std::pow(10.0, -(w - 1)) > 0.1);
+        BOOST_TEST(e2 / std::pow(10.0, -(w - 1)) < 10.0);
+      }
+    }
+    previous_2 = e2;
+    previous_3 = e3;
+  }
+}
+
 // Automatic upsampling (SqOptions::upsampling = 0): sigma = 3 (narrower kernel on a larger grid)
 // where the points outweigh the grid, sigma = 2 where the grid dominates; either way within tol
 // of the direct sum.
