@@ -77,6 +77,51 @@ struct LawInputs {
   const double* xi_twist;
 };
 
+// One history spring of the linear law, sliding (k_t, gamma = eta_t, v = v_tr) or rolling
+// (k_roll, gamma_roll, v = v_roll), in select form so that the batch loop stays vectorised (the
+// branchy twin is reference/contact_law.hpp with reference/frame_correction.hpp):
+//   frame correction (Luding eq. 17): xi projected into the tangent plane and rescaled to its
+//     length, where the normal part matters (u |xi.n| k > 1e-10 F_crit);
+//   increment xi += v dt_u (dt_u = u dt: 0 without update_history);
+//   force F = -k xi - gamma v, capped at F_crit (a zero spring gives no capped force);
+//   reset (Luding eq. 20): where u |F| > F_crit, xi = -(F_capped + gamma v) / k.
+// Units: xi length, v length/time, k force/length, F force. xi is updated in place.
+inline void advance_spring(double& ex, double& ey, double& ez, double nx, double ny, double nz,
+                           double vx, double vy, double vz, double k, double inv_k, double gamma,
+                           double F_crit, double u, double dt_u, double& Fx, double& Fy,
+                           double& Fz) {
+  const double along = ex * nx + ey * ny + ez * nz;
+  const double px = ex - along * nx, py = ey - along * ny, pz = ez - along * nz;
+  // |xi| / |xi_projected| as one root of the squared ratio.
+  const double projected2 = px * px + py * py + pz * pz;
+  const double ratio = std::sqrt((ex * ex + ey * ey + ez * ez) / projected2);
+  const double scale = projected2 > 0 ? ratio : 0.0;
+  const bool rotate = u * std::abs(along) * k > 1e-10 * F_crit;
+  ex = rotate ? px * scale : ex;
+  ey = rotate ? py * scale : ey;
+  ez = rotate ? pz * scale : ez;
+  ex += vx * dt_u;
+  ey += vy * dt_u;
+  ez += vz * dt_u;
+  Fx = -k * ex - gamma * vx;
+  Fy = -k * ey - gamma * vy;
+  Fz = -k * ez - gamma * vz;
+  const double F_mag = std::sqrt(Fx * Fx + Fy * Fy + Fz * Fz);
+  const bool slip = F_mag > F_crit;
+  const bool spring = ex * ex + ey * ey + ez * ez != 0;
+  const double capped = F_crit / F_mag;
+  const double cap = slip ? (spring ? capped : 0.0) : 1.0;
+  Fx *= cap;
+  Fy *= cap;
+  Fz *= cap;
+  const bool reset = u * F_mag > F_crit && spring;
+  const double sx = -(Fx + gamma * vx) * inv_k, sy = -(Fy + gamma * vy) * inv_k,
+               sz = -(Fz + gamma * vz) * inv_k;
+  ex = reset ? sx : ex;
+  ey = reset ? sy : ey;
+  ez = reset ? sz : ez;
+}
+
 // Returns the largest overlap ratio delta / min(R_i, R_j) of the batch.
 template <Tangential T, bool Rolling, Twisting Tw>
 double contact_law_batch(const InteractionParams& law, const LawInputs& in, double dt,
@@ -172,39 +217,8 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
         double Ftx = 0, Fty = 0, Ftz = 0;
         if constexpr (T == Tangential::linear_history) {
           double ex = xi_s[3 * q], ey = xi_s[3 * q + 1], ez = xi_s[3 * q + 2];
-          // Frame correction (Luding eq. 17) and the explicit increment xi += v_tr dt.
-          const double along = ex * nx + ey * ny + ez * nz;
-          const double px = ex - along * nx, py = ey - along * ny, pz = ez - along * nz;
-          // |xi| / |xi_projected| as one root of the squared ratio.
-          const double projected2 = px * px + py * py + pz * pz;
-          const double ratio = std::sqrt((ex * ex + ey * ey + ez * ez) / projected2);
-          const double scale = projected2 > 0 ? ratio : 0.0;
-          const bool rotate = u * std::abs(along) * kt > 1e-10 * F_scrit;
-          ex = rotate ? px * scale : ex;
-          ey = rotate ? py * scale : ey;
-          ez = rotate ? pz * scale : ez;
-          ex += vtrx * dt_u;
-          ey += vtry * dt_u;
-          ez += vtrz * dt_u;
-          Ftx = -kt * ex - eta_t * vtrx;
-          Fty = -kt * ey - eta_t * vtry;
-          Ftz = -kt * ez - eta_t * vtrz;
-          // Coulomb cap with the spring reset to the capped force (Luding eq. 20); a zero spring
-          // gives no capped force.
-          const double F_t_mag = std::sqrt(Ftx * Ftx + Fty * Fty + Ftz * Ftz);
-          const bool slip = F_t_mag > F_scrit;
-          const bool spring = ex * ex + ey * ey + ez * ez != 0;
-          const double capped = F_scrit / F_t_mag;
-          const double cap = slip ? (spring ? capped : 0.0) : 1.0;
-          Ftx *= cap;
-          Fty *= cap;
-          Ftz *= cap;
-          const bool reset = u * F_t_mag > F_scrit && spring;
-          const double sx_ = -(Ftx + eta_t * vtrx) * inv_kt, sy_ = -(Fty + eta_t * vtry) * inv_kt,
-                       sz_ = -(Ftz + eta_t * vtrz) * inv_kt;
-          ex = reset ? sx_ : ex;
-          ey = reset ? sy_ : ey;
-          ez = reset ? sz_ : ez;
+          advance_spring(ex, ey, ez, nx, ny, nz, vtrx, vtry, vtrz, kt, inv_kt, eta_t, F_scrit, u,
+                         dt_u, Ftx, Fty, Ftz);
           xs_x[t] = ex;  // unchanged without update_history (every select kept xi)
           xs_y[t] = ey;
           xs_z[t] = ez;
@@ -239,36 +253,9 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
                      vlz = R_eff * (dwx * ny - dwy * nx);
         const double F_rcrit = mu_roll * F_ncrit;
         double ex = xi_r[3 * q], ey = xi_r[3 * q + 1], ez = xi_r[3 * q + 2];
-        const double along = ex * nx + ey * ny + ez * nz;
-        const double px = ex - along * nx, py = ey - along * ny, pz = ez - along * nz;
-        const double projected2 = px * px + py * py + pz * pz;
-        const double ratio = std::sqrt((ex * ex + ey * ey + ez * ez) / projected2);
-        const double scale = projected2 > 0 ? ratio : 0.0;
-        const bool rotate = u * std::abs(along) * k_roll > 1e-10 * F_rcrit;
-        ex = rotate ? px * scale : ex;
-        ey = rotate ? py * scale : ey;
-        ez = rotate ? pz * scale : ez;
-        ex += vlx * dt_u;
-        ey += vly * dt_u;
-        ez += vlz * dt_u;
-        double Frx = -k_roll * ex - gamma_roll * vlx;
-        double Fry = -k_roll * ey - gamma_roll * vly;
-        double Frz = -k_roll * ez - gamma_roll * vlz;
-        const double F_r_mag = std::sqrt(Frx * Frx + Fry * Fry + Frz * Frz);
-        const bool slip = F_r_mag > F_rcrit;
-        const bool spring = ex * ex + ey * ey + ez * ez != 0;
-        const double capped = F_rcrit / F_r_mag;
-        const double cap = slip ? (spring ? capped : 0.0) : 1.0;
-        Frx *= cap;
-        Fry *= cap;
-        Frz *= cap;
-        const bool reset = u * F_r_mag > F_rcrit && spring;
-        const double sx_ = -(Frx + gamma_roll * vlx) * inv_k_roll,
-                     sy_ = -(Fry + gamma_roll * vly) * inv_k_roll,
-                     sz_ = -(Frz + gamma_roll * vlz) * inv_k_roll;
-        ex = reset ? sx_ : ex;
-        ey = reset ? sy_ : ey;
-        ez = reset ? sz_ : ez;
+        double Frx, Fry, Frz;
+        advance_spring(ex, ey, ez, nx, ny, nz, vlx, vly, vlz, k_roll, inv_k_roll, gamma_roll, F_rcrit,
+                       u, dt_u, Frx, Fry, Frz);
         xr_x[t] = ex;  // unchanged without update_history (every select kept xi)
         xr_y[t] = ey;
         xr_z[t] = ez;

@@ -38,6 +38,22 @@ BOOST_DATA_TEST_CASE(one_evaluation_agrees_for_every_feature_set,
   BOOST_TEST(c.particle_virial_sum_error <= 1e-12);
 }
 
+// `steps` velocity-Verlet steps of the fast kernel from p (after LAMMPS's setup, forces of the
+// state with the springs not advanced, if `setup`); returns the forces of the last step.
+ContactForces run_fast(fast::ContactKernel& kernel, const Box& box, Particles& p,
+                       const std::vector<double>& mass, double dt, long steps, bool setup = true) {
+  ContactForces f;
+  auto forces = [&](Particles& q, bool update) {
+    kernel.compute(box, q, mass, dt, update, f);
+    q.force = f.force;
+    q.torque = f.torque;
+  };
+  if (setup) forces(p, false);
+  for (long k = 0; k < steps; ++k)
+    sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { forces(q, true); });
+  return f;
+}
+
 InteractionParams law_named(const std::string& name) {
   for (const auto& n : compare::standard_laws())
     if (n.name == name) return n.law;
@@ -101,16 +117,7 @@ BOOST_AUTO_TEST_CASE(one_and_two_threads_give_bitwise_identical_trajectories) {
   auto run = [&](int threads) {
     Particles p = s.particles;
     fast::ContactKernel kernel(law, 0.1, threads);
-    ContactForces f;
-    bool update = false;
-    auto forces = [&](Particles& q) {
-      kernel.compute(s.box, q, mass, 0.02, update, f);
-      q.force = f.force;
-      q.torque = f.torque;
-    };
-    forces(p);
-    update = true;
-    for (int step = 0; step < 1000; ++step) sim::velocity_verlet_step(p, mass, 0.02, forces);
+    const ContactForces f = run_fast(kernel, s.box, p, mass, 0.02, 1000);
     BOOST_TEST(kernel.builds() > 1);
     return std::make_pair(p, f.virial);
   };
@@ -137,16 +144,7 @@ BOOST_DATA_TEST_CASE(the_near_list_changes_no_bit_of_a_trajectory, bdata::xrange
     Particles p = s.particles;
     fast::ContactKernel kernel(law, 0.1, 2);
     if (!near) kernel.set_near_skin(0);
-    ContactForces f;
-    bool update = false;
-    auto forces = [&](Particles& q) {
-      kernel.compute(s.box, q, mass, 0.02, update, f);
-      q.force = f.force;
-      q.torque = f.torque;
-    };
-    forces(p);
-    update = true;
-    for (int step = 0; step < steps; ++step) sim::velocity_verlet_step(p, mass, 0.02, forces);
+    const ContactForces f = run_fast(kernel, s.box, p, mass, 0.02, steps);
     return std::make_tuple(p, f, kernel.history(), kernel.near_steps(), kernel.builds());
   };
   const auto [p1, f1, h1, near1, builds1] = run(true);
@@ -186,15 +184,7 @@ BOOST_AUTO_TEST_CASE(a_run_continued_from_a_checkpoint_is_bitwise_the_uninterrup
   const InteractionParams law = compare::standard_laws().back().law;
   const double dt = 0.02;
   auto advance = [&](fast::ContactKernel& kernel, Particles& p, long steps, bool setup) {
-    ContactForces f;
-    auto forces = [&](Particles& q, bool update) {
-      kernel.compute(s.box, q, mass, dt, update, f);
-      q.force = f.force;
-      q.torque = f.torque;
-    };
-    if (setup) forces(p, false);
-    for (long k = 0; k < steps; ++k)
-      sim::velocity_verlet_step(p, mass, dt, [&](Particles& q) { forces(q, true); });
+    run_fast(kernel, s.box, p, mass, dt, steps, setup);
   };
   Particles whole = s.particles;
   fast::ContactKernel a(law, 0.1, 2);
