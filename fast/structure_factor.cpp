@@ -561,6 +561,9 @@ static EsKernel kernel_for(double tol, double s_bound, double upsampling, double
           "tolerance, or --method reference", tol, EsKernel::max_width, upsampling));
     k = EsKernel::with_width(k.width + 1, upsampling);
   }
+  // The kernel is then as accurate as the sigma-2 one, no more is claimed: the predicted error
+  // (SqReport::predicted_error) uses the sigma-2 eps_k.
+  *eps_k = std::max(*eps_k, eps_2);
   return k;
 }
 

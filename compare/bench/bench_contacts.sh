@@ -30,7 +30,7 @@ have_lmp=1
 command -v lmp > /dev/null && command -v mpirun > /dev/null || have_lmp=0
 
 echo "# $(date -u +%F) $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); 2000 steps, skin 0.3"
-echo "# feature    N        engine                       workers  Mparticle-steps/s (median of $repeats)  bytes/particle"
+echo "# feature    N        engine                       workers  Mparticle-steps/s (median of $repeats)  bytes/particle (peak RSS, all ranks)"
 
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 
@@ -54,9 +54,13 @@ jampack_case() {  # feature rep threads
 lammps_case() {  # feature rep ranks style
   local feature=$1 rep=$2 ranks=$3 style=$4 rates=() mem=0 n=0 mus=0.3
   [ "$feature" = mus0 ] && mus=0.0
-  local cmd="mpirun --allow-run-as-root --oversubscribe -np $ranks lmp -in $src/compare/bench/in.bench_contacts -var data jam_N4000_mus0.3.data -var rep $rep -var style $style -var mus $mus -log log.bench -screen none"
+  # Each rank runs under GNU time, so that the memory column is the sum of the ranks' peak RSS,
+  # measured as jampack's is (LAMMPS's own "Per MPI rank memory" estimate counts only its big
+  # arrays and is printed beside it).
+  local cmd="mpirun --allow-run-as-root --oversubscribe -np $ranks /usr/bin/time -f maxrss_kb=%M lmp -in $src/compare/bench/in.bench_contacts -var data jam_N4000_mus0.3.data -var rep $rep -var style $style -var mus $mus -log log.bench -screen none"
+  local rss=0 own=0
   for ((r = 0; r < repeats; r++)); do
-    $cmd > /dev/null
+    rss=$($cmd 2>&1 > /dev/null | sed -n 's/^maxrss_kb=\([0-9]*\)/\1/p' | awk '{s += $1} END {print s}')
     local loop
     loop=$(grep -m1 '^Loop time' log.bench)
     local t atoms
@@ -64,12 +68,13 @@ lammps_case() {  # feature rep ranks style
     atoms=$(echo "$loop" | awk '{print $(NF-1)}')
     n=$atoms
     rates+=("$(awk -v n="$atoms" -v t="$t" 'BEGIN{print n*2000/t}')")
-    mem=$(grep -m1 'Per MPI rank memory' log.bench | awk -v p="$ranks" '{print $(NF-3)*p}')
+    own=$(grep -m1 'Per MPI rank memory' log.bench | awk -v p="$ranks" '{print $(NF-3)*p}')
   done
   local med
   med=$(printf '%s\n' "${rates[@]}" | median)
   printf '%-12s %-8s %-28s %-8s %-40s %s\n' "$feature" "$n" "LAMMPS $style" "$ranks" \
-    "$(awk -v r="$med" 'BEGIN{printf "%.2f", r/1e6}')" "$(awk -v m="$mem" -v n="$n" 'BEGIN{printf "%.0f", m*1048576/n}')"
+    "$(awk -v r="$med" 'BEGIN{printf "%.2f", r/1e6}')" \
+    "$(awk -v m="$rss" -v o="$own" -v n="$n" 'BEGIN{printf "%.0f (own estimate %.0f)", m*1024/n, o*1048576/n}')"
   echo "    command: (cd $work && $cmd)"
 }
 
