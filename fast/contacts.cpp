@@ -17,11 +17,6 @@ namespace {
 using Vec = Eigen::Vector3d;
 
 inline Vec load3(const double* a, std::size_t i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
-inline void store3(double* a, std::size_t i, const Vec& v) {
-  a[3 * i] = v(0);
-  a[3 * i + 1] = v(1);
-  a[3 * i + 2] = v(2);
-}
 
 // What each slab sums apart (virial, contact count, largest overlap), and the two parity phases
 // that run the slabs: slabs of one parity write disjoint particles, so they run in parallel; the
@@ -136,8 +131,8 @@ double ContactKernel::max_displacement(const Particles& p, double* moved_since_n
   return std::sqrt(worst2);
 }
 
-bool ContactKernel::needs_build(const Box& box, const Particles& p) const {
-  return list_stale(box, p) || max_displacement(p) > 0.5 * skin_;
+bool ContactKernel::needs_build(const Box& box, const Particles& p, double* moved_since_near) const {
+  return list_stale(box, p) || max_displacement(p, moved_since_near) > 0.5 * skin_;
 }
 
 void ContactKernel::build(const Box& box, const Particles& p) {
@@ -557,12 +552,12 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
       mass.size() != n)
     throw InputError("the fast contact kernel needs radius, velocity, omega and mass for every particle");
   moved_since_near_ = INFINITY;
-  if (list_stale(box, p) || max_displacement(p, &moved_since_near_) > 0.5 * skin_) {
+  if (needs_build(box, p, &moved_since_near_)) {
     const bool from_reference = !reference_positions_.empty();
     build(box, p);
     // A list rebuilt from a checkpoint's reference positions: if the uninterrupted run would
     // have rebuilt from the current positions at this very call, do so too.
-    if (from_reference && max_displacement(p) > 0.5 * skin_) build(box, p);
+    if (from_reference && needs_build(box, p)) build(box, p);
     moved_since_near_ = INFINITY;  // build() dropped the near list
   }
   out.force.resize(3 * n);

@@ -94,7 +94,9 @@ class ContactKernel {
 
  private:
   void build(const Box& box, const Particles& p);
-  bool needs_build(const Box& box, const Particles& p) const;
+  // list_stale, or a displacement beyond skin/2; with moved_since_near as max_displacement's
+  // (left untouched when the list is stale: max_displacement is then not evaluated).
+  bool needs_build(const Box& box, const Particles& p, double* moved_since_near = nullptr) const;
   bool list_stale(const Box& box, const Particles& p) const;  // box, count, order or request
   // max |x - x_build|; with moved_since_near also max |x - x_near| (INFINITY without a near list).
   double max_displacement(const Particles& p, double* moved_since_near = nullptr) const;

@@ -61,6 +61,12 @@ GridShape grid_shape(const QVectorSet& set, const EsKernel& kernel) {
   return g;
 }
 
+// Bytes of a pass: the fine grid and, per point, its sorted grid coordinates (8 per axis) plus 12
+// (the 4-byte sort key and the 8 more this estimate has always carried as a margin).
+std::size_t grid_and_point_bytes(const GridShape& g, std::size_t n_points) {
+  return g.reals() * 8 + n_points * (8 * static_cast<std::size_t>(g.dims) + 8 + 4);
+}
+
 double memory_limit_bytes(const SqOptions& o) {
   if (o.memory_limit_gb > 0) return o.memory_limit_gb * 1e9;
   std::ifstream f("/proc/meminfo");
@@ -464,8 +470,7 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
              sp.slab_begin[k], sp.slab_begin[k + 1], G);
     if (K == 1) break;
   }
-  rep.bytes = std::max(rep.bytes, g.reals() * 8 + n * 8 * static_cast<std::size_t>(set.dims) +
-                                      n * (8 + 4));
+  rep.bytes = std::max(rep.bytes, grid_and_point_bytes(g, n));
   sp = SortedPoints{};
   rep.seconds_spread += seconds_since(t0);
 
@@ -546,9 +551,13 @@ std::string SqReport::summary() const {
 // is then raised until the kernel's aliasing error (EsPolynomial::aliasing_error: rms over point
 // offsets at the worst mode of the band) is at most that of the sigma = 2 kernel the same tol and
 // S_b would use: every upsampling gets the accuracy the gate validates at sigma = 2.
-static EsKernel kernel_for(double tol, double s_bound, double upsampling, double* eps_k) {
+static double kernel_eps(double tol, double s_bound, double upsampling) {
   const double kappa = upsampling == 2.0 ? 4.0 : 16.0;
-  *eps_k = tol / (2.0 * s_bound * kappa);
+  return tol / (2.0 * s_bound * kappa);
+}
+
+static EsKernel kernel_for(double tol, double s_bound, double upsampling, double* eps_k) {
+  *eps_k = kernel_eps(tol, s_bound, upsampling);
   EsKernel k = EsKernel::for_tolerance(std::min(*eps_k, 0.1), upsampling);
   if (upsampling == 2.0) return k;
   double eps_2;
@@ -594,13 +603,12 @@ EsKernel kernel_for_pass(const QVectorSet& set, std::size_t n_points, const SqOp
   const EsKernel k2 = kernel_for(o.tol, s_bound, 2.0, &eps_2);
   *eps_k = eps_2;
   const double cost_2 = plan_cost(set, n_points, k2);
-  const double eps_3_rule = o.tol / (2.0 * s_bound * 16.0);
+  const double eps_3_rule = kernel_eps(o.tol, s_bound, 3.0);
   if (eps_3_rule >= 0.1) return k2;
   EsKernel k3;
   try {
     k3 = EsKernel::for_tolerance(eps_3_rule, 3.0);
-    const GridShape g3 = grid_shape(set, k3);
-    const double bytes3 = static_cast<double>(g3.reals() * 8 + n_points * (8 * set.dims + 12));
+    const double bytes3 = static_cast<double>(grid_and_point_bytes(grid_shape(set, k3), n_points));
     if (bytes3 > memory_limit_bytes(o) || plan_cost(set, n_points, k3) >= cost_2) return k2;
     k3 = kernel_for(o.tol, s_bound, 3.0, &eps_3);
   } catch (const NumericalError&) {
@@ -617,8 +625,7 @@ std::size_t estimate_bytes(const QVectorSet& set, std::size_t n_points, const Sq
   const EsKernel kernel =
       kernel_for(o.tol, o.s_bound_guess, o.upsampling > 0 ? o.upsampling : 2.0, &eps_k);
   const GridShape g = grid_shape(set, kernel);
-  return g.reals() * 8 + n_points * (8 * static_cast<std::size_t>(set.dims) + 8 + 4) +
-         set.size() * 8;
+  return grid_and_point_bytes(g, n_points) + set.size() * 8;
 }
 
 void check_memory(const QVectorSet& set, std::size_t n_points, const SqOptions& o) {
