@@ -37,7 +37,9 @@ SqComparison compare_sq(const std::string& name, const FractionalPoints& points,
 
 // Production spot check: given S already computed by the fast kernel, evaluate the direct sum on
 // `count` vectors (the largest-S quarter, then fixed-seed random ones) and report the largest
-// deviation. Cost O(count * N).
+// deviation. Cost O(count * N). The direct sum here is fast/direct_sum.hpp (the vectorised
+// evaluation of the reference's definition, itself gated against the reference to 1e-12 (1 + S)
+// by tests/test_compare_sq.cpp): 8 vectors of a 1e7 packing take ~0.17 s instead of ~2.5 s.
 SqComparison spot_check_sq(const FractionalPoints& points, const QVectorSet& set,
                            const std::vector<double>& S_fast, double tol, std::size_t count);
 

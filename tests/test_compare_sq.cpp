@@ -10,6 +10,11 @@
 #include "compare/test_configurations.hpp"
 #include "core/errors.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "fast/direct_sum.hpp"
+#include "reference/structure_factor.hpp"
+
+#include <numeric>
+#include <omp.h>
 
 using namespace jampack;
 namespace bdata = boost::unit_test::data;
@@ -106,6 +111,31 @@ BOOST_DATA_TEST_CASE(thousandfold_replica_gets_a_second_pass_and_honours_tol,
   BOOST_TEST_MESSAGE(compare::format_comparison(r) << " passes=" << r.report.passes);
   BOOST_TEST(r.report.passes == 2);
   BOOST_TEST(r.max_abs_error <= tol);
+}
+
+// The spot check's direct sum (fast/direct_sum.hpp: vectorised, polynomial sin/cos, chunked
+// partial sums) against the reference direct sum on every standard case and every vector:
+// |dS| <= 1e-12 (1 + S) (F agrees to ~N 1e-16; justified in fast/direct_sum.hpp). And the same
+// bits for 1 and 2 threads (the chunks, not the threads, fix the order of the sums).
+BOOST_DATA_TEST_CASE(fast_direct_sum_agrees_with_the_reference_direct_sum, bdata::xrange(7),
+                     case_index) {
+  const auto& c = cases()[case_index];
+  std::vector<std::size_t> all(c.set.size());
+  std::iota(all.begin(), all.end(), 0);
+  const auto S_ref = reference::structure_factor(c.points, c.set, all);
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto S_one = fast::direct_structure_factor(c.points, c.set, all);
+  omp_set_num_threads(2);
+  const auto S_two = fast::direct_structure_factor(c.points, c.set, all);
+  omp_set_num_threads(threads);
+  double worst = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    worst = std::max(worst, std::abs(S_one[i] - S_ref[i]) / (1 + S_ref[i]));
+    BOOST_TEST(S_one[i] == S_two[i]);
+  }
+  BOOST_TEST_MESSAGE(c.name << ": " << all.size() << " vectors, max |dS|/(1+S) = " << worst);
+  BOOST_TEST(worst <= 1e-12);
 }
 
 BOOST_AUTO_TEST_CASE(spot_check_detects_a_wrong_value) {

@@ -7,10 +7,12 @@
 #include <gsl/gsl_integration.h>
 #include <map>
 #include <numbers>
+#include <random>
 
 #include "compare/test_configurations.hpp"
 #include "core/binning.hpp"
 #include "core/errors.hpp"
+#include "fast/sincos_turns.hpp"
 #include "fast/structure_factor.hpp"
 #include "reference/structure_factor.hpp"
 
@@ -204,6 +206,29 @@ BOOST_DATA_TEST_CASE(two_d_variant_ignores_z_and_uses_in_plane_lattice, bdata::m
   // The slab 0 <= z < 10 keeps one particle only: S = 1.
   const auto S1 = compute(method, fractional_points(box, s.particles, 2, 0.0, 10.0), set);
   for (double v : S1) BOOST_TEST(std::abs(v - 1.0) <= allowed(method, 1.0));
+}
+
+// sin(2 pi t), cos(2 pi t) of the spot check's direct sum (fast/sincos_turns.hpp) against
+// long-double sinl/cosl of the exactly reduced angle: within 4e-16 absolute over random turns in
+// [-1000, 1000], the octant edges k/8 and the half-integers, where the quadrant selects switch.
+BOOST_AUTO_TEST_CASE(polynomial_sincos_in_turns_is_accurate_to_a_few_ulp) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> turns(-1000.0, 1000.0);
+  std::vector<double> ts;
+  for (int i = 0; i < 1000000; ++i) ts.push_back(turns(rng));
+  for (int k = -40; k <= 40; ++k)
+    for (double e : {0.0, 1e-17, -1e-17, 1e-9, -1e-9}) ts.push_back(k / 8.0 + e);
+  double worst = 0;
+  for (double t : ts) {
+    double sn, cs;
+    fast::sincos_turns(t, sn, cs);
+    const long double r = static_cast<long double>(t) - std::nearbyint(static_cast<long double>(t));
+    const long double phase = 2 * std::numbers::pi_v<long double> * r;
+    worst = std::max({worst, static_cast<double>(std::fabs(sn - std::sin(phase))),
+                      static_cast<double>(std::fabs(cs - std::cos(phase)))});
+  }
+  BOOST_TEST_MESSAGE("max |error| of sincos_turns: " << worst);
+  BOOST_TEST(worst <= 4e-16);
 }
 
 BOOST_AUTO_TEST_CASE(folded_vectors_equal_the_unfolded_values) {
