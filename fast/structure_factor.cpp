@@ -185,7 +185,23 @@ inline void spread_point_to_buffer(const double* a, double u1, double u2, double
   if constexpr (Dims == 2) {
     add_plane(buf, 1.0);
   } else {
-    for (int a = 0; a < W; ++a) add_plane(buf + (start[2] + a) * ly * lx, k[2][a]);
+    // 3D: the y-x products P[b][c] = k_y[b] k_x[c] once per point, then each of the W planes adds
+    // k_z[a] P: per row one fused multiply-add of a whole vector, with k_z[a] broadcast once per
+    // plane (forming k_z k_y per row costs a scalar multiply and a broadcast on every row).
+    alignas(64) double P[W][update_lanes(W)];
+    for (int b = 0; b < W; ++b) {
+#pragma omp simd
+      for (int c = 0; c < update_lanes(W); ++c) P[b][c] = k[1][b] * k[0][c];
+    }
+    for (int a = 0; a < W; ++a) {
+      double* plane = buf + (start[2] + a) * ly * lx;
+      const double wz = k[2][a];
+      for (int b = 0; b < W; ++b) {
+        double* __restrict r = plane + (i2 + b) * lx + i1;
+#pragma omp simd
+        for (int c = 0; c < update_lanes(W); ++c) r[c] += wz * P[b][c];
+      }
+    }
   }
 }
 
