@@ -34,12 +34,15 @@ void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap
                    double dt) {
   const Particles& p = s.particles;
   const long n = static_cast<long>(p.size());
-  bool finite = true;
-#pragma omp parallel for reduction(&& : finite) schedule(static)
-  for (long k = 0; k < 3 * n; ++k)
-    finite = finite && std::isfinite(p.position[k]) && std::isfinite(p.velocity[k]) &&
-             std::isfinite(p.omega[k]) && std::isfinite(p.force[k]);
-  if (!finite)  // find the first culprit for the message
+  // x - x is +0 for every finite x and NaN for an infinity or a NaN, so the sum is 0 exactly when
+  // every value is finite: one vectorised pass (an && chain of isfinite does not vectorise; it
+  // took 5% of a step).
+  const double *x = p.position.data(), *v = p.velocity.data(), *w = p.omega.data(),
+               *F = p.force.data();
+  double poison = 0;
+#pragma omp parallel for simd reduction(+ : poison) schedule(static)
+  for (long k = 0; k < 3 * n; ++k) poison += ((x[k] - x[k]) + (v[k] - v[k])) + ((w[k] - w[k]) + (F[k] - F[k]));
+  if (!(poison == 0))  // find the first culprit for the message
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int c = 0; c < 3; ++c) {
       const double x = p.position[3 * i + c], v = p.velocity[3 * i + c], w = p.omega[3 * i + c],

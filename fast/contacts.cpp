@@ -112,20 +112,22 @@ double ContactKernel::max_displacement(const Particles& p, double* moved_since_n
   const double* x = p.position.data();
   const double* xb = built_position_.data();
   const double* xn = near ? near_position_.data() : nullptr;
+  // Squared displacement per particle, the largest over all (one vectorised pass per case).
+  auto squared = [](const double* a, const double* b, long i) {
+    const double dx = a[3 * i] - b[3 * i], dy = a[3 * i + 1] - b[3 * i + 1],
+                 dz = a[3 * i + 2] - b[3 * i + 2];
+    return dx * dx + dy * dy + dz * dz;
+  };
   double worst2 = 0, worst_near2 = 0;
-#pragma omp parallel for num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
-  for (long i = 0; i < n; ++i) {
-    double d2 = 0, e2 = 0;
-    for (int c = 0; c < 3; ++c) {
-      const double d = x[3 * i + c] - xb[3 * i + c];
-      d2 += d * d;
-      if (near) {
-        const double e = x[3 * i + c] - xn[3 * i + c];
-        e2 += e * e;
-      }
+  if (near) {
+#pragma omp parallel for simd num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
+    for (long i = 0; i < n; ++i) {
+      worst2 = std::max(worst2, squared(x, xb, i));
+      worst_near2 = std::max(worst_near2, squared(x, xn, i));
     }
-    worst2 = std::max(worst2, d2);
-    worst_near2 = std::max(worst_near2, e2);
+  } else {
+#pragma omp parallel for simd num_threads(threads_) reduction(max : worst2) schedule(static)
+    for (long i = 0; i < n; ++i) worst2 = std::max(worst2, squared(x, xb, i));
   }
   if (moved_since_near) *moved_since_near = near ? std::sqrt(worst_near2) : INFINITY;
   return std::sqrt(worst2);
@@ -446,13 +448,15 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       const double ry = xs[3 * i + 1] - xs[3 * j + 1] + (H11 * n1 + H12 * n2);
       const double rz = xs[3 * i + 2] - xs[3 * j + 2] + H22 * n2;
       const double r2 = rx * rx + ry * ry + rz * rz, touch = Rs[i] + Rs[j], touch2 = touch * touch;
-      // Touching: r^2 clearly below (R_i + R_j)^2 (no sqrt), or, in the narrow band about it, the
-      // reference's exact test r < R_i + R_j, so that both kernels find the same contacts.
-      // (Bitwise & and |: one rarely taken branch each, not a 50/50 one per entry.)
-      bool touching = r2 < touch2 * (1 - eps8);
-      if ((r2 <= touch2 * (1 + eps8)) & !touching) [[unlikely]]
+      // Touching: r^2 < (R_i + R_j)^2 (no sqrt), except in the narrow band |r^2 - (R_i + R_j)^2| <=
+      // 8 eps (R_i + R_j)^2, where rounding could decide otherwise than the reference's exact test
+      // r < R_i + R_j: there that test, so that both kernels find the same contacts. Each test is
+      // one compare and one rarely taken branch: about half the entries touch, and a branch on
+      // touching (GCC made one of `a & !b`) is mispredicted that often (~15% of the step).
+      bool touching = r2 < touch2;
+      if (std::abs(r2 - touch2) <= eps8 * touch2) [[unlikely]]
         touching = std::sqrt(r2) < touch;
-      if (!touching & (was_touching[q] != 0)) [[unlikely]] {  // the contact opened: springs to zero
+      if (was_touching[q] > touching) [[unlikely]] {  // the contact opened: springs to zero
         if constexpr (T == Tangential::linear_history) xi[3 * q] = xi[3 * q + 1] = xi[3 * q + 2] = 0;
         if constexpr (Rolling) xi_roll[3 * q] = xi_roll[3 * q + 1] = xi_roll[3 * q + 2] = 0;
         if constexpr (Tw != Twisting::none) xi_twist[q] = 0;
