@@ -12,7 +12,8 @@
 # mu_s = mu_r = mu_t = 0.3 (cases/jam_all0.3.toml); LAMMPS styles granular and gran/hooke/history
 # (compare/bench/in.bench_contacts; gran/hooke/history has no rolling or twisting).
 # Each line: the median particle-steps/s over REPEATS runs, peak resident memory per particle
-# (GNU time; for LAMMPS the sum of the ranks' "Per MPI rank memory" report), and the command.
+# (GNU time; for LAMMPS summed over its ranks, the largest of the repeats, with its own "Per MPI rank
+# memory" estimate beside it), and the command.
 set -euo pipefail
 build=${1:-build}
 work=${2:-/tmp/jampack_bench_contacts}
@@ -60,7 +61,10 @@ lammps_case() {  # feature rep ranks style
   local cmd="mpirun --allow-run-as-root --oversubscribe -np $ranks /usr/bin/time -f maxrss_kb=%M lmp -in $src/compare/bench/in.bench_contacts -var data jam_N4000_mus0.3.data -var rep $rep -var style $style -var mus $mus -log log.bench -screen none"
   local rss=0 own=0
   for ((r = 0; r < repeats; r++)); do
-    rss=$($cmd 2>&1 > /dev/null | sed -n 's/^maxrss_kb=\([0-9]*\)/\1/p' | awk '{s += $1} END {print s}')
+    # (grep -o: the ranks' lines can arrive interleaved on one line; the largest run is kept)
+    local run_rss
+    run_rss=$($cmd 2>&1 > /dev/null | grep -o 'maxrss_kb=[0-9]*' | cut -d= -f2 | awk '{s += $1} END {print s + 0}')
+    [ "$run_rss" -gt "$rss" ] && rss=$run_rss
     local loop
     loop=$(grep -m1 '^Loop time' log.bench)
     local t atoms
