@@ -122,8 +122,11 @@ inline void advance_spring(double& ex, double& ey, double& ez, double nx, double
   ez = reset ? sz : ez;
 }
 
-// Returns the largest overlap ratio delta / min(R_i, R_j) of the batch.
-template <Tangential T, bool Rolling, Twisting Tw>
+// Returns the largest overlap ratio delta / min(R_i, R_j) of the batch. Uniform: every particle
+// has the radius radius[0] and the mass mass[0] (monodisperse, one density), so R_i, R_j, m_i,
+// m_j are loop constants and R_eff, m_eff are formed once, by the same expressions (the same bits
+// as per contact), instead of four gathers and a division per contact.
+template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
 double contact_law_batch(const InteractionParams& law, const LawInputs& in, double dt,
                          bool update_history, ContactBatch& b) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
@@ -175,6 +178,7 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
   double *tix = b.ti_x.data(), *tiy = b.ti_y.data(), *tiz = b.ti_z.data();
   double *tjx = b.tj_x.data(), *tjy = b.tj_y.data(), *tjz = b.tj_z.data();
   double overlap = 0;
+  const double R_uniform = Uniform ? R[0] : 0.0, m_uniform = Uniform ? m[0] : 0.0;
 
 #pragma omp simd reduction(max : overlap)
   for (long t = 0; t < n; ++t) {
@@ -186,7 +190,8 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
     const double r = std::sqrt(r2a[t]);
     const double inv_r = 1.0 / r;
     const double nx = rxa[t] * inv_r, ny = rya[t] * inv_r, nz = rza[t] * inv_r;  // n = r_ij / r
-    const double Ri = R[i], Rj = R[j], mi = m[i], mj = m[j];
+    const double Ri = Uniform ? R_uniform : R[i], Rj = Uniform ? R_uniform : R[j];
+    const double mi = Uniform ? m_uniform : m[i], mj = Uniform ? m_uniform : m[j];
     const double delta = Ri + Rj - r;
     const double inv_sums = 1.0 / ((Ri + Rj) * (mi + mj));
     const double R_eff = Ri * Rj * (mi + mj) * inv_sums;

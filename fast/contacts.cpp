@@ -377,6 +377,8 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   built_position_ = xb;
   reference_positions_.clear();
   built_id_ = p.id;
+  uniform_radius_ = std::all_of(p.radius.begin(), p.radius.end(),
+                                [R0 = p.radius.empty() ? 0.0 : p.radius[0]](double R) { return R == R0; });
   rebuild_requested_ = false;
   ++builds_;
 }
@@ -388,7 +390,7 @@ void ContactKernel::build(const Box& box, const Particles& p) {
 // touching ones gathered into a ContactBatch; (B) the law on the batch, vectorised
 // (fast/contact_law.hpp; equations and units there); (C) forces, torques, virial and contact
 // numbers added in list order, the same for any thread count.
-template <Tangential T, bool Rolling, Twisting Tw>
+template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
 void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                                 double dt, bool update_history, ContactForces& out) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
@@ -427,6 +429,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     double *const xi = xi_.data(), *const xi_roll = xi_roll_.data(), *const xi_twist = xi_twist_.data();
     const double* const xs = x;
     const double* const Rs = R;
+    const double touch_uniform = Uniform ? Rs[0] + Rs[0] : 0.0;
     const double H00 = H(0, 0), H01 = H(0, 1), H02 = H(0, 2), H11 = H(1, 1), H12 = H(1, 2),
                  H22 = H(2, 2);  // upper triangular (LAMMPS convention)
     std::size_t count = 0;
@@ -447,7 +450,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       const double rx = xs[3 * i] - xs[3 * j] + (H00 * n0 + H01 * n1 + H02 * n2);
       const double ry = xs[3 * i + 1] - xs[3 * j + 1] + (H11 * n1 + H12 * n2);
       const double rz = xs[3 * i + 2] - xs[3 * j + 2] + H22 * n2;
-      const double r2 = rx * rx + ry * ry + rz * rz, touch = Rs[i] + Rs[j], touch2 = touch * touch;
+      const double r2 = rx * rx + ry * ry + rz * rz,
+                   touch = Uniform ? touch_uniform : Rs[i] + Rs[j], touch2 = touch * touch;
       // Touching: r^2 < (R_i + R_j)^2 (no sqrt), except in the narrow band |r^2 - (R_i + R_j)^2| <=
       // 8 eps (R_i + R_j)^2, where rounding could decide otherwise than the reference's exact test
       // r < R_i + R_j: there that test, so that both kernels find the same contacts. Each test is
@@ -478,7 +482,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     }
     b.n = count;
     if (make_near) near.resize(n_near);
-    const double overlap = contact_law_batch<T, Rolling, Tw>(law_, inputs, dt, update_history, b);
+    const double overlap = contact_law_batch<T, Rolling, Tw, Uniform>(law_, inputs, dt, update_history, b);
     // Sums in list order. W_ab = sum r_a F_b, as nine locals (an Eigen matrix here lived on the
     // stack, a store and reload per contact).
     const double *const fx = b.fx.data(), *const fy = b.fy.data(), *const fz = b.fz.data();
@@ -579,13 +583,18 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   out.virial.setZero();
   out.n_contacts = 0;
   out.max_overlap_ratio = 0;
-  // The one runtime -> compile-time dispatch on the feature set.
+  // The one runtime -> compile-time dispatch on the feature set, and on uniform radii and masses.
+  const bool uniform = uniform_radius_ && n > 0 &&
+                       std::all_of(mass.begin(), mass.end(), [m0 = mass[0]](double m) { return m == m0; });
+  auto with_uniform = [&]<Tangential T, bool Rl, Twisting Tw>() {
+    if (uniform) pair_forces<T, Rl, Tw, true>(box, p, mass, dt, update_history, out);
+    else pair_forces<T, Rl, Tw, false>(box, p, mass, dt, update_history, out);
+  };
   auto with_twist = [&]<Tangential T, bool Rl>() {
     switch (law_.twisting) {
-      case Twisting::none:
-        return pair_forces<T, Rl, Twisting::none>(box, p, mass, dt, update_history, out);
-      case Twisting::sds: return pair_forces<T, Rl, Twisting::sds>(box, p, mass, dt, update_history, out);
-      case Twisting::marshall: return pair_forces<T, Rl, Twisting::marshall>(box, p, mass, dt, update_history, out);
+      case Twisting::none: return with_uniform.template operator()<T, Rl, Twisting::none>();
+      case Twisting::sds: return with_uniform.template operator()<T, Rl, Twisting::sds>();
+      case Twisting::marshall: return with_uniform.template operator()<T, Rl, Twisting::marshall>();
     }
   };
   auto with_roll = [&]<Tangential T>() {

@@ -101,7 +101,7 @@ class ContactKernel {
   // max |x - x_build|; with moved_since_near also max |x - x_near| (INFINITY without a near list).
   double max_displacement(const Particles& p, double* moved_since_near = nullptr) const;
   std::vector<HistoryRecord> touching_records() const;  // unsorted, list order
-  template <Tangential T, bool Rolling, Twisting Tw>
+  template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
   void pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
                    bool update_history, ContactForces& out);
 
@@ -127,6 +127,10 @@ class ContactKernel {
   std::vector<std::int16_t> pair_shift_;
   std::vector<std::size_t> slab_begin_;
   std::vector<std::uint8_t> touching_;
+  // Every radius equal at the last build (the list's cut-off R_i + R_j + skin already takes the
+  // radii as fixed between builds); with every mass equal at the current compute, the law runs
+  // its Uniform instance.
+  bool uniform_radius_ = false;
   // History per pair, only for the enabled slots.
   std::vector<double> xi_, xi_roll_, xi_twist_;
   // History waiting to be attached at the next build (from set_history or the previous list).
