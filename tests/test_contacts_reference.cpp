@@ -4,6 +4,7 @@
 #include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <omp.h>
 #include <random>
 
 #include "compare/test_configurations.hpp"
@@ -229,6 +230,68 @@ BOOST_AUTO_TEST_CASE(undamped_elastic_system_conserves_energy_over_a_million_ste
   }
   BOOST_TEST_MESSAGE("energy error over 1e6 steps: max " << worst << " relative, E0 = " << e0);
   BOOST_TEST(worst < 1e-3);
+}
+
+// sim/verlet.hpp on its own, above the size where its loops run in parallel (n > 20000) and with
+// an odd n, so that the threads' chunks and the vector loops' scalar remainders fall differently
+// for 1 and 2 threads: the same bits either way, and each value the kick-drift-kick of
+// nve/sphere (v += dt/2 F/m, w += dt/2 T/I with I = 2/5 m R^2, x += dt v) to rounding.
+BOOST_AUTO_TEST_CASE(velocity_verlet_is_bitwise_thread_independent_and_exact_to_rounding) {
+  const std::size_t n = 20011;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
+  Particles p0;
+  p0.resize(n);
+  p0.radius.resize(n);
+  for (auto* v : {&p0.velocity, &p0.omega, &p0.force, &p0.torque}) v->resize(3 * n);
+  std::vector<double> mass(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    p0.radius[i] = pos(rng);
+    mass[i] = pos(rng);
+    for (int c = 0; c < 3; ++c) {
+      p0.position[3 * i + c] = 10 * u(rng);
+      p0.velocity[3 * i + c] = u(rng);
+      p0.omega[3 * i + c] = u(rng);
+      p0.force[3 * i + c] = u(rng);
+      p0.torque[3 * i + c] = u(rng);
+    }
+  }
+  const double dt = 0.03;
+  // A force field of position only, so the second half-kick depends on the drift.
+  auto forces = [](Particles& q) {
+    for (std::size_t k = 0; k < q.position.size(); ++k) {
+      q.force[k] = -q.position[k];
+      q.torque[k] = 0.5 * q.position[k];
+    }
+  };
+  auto run = [&](int threads) {
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    Particles p = p0;
+    sim::velocity_verlet_step(p, mass, dt, forces);
+    omp_set_num_threads(before);
+    return p;
+  };
+  const Particles one = run(1), two = run(2);
+  BOOST_TEST(one.position == two.position);
+  BOOST_TEST(one.velocity == two.velocity);
+  BOOST_TEST(one.omega == two.omega);
+  double worst = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double I = 0.4 * mass[i] * p0.radius[i] * p0.radius[i];
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t k = 3 * i + c;
+      const double v_half = p0.velocity[k] + 0.5 * dt * p0.force[k] / mass[i];
+      const double x = p0.position[k] + dt * v_half;
+      const double v = v_half + 0.5 * dt * (-x) / mass[i];
+      const double w = p0.omega[k] + 0.5 * dt * p0.torque[k] / I + 0.5 * dt * (0.5 * x) / I;
+      worst = std::max({worst, std::abs(one.position[k] - x) / (1 + std::abs(x)),
+                        std::abs(one.velocity[k] - v) / (1 + std::abs(v)),
+                        std::abs(one.omega[k] - w) / (1 + std::abs(w))});
+    }
+  }
+  BOOST_TEST_MESSAGE("velocity Verlet: max relative deviation from the closed form " << worst);
+  BOOST_TEST(worst <= 1e-14);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
