@@ -23,7 +23,7 @@ struct SqComparison {
   double max_abs_error = 0;
   double rms_error = 0;
   double max_error_at_q = 0;      // |q| where the largest error sits
-  double seconds_reference = 0;   // for the compared vectors
+  double seconds_reference = 0;   // the direct sum on the compared vectors (spot check: fast/direct_sum)
   double seconds_fast = 0;        // for all vectors
   fast::SqReport report;
   bool passed() const { return max_abs_error <= tol; }

@@ -174,16 +174,13 @@ inline void spread_point_to_buffer(const double* a, double u1, double u2, double
   const double u[3] = {u1, u2, u3};
   kernel_rows<W, D, Dims>(u, a, start, k);
   const long i1 = start[0], i2 = start[1];
-  auto add_plane = [&](double* plane, double weight) {
+  if constexpr (Dims == 2) {
     for (int b = 0; b < W; ++b) {
-      double* __restrict r = plane + (i2 + b) * lx + i1;
-      const double v = weight * k[1][b];
+      double* __restrict r = buf + (i2 + b) * lx + i1;
+      const double v = k[1][b];
 #pragma omp simd
       for (int c = 0; c < update_lanes(W); ++c) r[c] += v * k[0][c];
     }
-  };
-  if constexpr (Dims == 2) {
-    add_plane(buf, 1.0);
   } else {
     // 3D: the y-x products P[b][c] = k_y[b] k_x[c] once per point, then each of the W planes adds
     // k_z[a] P: per row one fused multiply-add of a whole vector, with k_z[a] broadcast once per

@@ -53,7 +53,7 @@ jampack_case() {  # feature rep threads
 }
 
 lammps_case() {  # feature rep ranks style
-  local feature=$1 rep=$2 ranks=$3 style=$4 rates=() mem=0 n=0 mus=0.3
+  local feature=$1 rep=$2 ranks=$3 style=$4 rates=() n=0 mus=0.3
   [ "$feature" = mus0 ] && mus=0.0
   # Each rank runs under GNU time, so that the memory column is the sum of the ranks' peak RSS,
   # measured as jampack's is (LAMMPS's own "Per MPI rank memory" estimate counts only its big
