@@ -35,6 +35,15 @@ struct SlabSums {
   }
 };
 
+// A slab's list entries are scanned, put through the law and summed in chunks of this many
+// touching contacts, so that the batch (~170 B per contact with all springs) stays in L1/L2 between
+// the three passes (a whole slab's batch is a few MB at 256k particles). The chunks run in list
+// order and every sum continues across them. They are cut by touching contacts, not by scanned
+// entries, so that a step through the near list forms the same batches as a full scan (the law's
+// vector loop rounds a contact's last bits differently in its remainder lanes, so the batches
+// must not depend on which list was scanned).
+constexpr std::size_t kContactsPerChunk = 256;
+
 template <class Slab>
 void run_parity_phases(int K, int threads, Slab&& slab) {
   for (int parity = 0; parity < 2; ++parity) {
@@ -417,7 +426,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
 
   auto slab = [&](int k) {
     ContactBatch& b = batches_[omp_get_thread_num()];
-    b.reserve_slots(slab_begin_[k + 1] - slab_begin_[k]);
+    b.reserve_slots(std::min<std::size_t>(kContactsPerChunk, slab_begin_[k + 1] - slab_begin_[k]));
     // Raw pointers in locals: the stores below (touching_ is uint8_t, which may alias anything)
     // would otherwise make the compiler reload every vector's data pointer per entry.
     std::uint32_t *const bq = b.q.data(), *const bi = b.i.data(), *const bj = b.j.data();
@@ -432,7 +441,6 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     const double touch_uniform = Uniform ? Rs[0] + Rs[0] : 0.0;
     const double H00 = H(0, 0), H01 = H(0, 1), H02 = H(0, 2), H11 = H(1, 1), H12 = H(1, 2),
                  H22 = H(2, 2);  // upper triangular (LAMMPS convention)
-    std::size_t count = 0;
     constexpr double eps8 = 8 * std::numeric_limits<double>::epsilon();
     // The entries to scan: the slab's near list, or all of the slab's entries (then the near list
     // is made on the way).
@@ -442,106 +450,113 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     if (make_near) near.resize(n_scan);
     std::uint32_t* const near_q = near.data();
     std::size_t n_near = 0;
-    for (std::size_t e = 0; e < n_scan; ++e) {
-      const std::size_t q = use_near ? near_q[e] : q_begin + e;
-      const std::uint32_t i = pi[q], j = pj[q];
-      const double n0 = shift[3 * q], n1 = shift[3 * q + 1], n2 = shift[3 * q + 2];
-      // r_ij = x_i - x_j + H n
-      const double rx = xs[3 * i] - xs[3 * j] + (H00 * n0 + H01 * n1 + H02 * n2);
-      const double ry = xs[3 * i + 1] - xs[3 * j + 1] + (H11 * n1 + H12 * n2);
-      const double rz = xs[3 * i + 2] - xs[3 * j + 2] + H22 * n2;
-      const double r2 = rx * rx + ry * ry + rz * rz,
-                   touch = Uniform ? touch_uniform : Rs[i] + Rs[j], touch2 = touch * touch;
-      // Touching: r^2 < (R_i + R_j)^2 (no sqrt), except in the narrow band |r^2 - (R_i + R_j)^2| <=
-      // 8 eps (R_i + R_j)^2, where rounding could decide otherwise than the reference's exact test
-      // r < R_i + R_j: there that test, so that both kernels find the same contacts. Each test is
-      // one compare and one rarely taken branch: about half the entries touch, and a branch on
-      // touching (GCC made one of `a & !b`) is mispredicted that often (~15% of the step).
-      bool touching = r2 < touch2;
-      if (std::abs(r2 - touch2) <= eps8 * touch2) [[unlikely]]
-        touching = std::sqrt(r2) < touch;
-      if (was_touching[q] > touching) [[unlikely]] {  // the contact opened: springs to zero
-        if constexpr (T == Tangential::linear_history) xi[3 * q] = xi[3 * q + 1] = xi[3 * q + 2] = 0;
-        if constexpr (Rolling) xi_roll[3 * q] = xi_roll[3 * q + 1] = xi_roll[3 * q + 2] = 0;
-        if constexpr (Tw != Twisting::none) xi_twist[q] = 0;
-      }
-      was_touching[q] = touching;
-      bq[count] = static_cast<std::uint32_t>(q);
-      bi[count] = i;
-      bj[count] = j;
-      brx[count] = rx;
-      bry[count] = ry;
-      brz[count] = rz;
-      br2[count] = r2;
-      count += touching;
-      if (make_near) {
-        const double reach = touch + near_skin;
-        near_q[n_near] = static_cast<std::uint32_t>(q);
-        n_near += r2 < reach * reach;
-      }
-    }
-    b.n = count;
-    if (make_near) near.resize(n_near);
-    const double overlap = contact_law_batch<T, Rolling, Tw, Uniform>(law_, inputs, dt, update_history, b);
-    // Sums in list order. W_ab = sum r_a F_b, as nine locals (an Eigen matrix here lived on the
-    // stack, a store and reload per contact).
-    const double *const fx = b.fx.data(), *const fy = b.fy.data(), *const fz = b.fz.data();
-    const double *const tix = b.ti_x.data(), *const tiy = b.ti_y.data(), *const tiz = b.ti_z.data();
-    const double *const tjx = b.tj_x.data(), *const tjy = b.tj_y.data(), *const tjz = b.tj_z.data();
+    // Sums in list order across the chunks. W_ab = sum r_a F_b, as nine locals (an Eigen matrix
+    // here lived on the stack, a store and reload per contact).
     double w00 = 0, w01 = 0, w02 = 0, w10 = 0, w11 = 0, w12 = 0, w20 = 0, w21 = 0, w22 = 0;
-    for (std::size_t t = 0; t < count; ++t) {
-      const std::uint32_t i = bi[t], j = bj[t];
-      const double Fx = fx[t], Fy = fy[t], Fz = fz[t], rx = brx[t], ry = bry[t], rz = brz[t];
-      F_out[3 * i] += Fx;
-      F_out[3 * i + 1] += Fy;
-      F_out[3 * i + 2] += Fz;
-      F_out[3 * j] -= Fx;
-      F_out[3 * j + 1] -= Fy;
-      F_out[3 * j + 2] -= Fz;
-      if constexpr (has_torque) {
-        T_out[3 * i] += tix[t];
-        T_out[3 * i + 1] += tiy[t];
-        T_out[3 * i + 2] += tiz[t];
-        T_out[3 * j] += tjx[t];
-        T_out[3 * j + 1] += tjy[t];
-        T_out[3 * j + 2] += tjz[t];
-      }
-      w00 += rx * Fx, w01 += rx * Fy, w02 += rx * Fz;
-      w10 += ry * Fx, w11 += ry * Fy, w12 += ry * Fz;
-      w20 += rz * Fx, w21 += rz * Fy, w22 += rz * Fz;
-      if (PV) {
-        const double half[9] = {0.5 * rx * Fx, 0.5 * rx * Fy, 0.5 * rx * Fz,
-                                0.5 * ry * Fx, 0.5 * ry * Fy, 0.5 * ry * Fz,
-                                0.5 * rz * Fx, 0.5 * rz * Fy, 0.5 * rz * Fz};
-        for (int a = 0; a < 9; ++a) {
-          PV[9 * i + a] += half[a];
-          PV[9 * j + a] += half[a];
+    double overlap = 0;
+    std::size_t slab_contacts = 0;
+    std::size_t e = 0;
+    do {
+      std::size_t count = 0;
+      for (; e < n_scan && count < kContactsPerChunk; ++e) {
+        const std::size_t q = use_near ? near_q[e] : q_begin + e;
+        const std::uint32_t i = pi[q], j = pj[q];
+        const double n0 = shift[3 * q], n1 = shift[3 * q + 1], n2 = shift[3 * q + 2];
+        // r_ij = x_i - x_j + H n
+        const double rx = xs[3 * i] - xs[3 * j] + (H00 * n0 + H01 * n1 + H02 * n2);
+        const double ry = xs[3 * i + 1] - xs[3 * j + 1] + (H11 * n1 + H12 * n2);
+        const double rz = xs[3 * i + 2] - xs[3 * j + 2] + H22 * n2;
+        const double r2 = rx * rx + ry * ry + rz * rz,
+                     touch = Uniform ? touch_uniform : Rs[i] + Rs[j], touch2 = touch * touch;
+        // Touching: r^2 < (R_i + R_j)^2 (no sqrt), except in the narrow band |r^2 - (R_i + R_j)^2| <=
+        // 8 eps (R_i + R_j)^2, where rounding could decide otherwise than the reference's exact test
+        // r < R_i + R_j: there that test, so that both kernels find the same contacts. Each test is
+        // one compare and one rarely taken branch: about half the entries touch, and a branch on
+        // touching (GCC made one of `a & !b`) is mispredicted that often (~15% of the step).
+        bool touching = r2 < touch2;
+        if (std::abs(r2 - touch2) <= eps8 * touch2) [[unlikely]]
+          touching = std::sqrt(r2) < touch;
+        if (was_touching[q] > touching) [[unlikely]] {  // the contact opened: springs to zero
+          if constexpr (T == Tangential::linear_history) xi[3 * q] = xi[3 * q + 1] = xi[3 * q + 2] = 0;
+          if constexpr (Rolling) xi_roll[3 * q] = xi_roll[3 * q + 1] = xi_roll[3 * q + 2] = 0;
+          if constexpr (Tw != Twisting::none) xi_twist[q] = 0;
+        }
+        was_touching[q] = touching;
+        bq[count] = static_cast<std::uint32_t>(q);
+        bi[count] = i;
+        bj[count] = j;
+        brx[count] = rx;
+        bry[count] = ry;
+        brz[count] = rz;
+        br2[count] = r2;
+        count += touching;
+        if (make_near) {
+          const double reach = touch + near_skin;
+          near_q[n_near] = static_cast<std::uint32_t>(q);
+          n_near += r2 < reach * reach;
         }
       }
-      ++Z_out[i];
-      ++Z_out[j];
-    }
-    if (update_history) {  // the advanced springs back to their list entries
-      const std::uint32_t* const bq_const = bq;
+      b.n = count;
+      overlap = std::max(overlap, contact_law_batch<T, Rolling, Tw, Uniform>(law_, inputs, dt, update_history, b));
+      const double *const fx = b.fx.data(), *const fy = b.fy.data(), *const fz = b.fz.data();
+      const double *const tix = b.ti_x.data(), *const tiy = b.ti_y.data(), *const tiz = b.ti_z.data();
+      const double *const tjx = b.tj_x.data(), *const tjy = b.tj_y.data(), *const tjz = b.tj_z.data();
       for (std::size_t t = 0; t < count; ++t) {
-        const std::size_t q = bq_const[t];
-        if constexpr (T == Tangential::linear_history) {
-          xi[3 * q] = b.xi_x[t];
-          xi[3 * q + 1] = b.xi_y[t];
-          xi[3 * q + 2] = b.xi_z[t];
+        const std::uint32_t i = bi[t], j = bj[t];
+        const double Fx = fx[t], Fy = fy[t], Fz = fz[t], rx = brx[t], ry = bry[t], rz = brz[t];
+        F_out[3 * i] += Fx;
+        F_out[3 * i + 1] += Fy;
+        F_out[3 * i + 2] += Fz;
+        F_out[3 * j] -= Fx;
+        F_out[3 * j + 1] -= Fy;
+        F_out[3 * j + 2] -= Fz;
+        if constexpr (has_torque) {
+          T_out[3 * i] += tix[t];
+          T_out[3 * i + 1] += tiy[t];
+          T_out[3 * i + 2] += tiz[t];
+          T_out[3 * j] += tjx[t];
+          T_out[3 * j + 1] += tjy[t];
+          T_out[3 * j + 2] += tjz[t];
         }
-        if constexpr (Rolling) {
-          xi_roll[3 * q] = b.roll_x[t];
-          xi_roll[3 * q + 1] = b.roll_y[t];
-          xi_roll[3 * q + 2] = b.roll_z[t];
+        w00 += rx * Fx, w01 += rx * Fy, w02 += rx * Fz;
+        w10 += ry * Fx, w11 += ry * Fy, w12 += ry * Fz;
+        w20 += rz * Fx, w21 += rz * Fy, w22 += rz * Fz;
+        if (PV) {
+          const double half[9] = {0.5 * rx * Fx, 0.5 * rx * Fy, 0.5 * rx * Fz,
+                                  0.5 * ry * Fx, 0.5 * ry * Fy, 0.5 * ry * Fz,
+                                  0.5 * rz * Fx, 0.5 * rz * Fy, 0.5 * rz * Fz};
+          for (int a = 0; a < 9; ++a) {
+            PV[9 * i + a] += half[a];
+            PV[9 * j + a] += half[a];
+          }
         }
-        if constexpr (Tw != Twisting::none) xi_twist[q] = b.twist[t];
+        ++Z_out[i];
+        ++Z_out[j];
       }
-    }
+      if (update_history) {  // the advanced springs back to their list entries
+        const std::uint32_t* const bq_const = bq;
+        for (std::size_t t = 0; t < count; ++t) {
+          const std::size_t q = bq_const[t];
+          if constexpr (T == Tangential::linear_history) {
+            xi[3 * q] = b.xi_x[t];
+            xi[3 * q + 1] = b.xi_y[t];
+            xi[3 * q + 2] = b.xi_z[t];
+          }
+          if constexpr (Rolling) {
+            xi_roll[3 * q] = b.roll_x[t];
+            xi_roll[3 * q + 1] = b.roll_y[t];
+            xi_roll[3 * q + 2] = b.roll_z[t];
+          }
+          if constexpr (Tw != Twisting::none) xi_twist[q] = b.twist[t];
+        }
+      }
+      slab_contacts += count;
+    } while (e < n_scan);
+    if (make_near) near.resize(n_near);
     Eigen::Matrix3d virial;
     virial << w00, w01, w02, w10, w11, w12, w20, w21, w22;
     sums.virial[k] = virial;
-    sums.contacts[k] = b.size();
+    sums.contacts[k] = slab_contacts;
     sums.overlap[k] = overlap;
   };
   run_parity_phases(K, threads_, slab);
