@@ -33,35 +33,31 @@
 
 namespace jampack::fast {
 
-// The touching entries of one slab of the list, structure of arrays: list index q, particles i
-// (smaller id) and j, r_ij = x_i - x_j + H n and its squared length (as the touching test computed
-// it); then the law's output per contact: the force on i (j gets minus it) and the two torques.
+// A chunk of touching entries of one slab of the list, structure of arrays of a fixed capacity:
+// list index q, particles i (smaller id) and j, r_ij = x_i - x_j + H n and its squared length (as
+// the touching test computed it); then the law's output per contact: the force on i (j gets minus
+// it), the two torques and the springs after this step. The arrays live inside the struct, so that
+// every one of them is addressed from the batch's one base pointer with a constant offset: the
+// finder's loop, which fills seven of them per list entry, then needs no register per array.
 struct ContactBatch {
-  std::vector<std::uint32_t> q, i, j;
-  std::vector<double> rx, ry, rz, r2;
-  std::vector<double> fx, fy, fz, ti_x, ti_y, ti_z, tj_x, tj_y, tj_z;
+  // Contacts per chunk: a multiple of the law loop's vector width (so that a contact's lane, and
+  // with it the rounding of its last bits, does not depend on where the chunk boundaries fall) and
+  // small enough that the whole batch (~43 kB) stays in L1/L2 between the three passes.
+  static constexpr std::size_t capacity = 256;
+  alignas(64) std::uint32_t q[capacity], i[capacity], j[capacity];
+  alignas(64) double rx[capacity], ry[capacity], rz[capacity], r2[capacity];
+  alignas(64) double fx[capacity], fy[capacity], fz[capacity];
+  alignas(64) double ti_x[capacity], ti_y[capacity], ti_z[capacity];
+  alignas(64) double tj_x[capacity], tj_y[capacity], tj_z[capacity];
   // The springs after this step, per contact, for the caller to store at entry q (a scatter
-  // from the loop does not vectorise with GCC 12 at 256 bits): sliding, rolling, twist.
-  std::vector<double> xi_x, xi_y, xi_z, roll_x, roll_y, roll_z, twist;
-  std::size_t n = 0;  // contacts in the batch (the arrays may be longer)
+  // from the loop does not vectorise with GCC 12 at 256 bits): sliding, rolling, twist (written
+  // only for the enabled slots).
+  alignas(64) double xi_x[capacity], xi_y[capacity], xi_z[capacity];
+  alignas(64) double roll_x[capacity], roll_y[capacity], roll_z[capacity];
+  alignas(64) double twist[capacity];
+  std::size_t n = 0;  // contacts in the batch; the finder writes slot n unconditionally and
+                      // advances n only for a touching entry (no unpredictable branch per entry)
   std::size_t size() const { return n; }
-  // Room for `entries` contacts in every array; the finder writes slot n unconditionally and
-  // advances n only for a touching entry (no unpredictable branch per list entry).
-  void reserve_slots(std::size_t entries) {
-    n = 0;
-    if (q.size() >= entries) return;
-    for (auto* v : {&q, &i, &j}) v->resize(entries);
-    for (auto* v : {&rx, &ry, &rz, &r2, &fx, &fy, &fz, &ti_x, &ti_y, &ti_z, &tj_x, &tj_y, &tj_z})
-      v->resize(entries);
-  }
-  // The spring outputs, only for the enabled slots.
-  void reserve_springs(std::size_t entries, bool sliding, bool rolling, bool twisting) {
-    if (sliding && xi_x.size() < entries)
-      for (auto* v : {&xi_x, &xi_y, &xi_z}) v->resize(entries);
-    if (rolling && roll_x.size() < entries)
-      for (auto* v : {&roll_x, &roll_y, &roll_z}) v->resize(entries);
-    if (twisting && twist.size() < entries) twist.resize(entries);
-  }
 };
 
 // Per-particle inputs (SoA as in core/particles.hpp: x,y,z interleaved per particle) and the
@@ -131,7 +127,6 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
                          bool update_history, ContactBatch& b) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
   const long n = static_cast<long>(b.size());
-  b.reserve_springs(b.size(), T == Tangential::linear_history, Rolling, Tw != Twisting::none);
   // The law's constants as locals: the stores below (history, outputs) cannot alias them.
   const double kn = law.kn, kt = law.kt, xgamma_t = law.xgamma_t, mu_s = law.mu_s;
   const double k_roll = law.k_roll, gamma_roll = law.gamma_roll, mu_roll = law.mu_roll;
@@ -167,16 +162,16 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
   const double* xi_s = in.xi;
   const double* xi_r = in.xi_roll;
   const double* xi_tw = in.xi_twist;
-  double *xs_x = b.xi_x.data(), *xs_y = b.xi_y.data(), *xs_z = b.xi_z.data();
-  double *xr_x = b.roll_x.data(), *xr_y = b.roll_y.data(), *xr_z = b.roll_z.data();
-  double* xt = b.twist.data();
-  const std::uint32_t* qa = b.q.data();
-  const std::uint32_t* ia = b.i.data();
-  const std::uint32_t* ja = b.j.data();
-  const double *rxa = b.rx.data(), *rya = b.ry.data(), *rza = b.rz.data(), *r2a = b.r2.data();
-  double *fxa = b.fx.data(), *fya = b.fy.data(), *fza = b.fz.data();
-  double *tix = b.ti_x.data(), *tiy = b.ti_y.data(), *tiz = b.ti_z.data();
-  double *tjx = b.tj_x.data(), *tjy = b.tj_y.data(), *tjz = b.tj_z.data();
+  double *xs_x = b.xi_x, *xs_y = b.xi_y, *xs_z = b.xi_z;
+  double *xr_x = b.roll_x, *xr_y = b.roll_y, *xr_z = b.roll_z;
+  double* xt = b.twist;
+  const std::uint32_t* qa = b.q;
+  const std::uint32_t* ia = b.i;
+  const std::uint32_t* ja = b.j;
+  const double *rxa = b.rx, *rya = b.ry, *rza = b.rz, *r2a = b.r2;
+  double *fxa = b.fx, *fya = b.fy, *fza = b.fz;
+  double *tix = b.ti_x, *tiy = b.ti_y, *tiz = b.ti_z;
+  double *tjx = b.tj_x, *tjy = b.tj_y, *tjz = b.tj_z;
   double overlap = 0;
   const double R_uniform = Uniform ? R[0] : 0.0, m_uniform = Uniform ? m[0] : 0.0;
 

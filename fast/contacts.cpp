@@ -35,15 +35,6 @@ struct SlabSums {
   }
 };
 
-// A slab's list entries are scanned, put through the law and summed in chunks of this many
-// touching contacts, so that the batch (~170 B per contact with all springs) stays in L1/L2 between
-// the three passes (a whole slab's batch is a few MB at 256k particles). The chunks run in list
-// order and every sum continues across them. They are cut by touching contacts, not by scanned
-// entries, so that a step through the near list forms the same batches as a full scan (the law's
-// vector loop rounds a contact's last bits differently in its remainder lanes, so the batches
-// must not depend on which list was scanned).
-constexpr std::size_t kContactsPerChunk = 256;
-
 template <class Slab>
 void run_parity_phases(int K, int threads, Slab&& slab) {
   for (int parity = 0; parity < 2; ++parity) {
@@ -398,7 +389,12 @@ void ContactKernel::build(const Box& box, const Particles& p) {
 // kernels find the same contacts), springs of entries that stopped touching set to zero, the
 // touching ones gathered into a ContactBatch; (B) the law on the batch, vectorised
 // (fast/contact_law.hpp; equations and units there); (C) forces, torques, virial and contact
-// numbers added in list order, the same for any thread count.
+// numbers added in list order, the same for any thread count. The three passes run per chunk of
+// ContactBatch::capacity touching contacts (the batch stays in L1/L2 between them; a slab's whole
+// batch is a few MB at 256k particles), and every sum continues across the chunks. The chunks are
+// cut by touching contacts, not by scanned entries, so that a step through the near list forms the
+// same batches as a full scan (the law's vector loop may round a contact's last bits differently
+// in its remainder lanes, so the batches must not depend on which list was scanned).
 template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
 void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                                 double dt, bool update_history, ContactForces& out) {
@@ -426,12 +422,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
 
   auto slab = [&](int k) {
     ContactBatch& b = batches_[omp_get_thread_num()];
-    b.reserve_slots(std::min<std::size_t>(kContactsPerChunk, slab_begin_[k + 1] - slab_begin_[k]));
     // Raw pointers in locals: the stores below (touching_ is uint8_t, which may alias anything)
     // would otherwise make the compiler reload every vector's data pointer per entry.
-    std::uint32_t *const bq = b.q.data(), *const bi = b.i.data(), *const bj = b.j.data();
-    double *const brx = b.rx.data(), *const bry = b.ry.data(), *const brz = b.rz.data(),
-                 *const br2 = b.r2.data();
     const std::uint32_t *const pi = pair_i_.data(), *const pj = pair_j_.data();
     const std::int16_t* const shift = pair_shift_.data();
     std::uint8_t* const was_touching = touching_.data();
@@ -450,16 +442,14 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     if (make_near) near.resize(n_scan);
     std::uint32_t* const near_q = near.data();
     std::size_t n_near = 0;
-    // Sums in list order across the chunks. W_ab = sum r_a F_b, as nine locals (an Eigen matrix
-    // here lived on the stack, a store and reload per contact).
-    double w00 = 0, w01 = 0, w02 = 0, w10 = 0, w11 = 0, w12 = 0, w20 = 0, w21 = 0, w22 = 0;
-    double overlap = 0;
-    std::size_t slab_contacts = 0;
-    std::size_t e = 0;
-    do {
+    // Pass A over entries e, e+1, ... until the batch is full or the entries end: the touching
+    // ones into the batch, in list order. One instance per list (near or full) and per whether the
+    // near list is made on the way, so that the loop carries no select on either. Returns the next
+    // entry.
+    auto scan = [&]<bool UseNear, bool MakeNear>(std::size_t e) {
       std::size_t count = 0;
-      for (; e < n_scan && count < kContactsPerChunk; ++e) {
-        const std::size_t q = use_near ? near_q[e] : q_begin + e;
+      for (; e < n_scan && count < ContactBatch::capacity; ++e) {
+        const std::size_t q = UseNear ? near_q[e] : q_begin + e;
         const std::uint32_t i = pi[q], j = pj[q];
         const double n0 = shift[3 * q], n1 = shift[3 * q + 1], n2 = shift[3 * q + 2];
         // r_ij = x_i - x_j + H n
@@ -482,25 +472,40 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
           if constexpr (Tw != Twisting::none) xi_twist[q] = 0;
         }
         was_touching[q] = touching;
-        bq[count] = static_cast<std::uint32_t>(q);
-        bi[count] = i;
-        bj[count] = j;
-        brx[count] = rx;
-        bry[count] = ry;
-        brz[count] = rz;
-        br2[count] = r2;
+        b.q[count] = static_cast<std::uint32_t>(q);
+        b.i[count] = i;
+        b.j[count] = j;
+        b.rx[count] = rx;
+        b.ry[count] = ry;
+        b.rz[count] = rz;
+        b.r2[count] = r2;
         count += touching;
-        if (make_near) {
+        if constexpr (MakeNear) {
           const double reach = touch + near_skin;
           near_q[n_near] = static_cast<std::uint32_t>(q);
           n_near += r2 < reach * reach;
         }
       }
       b.n = count;
+      return e;
+    };
+    // Sums in list order across the chunks. W_ab = sum r_a F_b, as nine locals (an Eigen matrix
+    // here lived on the stack, a store and reload per contact).
+    double w00 = 0, w01 = 0, w02 = 0, w10 = 0, w11 = 0, w12 = 0, w20 = 0, w21 = 0, w22 = 0;
+    double overlap = 0;
+    std::size_t slab_contacts = 0;
+    std::size_t e = 0;
+    do {
+      if (use_near) e = scan.template operator()<true, false>(e);
+      else if (make_near) e = scan.template operator()<false, true>(e);
+      else e = scan.template operator()<false, false>(e);
+      const std::size_t count = b.n;
       overlap = std::max(overlap, contact_law_batch<T, Rolling, Tw, Uniform>(law_, inputs, dt, update_history, b));
-      const double *const fx = b.fx.data(), *const fy = b.fy.data(), *const fz = b.fz.data();
-      const double *const tix = b.ti_x.data(), *const tiy = b.ti_y.data(), *const tiz = b.ti_z.data();
-      const double *const tjx = b.tj_x.data(), *const tjy = b.tj_y.data(), *const tjz = b.tj_z.data();
+      const double *const fx = b.fx, *const fy = b.fy, *const fz = b.fz;
+      const double *const tix = b.ti_x, *const tiy = b.ti_y, *const tiz = b.ti_z;
+      const double *const tjx = b.tj_x, *const tjy = b.tj_y, *const tjz = b.tj_z;
+      const std::uint32_t *const bi = b.i, *const bj = b.j;
+      const double *const brx = b.rx, *const bry = b.ry, *const brz = b.rz;
       for (std::size_t t = 0; t < count; ++t) {
         const std::uint32_t i = bi[t], j = bj[t];
         const double Fx = fx[t], Fy = fy[t], Fz = fz[t], rx = brx[t], ry = bry[t], rz = brz[t];
@@ -534,9 +539,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
         ++Z_out[j];
       }
       if (update_history) {  // the advanced springs back to their list entries
-        const std::uint32_t* const bq_const = bq;
         for (std::size_t t = 0; t < count; ++t) {
-          const std::size_t q = bq_const[t];
+          const std::size_t q = b.q[t];
           if constexpr (T == Tangential::linear_history) {
             xi[3 * q] = b.xi_x[t];
             xi[3 * q + 1] = b.xi_y[t];
