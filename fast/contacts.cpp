@@ -450,7 +450,9 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       std::size_t count = 0;
       for (; e < n_scan && count < ContactBatch::capacity; ++e) {
         const std::size_t q = UseNear ? near_q[e] : q_begin + e;
-        const std::uint32_t i = pi[q], j = pj[q];
+        // (Indices widened once: 3 * i in 32-bit unsigned arithmetic would be formed, and
+        // zero-extended, separately for each of the three components.)
+        const std::size_t i = pi[q], j = pj[q];
         const double n0 = shift[3 * q], n1 = shift[3 * q + 1], n2 = shift[3 * q + 2];
         // r_ij = x_i - x_j + H n
         const double rx = xs[3 * i] - xs[3 * j] + (H00 * n0 + H01 * n1 + H02 * n2);
@@ -473,8 +475,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
         }
         was_touching[q] = touching;
         b.q[count] = static_cast<std::uint32_t>(q);
-        b.i[count] = i;
-        b.j[count] = j;
+        b.i[count] = static_cast<std::uint32_t>(i);
+        b.j[count] = static_cast<std::uint32_t>(j);
         b.rx[count] = rx;
         b.ry[count] = ry;
         b.rz[count] = rz;
@@ -507,7 +509,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       const std::uint32_t *const bi = b.i, *const bj = b.j;
       const double *const brx = b.rx, *const bry = b.ry, *const brz = b.rz;
       for (std::size_t t = 0; t < count; ++t) {
-        const std::uint32_t i = bi[t], j = bj[t];
+        const std::size_t i = bi[t], j = bj[t];  // (widened: see pass A)
         const double Fx = fx[t], Fy = fy[t], Fz = fz[t], rx = brx[t], ry = bry[t], rz = brz[t];
         F_out[3 * i] += Fx;
         F_out[3 * i + 1] += Fy;
