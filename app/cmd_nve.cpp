@@ -109,9 +109,11 @@ void run_nve(const NveArgs& a, Provenance prov) {
   // an uninterrupted one bit for bit.
   const bool have_forces = restart && p.force.size() == 3 * n;
   if (!have_forces) forces(p, false);
+  // A scene without torques (frictionless pairs and walls) leaves the spins as they are.
+  const sim::Rotation rotation = sim::SceneLaw(d.scene).has_torque() ? sim::Rotation::on : sim::Rotation::off;
   const auto t0 = std::chrono::steady_clock::now();
   for (long step = 1; step <= a.steps; ++step) {
-    sim::velocity_verlet_step(p, d.mass, dt, [&](Particles& q) { forces(q, true); });
+    sim::velocity_verlet_step(p, d.mass, dt, [&](Particles& q) { forces(q, true); }, rotation);
     check_blow_up(s, f, a.max_overlap, step, dt);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -42,7 +42,7 @@ namespace jampack::fast {
 struct ContactBatch {
   // Contacts per chunk: a multiple of the law loop's vector width (so that a contact's lane, and
   // with it the rounding of its last bits, does not depend on where the chunk boundaries fall) and
-  // small enough that the whole batch (~43 kB) stays in L1/L2 between the three passes.
+  // small enough that the whole batch (44 kB) stays in L1/L2 between the three passes.
   static constexpr std::size_t capacity = 256;
   alignas(64) std::uint32_t q[capacity], i[capacity], j[capacity];
   alignas(64) double rx[capacity], ry[capacity], rz[capacity], r2[capacity];

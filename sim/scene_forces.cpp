@@ -14,6 +14,14 @@ SceneLaw::SceneLaw(const Scene& s) : pair(s.interaction), walls(s.walls) {
   gravity = Eigen::Vector3d(s.gravity[0], s.gravity[1], s.gravity[2]);
 }
 
+bool SceneLaw::has_torque() const {
+  auto torques = [](const InteractionParams& law) {
+    return law.tangential != Tangential::none || law.rolling != Rolling::none ||
+           law.twisting != Twisting::none;
+  };
+  return torques(pair) || (walls.any() && torques(walls.law));
+}
+
 namespace {
 
 // F_i += m_i g (LAMMPS fix gravity). Element-wise: the same bits for any thread count.

@@ -32,6 +32,9 @@ struct SceneLaw {
   // A bed between z walls is periodic in x and y only.
   bool periodic_z() const { return !walls.any(); }
   bool has_gravity() const { return gravity != Eigen::Vector3d::Zero(); }
+  // Whether any term can exert a torque: tangential, rolling or twisting in the pair law, or in
+  // the walls' law when there are walls. Without, the integrator may leave the spins alone.
+  bool has_torque() const;
 };
 
 class SceneForces {

@@ -12,11 +12,25 @@
 
 namespace jampack::sim {
 
+// Rotation::off is for a scene whose forces carry no torque (frictionless pairs and walls, no
+// rolling or twisting): the kick w += dt/2 * 0 / I would leave every spin as it is, so the loop
+// leaves spins, torques and radii unread ("leave out what the scene does not need"); positions and
+// velocities are the same bits as with Rotation::on.
+enum class Rotation { on, off };
+
 template <class ComputeForces>
 void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double dt,
-                          ComputeForces&& compute_forces) {
+                          ComputeForces&& compute_forces, Rotation rotation = Rotation::on) {
   const long n = static_cast<long>(p.size());
   auto half_kick = [&] {
+    if (rotation == Rotation::off) {
+#pragma omp parallel for schedule(static) if (n > 20000)
+      for (long i = 0; i < n; ++i) {
+        const double inv_m = 1.0 / mass[i];
+        for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
+      }
+      return;
+    }
 #pragma omp parallel for schedule(static) if (n > 20000)
     for (long i = 0; i < n; ++i) {
       const double inv_m = 1.0 / mass[i];

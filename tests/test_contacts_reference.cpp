@@ -9,6 +9,7 @@
 
 #include "compare/test_configurations.hpp"
 #include "reference/contacts.hpp"
+#include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
 
 using namespace jampack;
@@ -292,6 +293,61 @@ BOOST_AUTO_TEST_CASE(velocity_verlet_is_bitwise_thread_independent_and_exact_to_
   }
   BOOST_TEST_MESSAGE("velocity Verlet: max relative deviation from the closed form " << worst);
   BOOST_TEST(worst <= 1e-14);
+}
+
+// A scene without torques may skip the spins (sim::Rotation::off): with a torque-free force field
+// positions and velocities are the same bits as the full kick's, and every spin keeps its value
+// (the full kick adds dt/2 * 0 / I to it). SceneLaw::has_torque decides which scenes qualify.
+BOOST_AUTO_TEST_CASE(translation_only_verlet_equals_the_full_kick_without_torques) {
+  const std::size_t n = 20011;  // above the loops' parallel threshold
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
+  Particles p0;
+  p0.resize(n);
+  p0.radius.resize(n);
+  for (auto* v : {&p0.velocity, &p0.omega, &p0.force, &p0.torque}) v->resize(3 * n);
+  std::vector<double> mass(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    p0.radius[i] = pos(rng);
+    mass[i] = pos(rng);
+    for (int c = 0; c < 3; ++c) {
+      p0.position[3 * i + c] = 10 * u(rng);
+      p0.velocity[3 * i + c] = u(rng);
+      p0.omega[3 * i + c] = u(rng);
+      p0.force[3 * i + c] = u(rng);
+    }
+  }
+  auto forces = [](Particles& q) {  // position-dependent, no torque
+    for (std::size_t k = 0; k < q.position.size(); ++k) q.force[k] = -q.position[k] * q.position[k];
+  };
+  Particles on = p0, off = p0;
+  for (int step = 0; step < 3; ++step) {
+    sim::velocity_verlet_step(on, mass, 0.03, forces, sim::Rotation::on);
+    sim::velocity_verlet_step(off, mass, 0.03, forces, sim::Rotation::off);
+  }
+  BOOST_TEST(on.position == off.position);
+  BOOST_TEST(on.velocity == off.velocity);
+  BOOST_TEST(on.omega == p0.omega);
+  BOOST_TEST(off.omega == p0.omega);
+  BOOST_TEST(on.position != p0.position);  // the steps did move the particles
+
+  InteractionParams frictionless;
+  BOOST_TEST(!sim::SceneLaw(frictionless).has_torque());
+  for (int slot = 0; slot < 4; ++slot) {
+    InteractionParams law;
+    if (slot == 0) law.tangential = Tangential::linear_history;
+    if (slot == 1) law.tangential = Tangential::linear_nohistory;
+    if (slot == 2) law.rolling = Rolling::sds;
+    if (slot == 3) law.twisting = Twisting::marshall;
+    BOOST_TEST(sim::SceneLaw(law).has_torque(), "slot " << slot);
+    // The same law on a floor under frictionless pairs: the floor's torque counts, and a law
+    // given to walls that are absent does not.
+    sim::SceneLaw bed(frictionless);
+    bed.walls.law = law;
+    BOOST_TEST(!bed.has_torque(), "slot " << slot << " without walls");
+    bed.walls.lower = true;
+    BOOST_TEST(bed.has_torque(), "slot " << slot << " on a floor");
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()
