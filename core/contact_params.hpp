@@ -48,6 +48,7 @@ struct ParticleParams {
 struct Features {
   bool tangential = false, tangential_history = false, rolling = false, twisting = false;
   bool operator==(const Features&) const = default;
+  bool torque() const { return tangential || rolling || twisting; }  // any slot exerts a torque
 };
 Features features_of(const InteractionParams& p);
 

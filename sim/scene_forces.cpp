@@ -15,11 +15,7 @@ SceneLaw::SceneLaw(const Scene& s) : pair(s.interaction), walls(s.walls) {
 }
 
 bool SceneLaw::has_torque() const {
-  auto torques = [](const InteractionParams& law) {
-    return law.tangential != Tangential::none || law.rolling != Rolling::none ||
-           law.twisting != Twisting::none;
-  };
-  return torques(pair) || (walls.any() && torques(walls.law));
+  return features_of(pair).torque() || (walls.any() && features_of(walls.law).torque());
 }
 
 namespace {

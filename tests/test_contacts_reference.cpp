@@ -61,6 +61,30 @@ Collision collide(const InteractionParams& law, double v, double dt) {
   return {v_after / v, steps_in_contact * dt};
 }
 
+// n spheres for the integrator tests alone: radii and masses in [0.5, 2], positions in
+// [-10, 10]^3, velocities, spins and forces in [-1, 1] (torques too, or zero without `torques`).
+Particles random_state_for_verlet(std::size_t n, unsigned seed, bool torques, std::vector<double>& mass) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
+  Particles p;
+  p.resize(n);
+  p.radius.resize(n);
+  for (auto* v : {&p.velocity, &p.omega, &p.force, &p.torque}) v->resize(3 * n);
+  mass.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.radius[i] = pos(rng);
+    mass[i] = pos(rng);
+    for (int c = 0; c < 3; ++c) {
+      p.position[3 * i + c] = 10 * u(rng);
+      p.velocity[3 * i + c] = u(rng);
+      p.omega[3 * i + c] = u(rng);
+      p.force[3 * i + c] = u(rng);
+      if (torques) p.torque[3 * i + c] = u(rng);
+    }
+  }
+  return p;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(contacts_reference)
@@ -239,24 +263,8 @@ BOOST_AUTO_TEST_CASE(undamped_elastic_system_conserves_energy_over_a_million_ste
 // nve/sphere (v += dt/2 F/m, w += dt/2 T/I with I = 2/5 m R^2, x += dt v) to rounding.
 BOOST_AUTO_TEST_CASE(velocity_verlet_is_bitwise_thread_independent_and_exact_to_rounding) {
   const std::size_t n = 20011;
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
-  Particles p0;
-  p0.resize(n);
-  p0.radius.resize(n);
-  for (auto* v : {&p0.velocity, &p0.omega, &p0.force, &p0.torque}) v->resize(3 * n);
-  std::vector<double> mass(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    p0.radius[i] = pos(rng);
-    mass[i] = pos(rng);
-    for (int c = 0; c < 3; ++c) {
-      p0.position[3 * i + c] = 10 * u(rng);
-      p0.velocity[3 * i + c] = u(rng);
-      p0.omega[3 * i + c] = u(rng);
-      p0.force[3 * i + c] = u(rng);
-      p0.torque[3 * i + c] = u(rng);
-    }
-  }
+  std::vector<double> mass;
+  const Particles p0 = random_state_for_verlet(n, 11, true, mass);
   const double dt = 0.03;
   // A force field of position only, so the second half-kick depends on the drift.
   auto forces = [](Particles& q) {
@@ -300,23 +308,8 @@ BOOST_AUTO_TEST_CASE(velocity_verlet_is_bitwise_thread_independent_and_exact_to_
 // (the full kick adds dt/2 * 0 / I to it). SceneLaw::has_torque decides which scenes qualify.
 BOOST_AUTO_TEST_CASE(translation_only_verlet_equals_the_full_kick_without_torques) {
   const std::size_t n = 20011;  // above the loops' parallel threshold
-  std::mt19937_64 rng(12);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.5, 2.0);
-  Particles p0;
-  p0.resize(n);
-  p0.radius.resize(n);
-  for (auto* v : {&p0.velocity, &p0.omega, &p0.force, &p0.torque}) v->resize(3 * n);
-  std::vector<double> mass(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    p0.radius[i] = pos(rng);
-    mass[i] = pos(rng);
-    for (int c = 0; c < 3; ++c) {
-      p0.position[3 * i + c] = 10 * u(rng);
-      p0.velocity[3 * i + c] = u(rng);
-      p0.omega[3 * i + c] = u(rng);
-      p0.force[3 * i + c] = u(rng);
-    }
-  }
+  std::vector<double> mass;
+  const Particles p0 = random_state_for_verlet(n, 12, false, mass);
   auto forces = [](Particles& q) {  // position-dependent, no torque
     for (std::size_t k = 0; k < q.position.size(); ++k) q.force[k] = -q.position[k] * q.position[k];
   };
