@@ -17,6 +17,8 @@
 #include <memory>
 #include <mutex>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "core/errors.hpp"
 #include "core/memory.hpp"
@@ -84,46 +86,6 @@ double memory_limit_bytes(const SqOptions& o) {
 // spreading time).
 constexpr int row_lanes(int w) { return 8 * ((w + 7) / 8); }
 
-// Cells each kernel row updates in the buffer: w, or more where a wider row is faster. The
-// lanes c >= w of a row carry kernel value 0 and add v * 0 = +0 to their cells, which changes no
-// value; what it saves is the scalar or odd-width tail (measured on the Xeon VM, N = 1e6 on 60^3,
-// 1 thread: w = 10 / 11 spread 0.55 / 0.83 s as rows of 8 + 2 / 8 + 3, 0.40 / 0.55 s as rows of 12;
-// w = 9 as 12 and w = 13 as 16 were slower than 8 + 1 and 8 + 5).
-constexpr int update_lanes(int w) { return w <= 9 || w > 12 ? w : 12; }
-
-// Kernel values at the w grid points a point at grid coordinate u touches: start = ceil(u - w/2),
-// values phi(start + c - u), c = 0..w-1, from the piecewise polynomial (EsPolynomial: Horner in
-// y = 2 (start - u + w/2) - 1, one lane per c), for the dims axes at once (three independent
-// recurrences interleaved). The degree D is a compile-time constant (a runtime degree cost 20-30%
-// of the spreading rate): the fitted coefficients are padded with zero leading terms up to D,
-// which leaves every value bit for bit unchanged; so do the zero lanes c >= w, which are never used.
-template <int W, int D, int Dims>
-inline void kernel_rows(const double* u, const double* __restrict a, long* start,
-                        double (*__restrict ker)[row_lanes(W)]) {
-  constexpr int L = row_lanes(W);
-  a = std::assume_aligned<64>(a);
-  double y[Dims];
-  for (int k = 0; k < Dims; ++k) {
-    start[k] = static_cast<long>(std::ceil(u[k] - 0.5 * W));
-    y[k] = 2.0 * (static_cast<double>(start[k]) - u[k] + 0.5 * W) - 1.0;
-  }
-  alignas(64) double acc[Dims][L];
-  for (int k = 0; k < Dims; ++k) {
-#pragma omp simd aligned(a : 64)
-    for (int c = 0; c < L; ++c) acc[k][c] = a[D * L + c];
-  }
-  for (int d = D - 1; d >= 0; --d) {
-    for (int k = 0; k < Dims; ++k) {
-#pragma omp simd aligned(a : 64)
-      for (int c = 0; c < L; ++c) acc[k][c] = acc[k][c] * y[k] + a[d * L + c];
-    }
-  }
-  for (int k = 0; k < Dims; ++k) {
-#pragma omp simd
-    for (int c = 0; c < L; ++c) ker[k][c] = acc[k][c];
-  }
-}
-
 // Degrees the spreader is compiled for at width w: the fitted degrees (EsPolynomial::fit) of the
 // two upsampling factors the automatic choice uses, 2 and 3, and max_spread_degree for anything
 // else (upsampling 1.25, 4, ...: degrees <= 13 for sigma in [1.25, 4]). A fit of lower degree
@@ -145,10 +107,12 @@ inline long wrap_index(long i, long n) {
 
 // Spreading goes through small bins. Points are sorted by the bin of their footprint's first cell
 // (B cells per axis, x fastest); the points of one bin are spread into a private buffer that
-// covers the bin plus the kernel's reach (a few tens of kB, so every update hits L1/L2 and every
-// row is contiguous: no wrapping inside the hot loop), and the buffer is then added to the fine
-// grid once, with periodic wrapping. Measured on a 2-core EPYC VM: 1.3-1.5x the rate of spreading
-// straight onto a 270^3 grid at w = 9.
+// covers the bin plus the kernel's reach (so every update hits L1/L2 and every row is contiguous:
+// no wrapping inside the hot loop), and the buffer is then added to the fine grid once, with
+// periodic wrapping. Bins are 16 x 8 x 8 cells in 3D (16 x 8 in 2D): the buffer holds
+// (16 + 8) x (8 + W - 1)^2 cells (43 kB at W = 9), so each grid cell is read and written ~5 times
+// by the add-back at W = 9; bins of 16 x 4 x 4 made that 13.5 times, and the add-back took a fifth
+// of the spreading at N = 1e7 on 270^3 (memory bound: the grid is far larger than the caches).
 struct BinShape {
   long b[3];      // cells per bin along x, y, z (b[2] = 1 in 2D), powers of two
   int log2_b[3];  // b = 2^log2_b: the per-point bin of sort_points is a shift, not a division
@@ -157,47 +121,151 @@ struct BinShape {
 };
 
 BinShape bin_shape(const GridShape& g) {
-  BinShape s{{16, g.dims == 3 ? 4L : 8L, g.dims == 3 ? 4L : 1L}, {0, 0, 0}, {1, 1, 1}};
+  BinShape s{{16, 8, g.dims == 3 ? 8L : 1L}, {0, 0, 0}, {1, 1, 1}};
   for (int a = 0; a < 3; ++a) s.log2_b[a] = std::countr_zero(static_cast<unsigned long>(s.b[a]));
   const long n[3] = {g.n1, g.n2, g.n3};
   for (int a = 0; a < 3; ++a) s.nb[a] = (n[a] + s.b[a] - 1) / s.b[a];
   return s;
 }
 
-// Kernel footprint of a point at local coordinate u (grid units, relative to its bin's first cell)
-// in a buffer whose rows are `lx` doubles and planes `ly` rows: W^dims contiguous-row updates.
-template <int W, int D, int Dims>
-inline void spread_point_to_buffer(const double* a, double u1, double u2, double u3, long lx, long ly,
-                                   double* buf) {
-  alignas(64) double k[Dims][row_lanes(W)];
-  long start[Dims];
-  const double u[3] = {u1, u2, u3};
-  kernel_rows<W, D, Dims>(u, a, start, k);
-  const long i1 = start[0], i2 = start[1];
-  if constexpr (Dims == 2) {
-    for (int b = 0; b < W; ++b) {
-      double* __restrict r = buf + (i2 + b) * lx + i1;
-      const double v = k[1][b];
-#pragma omp simd
-      for (int c = 0; c < update_lanes(W); ++c) r[c] += v * k[0][c];
+// 8 doubles as one GCC/Clang vector: one AVX-512 register (two AVX2 or four SSE registers where the
+// CPU has no AVX-512: the compiler splits it). may_alias: they are loaded from and stored to
+// double arrays; Vec8Unaligned for loads at any double's address.
+typedef double Vec8 __attribute__((vector_size(64), may_alias));
+typedef double Vec8Unaligned __attribute__((vector_size(64), may_alias, aligned(8)));
+
+// Register-blocked spreading (the rows of a group of points). The points of a bin are grouped by
+// the first cell of their footprint: its y and z cells, and which 8-cell half h of the bin's 16
+// x cells it lies in. All points of a group add to the same W rows per plane (W planes in 3D, one
+// in 2D), each over the same V aligned vectors of x cells from 8 h: V = ceil((7 + W) / 8) vectors
+// hold a footprint starting at any of the 8 offsets. A row chunk's vectors are loaded into
+// registers once per batch of points, every point of the batch adds (k_z[a] k_y[b]) k_x to them
+// (its x row shifted to its offset and exactly 0 outside its W cells), and they are stored once.
+// The loop is then bound by the V FMAs per point and row, not by one unaligned load and store per
+// point and row as when each point was spread on its own (those split two cache lines 7 times in
+// 8 and ran at ~3.5 cycles per row on the Xeon VM of BENCHMARKS.md).
+template <int W>
+struct GroupRows {
+  static constexpr int vectors = (7 + W + 7) / 8;
+#if defined(__AVX512F__)
+  static constexpr int register_budget = 24;  // of 32 vector registers: the accumulators of a chunk
+#else
+  static constexpr int register_budget = 6;  // Vec8s = 12 of 16 AVX2 registers
+#endif
+  static constexpr int chunks = (W * vectors + register_budget - 1) / register_budget;
+  static constexpr int rows_per_chunk = (W + chunks - 1) / chunks;
+  static_assert((chunks - 1) * rows_per_chunk < W, "every row chunk is non-empty");
+};
+
+// Points whose kernels are held at once (x rows and the z-y products: 20 kB at W = 9), and how
+// many of them group_point_kernels evaluates together (their chains fill the registers).
+constexpr int spread_batch = 16;
+#if defined(__AVX512F__)
+constexpr int kernel_pair = 2;
+#else
+constexpr int kernel_pair = 1;
+#endif
+
+// Rows B0 .. B0 + NB - 1 (of W) of one plane of a group: rows[b lx + 8 v] is vector v of row b.
+// zy[p * zy_stride + b] = k_z[a] k_y[b] of batch point p for this plane, kx[p V + v] its x row.
+template <int W, int B0, int NB>
+inline void add_row_chunk(double* rows, long lx, int n_batch, const double* zy, long zy_stride,
+                          const Vec8* kx) {
+  constexpr int V = GroupRows<W>::vectors;
+  Vec8 acc[NB][V];
+#pragma GCC unroll 16
+  for (int rb = 0; rb < NB; ++rb)
+#pragma GCC unroll 4
+    for (int v = 0; v < V; ++v) acc[rb][v] = *reinterpret_cast<const Vec8*>(rows + (B0 + rb) * lx + 8 * v);
+  for (int p = 0; p < n_batch; ++p) {
+    const double* z = zy + p * zy_stride + B0;
+    const Vec8* k = kx + p * V;
+#pragma GCC unroll 16
+    for (int rb = 0; rb < NB; ++rb) {
+      const double s = z[rb];
+#pragma GCC unroll 4
+      for (int v = 0; v < V; ++v) acc[rb][v] += s * k[v];
     }
-  } else {
-    // 3D: the y-x products P[b][c] = k_y[b] k_x[c] once per point, then each of the W planes adds
-    // k_z[a] P: per row one fused multiply-add of a whole vector, with k_z[a] broadcast once per
-    // plane (forming k_z k_y per row costs a scalar multiply and a broadcast on every row).
-    alignas(64) double P[W][update_lanes(W)];
-    for (int b = 0; b < W; ++b) {
-#pragma omp simd
-      for (int c = 0; c < update_lanes(W); ++c) P[b][c] = k[1][b] * k[0][c];
+  }
+#pragma GCC unroll 16
+  for (int rb = 0; rb < NB; ++rb)
+#pragma GCC unroll 4
+    for (int v = 0; v < V; ++v) *reinterpret_cast<Vec8*>(rows + (B0 + rb) * lx + 8 * v) = acc[rb][v];
+}
+
+template <int W, int... Chunk>
+inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, long lx, int n_batch,
+                      const double* zy, long zy_stride, const Vec8* kx) {
+  constexpr int RB = GroupRows<W>::rows_per_chunk;
+  (add_row_chunk<W, Chunk * RB, std::min(RB, W - Chunk * RB)>(rows, lx, n_batch, zy, zy_stride, kx),
+   ...);
+}
+
+// The kernels of P points of one group. A point at grid coordinate u touches the W cells from
+// start = ceil(u - W/2); its values phi(start + c - u), c = 0..W-1, come from the piecewise
+// polynomial (EsPolynomial), Horner in y = 2 (start - u + W/2) - 1 with one lane per c. The degree
+// D is a compile-time constant (a runtime degree cost 20-30% of the spreading rate): the fitted
+// coefficients are padded with zero leading terms up to D, which leaves every value bit for bit
+// unchanged. Outputs: the x row shifted so that lane j of vector v is footprint cell
+// c = 8 v + j - offset (offset = the point's first x cell - 8 h, 0..7), from a table whose rows
+// carry 8 zero columns before the W fitted ones and zeros after (lanes outside 0 <= c < W are
+// exactly 0); and the z-y products zy[a L + b] = k_z[a] k_y[b] (3D) or k_y[b] (2D). The 2 to 3
+// Horner chains of each point (D dependent FMAs of 4 cycles) run interleaved for the P points:
+// one point at a time they left the FMA units idle most of the time (a profile, N = 1e6, w = 8).
+template <int W, int D, int Dims, int P>
+inline void group_point_kernels(const double* tx, long tx_row, const double* a,
+                                const double (*u)[3], long x0, Vec8* kx, double* zy) {
+  constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), LV = L / 8, R = Dims - 1;
+  constexpr int planes = Dims == 3 ? W : 1;
+  a = std::assume_aligned<64>(a);
+  const double* t[P];
+  double yx[P], yr[P][R];
+  Vec8 ax[P][V], ar[P][R][LV];
+#pragma GCC unroll 4
+  for (int i = 0; i < P; ++i) {
+    const double sx = std::ceil(u[i][0] - 0.5 * W);
+    yx[i] = 2.0 * (sx - u[i][0] + 0.5 * W) - 1.0;
+    t[i] = tx + 8 - (static_cast<long>(sx) - x0);
+#pragma GCC unroll 4
+    for (int k = 0; k < R; ++k) {
+      const double s = std::ceil(u[i][k + 1] - 0.5 * W);
+      yr[i][k] = 2.0 * (s - u[i][k + 1] + 0.5 * W) - 1.0;
     }
-    for (int a = 0; a < W; ++a) {
-      double* plane = buf + (start[2] + a) * ly * lx;
-      const double wz = k[2][a];
-      for (int b = 0; b < W; ++b) {
-        double* __restrict r = plane + (i2 + b) * lx + i1;
-#pragma omp simd
-        for (int c = 0; c < update_lanes(W); ++c) r[c] += wz * P[b][c];
+#pragma GCC unroll 4
+    for (int v = 0; v < V; ++v) ax[i][v] = *reinterpret_cast<const Vec8Unaligned*>(t[i] + D * tx_row + 8 * v);
+#pragma GCC unroll 4
+    for (int k = 0; k < R; ++k)
+#pragma GCC unroll 4
+      for (int lv = 0; lv < LV; ++lv) ar[i][k][lv] = *reinterpret_cast<const Vec8*>(a + D * L + 8 * lv);
+  }
+  for (int d = D - 1; d >= 0; --d) {
+#pragma GCC unroll 4
+    for (int i = 0; i < P; ++i) {
+#pragma GCC unroll 4
+      for (int v = 0; v < V; ++v)
+        ax[i][v] = ax[i][v] * yx[i] + *reinterpret_cast<const Vec8Unaligned*>(t[i] + d * tx_row + 8 * v);
+#pragma GCC unroll 4
+      for (int k = 0; k < R; ++k)
+#pragma GCC unroll 4
+        for (int lv = 0; lv < LV; ++lv)
+          ar[i][k][lv] = ar[i][k][lv] * yr[i][k] + *reinterpret_cast<const Vec8*>(a + d * L + 8 * lv);
+    }
+  }
+#pragma GCC unroll 4
+  for (int i = 0; i < P; ++i) {
+#pragma GCC unroll 4
+    for (int v = 0; v < V; ++v) kx[i * V + v] = ax[i][v];
+    double* out = zy + i * planes * L;
+    if constexpr (Dims == 3) {
+#pragma GCC unroll 16
+      for (int pa = 0; pa < W; ++pa) {
+        const double kz = ar[i][1][pa / 8][pa % 8];
+#pragma GCC unroll 4
+        for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + pa * L + 8 * lv) = kz * ar[i][0][lv];
       }
+    } else {
+#pragma GCC unroll 4
+      for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + 8 * lv) = ar[i][0][lv];
     }
   }
 }
@@ -205,17 +273,28 @@ inline void spread_point_to_buffer(const double* a, double u1, double u2, double
 // Spreads the bins [bin_begin, bin_end) (points sorted by bin, coordinates local to their bin).
 // A bin's points reach cells [origin, origin + extent + W - 1) per axis, extent = the bin's width
 // clipped at the grid's end; exactly that region of the buffer is zeroed and added back, so two
-// slabs of one parity never write the same cell (see sort_points for the slab thickness).
-template <int W, int D>
-void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
-                 const double* u2, const double* u3, const std::size_t* point_begin,
-                 std::size_t bin_begin, std::size_t bin_end, double* grid) {
-  // (Rows of the buffer hold the update_lanes(W) cells of a footprint that starts at the bin's
-  // last cell, rounded up to whole 64-byte lines.)
-  const long lx = ((bs.b[0] - 1 + update_lanes(W) + 7) / 8) * 8, ly = bs.b[1] + W - 1,
-             lz = g.dims == 3 ? bs.b[2] + W - 1 : 1;
-  std::vector<double> buffer(static_cast<std::size_t>(lx * ly * lz));
-  double* buf = buffer.data();
+// slabs of one parity never write the same cell (see sort_points for the slab thickness). Within a
+// bin, points are taken group by group (GroupRows), in their sorted order within a group, so the
+// order of the sums, and the grid, depend only on the input.
+template <int W, int D, int Dims>
+void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
+                    const double* u2, const double* u3, const std::size_t* point_begin,
+                    std::size_t bin_begin, std::size_t bin_end, double* grid) {
+  constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), planes = Dims == 3 ? W : 1;
+  constexpr auto chunks = std::make_integer_sequence<int, GroupRows<W>::chunks>{};
+  const long halves = bs.b[0] / 8;  // x groups per bin row
+  const long lx = 8 * (halves - 1) + 8 * V, ly = bs.b[1] + W - 1, lz = Dims == 3 ? bs.b[2] + W - 1 : 1;
+  std::vector<double> storage(static_cast<std::size_t>(lx * ly * lz) + 8);
+  double* buf = storage.data() + (8 - reinterpret_cast<std::uintptr_t>(storage.data()) / 8 % 8) % 8;  // 64-byte aligned rows
+  // Shifted x table: row d = 8 zeros, a[d][0..W-1], zeros up to 8 + 8 V columns.
+  const long tx_row = 8 + 8 * V;
+  std::vector<double> tx(static_cast<std::size_t>((D + 1) * tx_row), 0.0);
+  for (int d = 0; d <= D; ++d) std::copy_n(a + d * L, W, tx.data() + d * tx_row + 8);
+  const int n_groups = static_cast<int>(halves * bs.b[1] * bs.b[2]);
+  std::vector<std::uint32_t> group_begin(n_groups + 1), group_of;
+  std::vector<double> grouped;  // the bin's coordinates in group order, 3 per point
+  alignas(64) Vec8 kx[spread_batch * V];
+  alignas(64) double zy[spread_batch * planes * L];
   const long n1p = g.n1_padded();
   const long n[3] = {g.n1, g.n2, g.n3};
   for (std::size_t bin = bin_begin; bin < bin_end; ++bin) {
@@ -225,34 +304,84 @@ void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const 
                                static_cast<long>(bin / bs.nb[0] % bs.nb[1]),
                                static_cast<long>(bin / (bs.nb[0] * bs.nb[1]))};
     long origin[3], reach[3];
-    for (int a = 0; a < 3; ++a) {
-      origin[a] = bin_index[a] * bs.b[a];
-      reach[a] = a < g.dims ? std::min(bs.b[a], n[a] - origin[a]) + W - 1 : 1;
+    for (int ax = 0; ax < 3; ++ax) {
+      origin[ax] = bin_index[ax] * bs.b[ax];
+      reach[ax] = ax < Dims ? std::min(bs.b[ax], n[ax] - origin[ax]) + W - 1 : 1;
     }
     for (long z = 0; z < reach[2]; ++z)
       for (long y = 0; y < reach[1]; ++y) std::fill_n(buf + (z * ly + y) * lx, reach[0], 0.0);
-    if (g.dims == 3)
-      for (std::size_t p = p0; p < p1; ++p)
-        spread_point_to_buffer<W, D, 3>(a, u1[p], u2[p], u3[p], lx, ly, buf);
-    else
-      for (std::size_t p = p0; p < p1; ++p)
-        spread_point_to_buffer<W, D, 2>(a, u1[p], u2[p], 0.0, lx, ly, buf);
+    // Group of each point: (z cell, y cell, x half) of its footprint's first cell, in [0, b) per
+    // axis (sort_points); a stable counting sort of the bin's points by group.
+    const std::size_t count = p1 - p0;
+    if (group_of.size() < count) {
+      group_of.resize(count);
+      grouped.resize(3 * count);
+    }
+    std::fill(group_begin.begin(), group_begin.end(), 0u);
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::size_t p = p0 + i;
+      const long sx = static_cast<long>(std::ceil(u1[p] - 0.5 * W)),
+                 sy = static_cast<long>(std::ceil(u2[p] - 0.5 * W)),
+                 sz = Dims == 3 ? static_cast<long>(std::ceil(u3[p] - 0.5 * W)) : 0;
+      const auto grp = static_cast<std::uint32_t>((sz * bs.b[1] + sy) * halves + (sx >> 3));
+      group_of[i] = grp;
+      ++group_begin[grp + 1];
+    }
+    for (int k = 0; k < n_groups; ++k) group_begin[k + 1] += group_begin[k];
+    for (std::size_t i = 0; i < count; ++i) {
+      double* to = grouped.data() + 3 * group_begin[group_of[i]]++;
+      to[0] = u1[p0 + i];
+      to[1] = u2[p0 + i];
+      to[2] = Dims == 3 ? u3[p0 + i] : 0.0;
+    }
+    // (group_begin[k] now holds the end of group k.)
+    std::uint32_t begin = 0;
+    for (int grp = 0; grp < n_groups; ++grp) {
+      const std::uint32_t end = group_begin[grp];
+      if (begin == end) continue;
+      const long h = grp % halves, y0 = grp / halves % bs.b[1], z0 = grp / (halves * bs.b[1]);
+      double* group_rows = buf + (z0 * ly + y0) * lx + 8 * h;
+      for (std::uint32_t q = begin; q < end; q += spread_batch) {
+        const int n_batch = static_cast<int>(std::min<std::uint32_t>(spread_batch, end - q));
+        const auto* u = reinterpret_cast<const double(*)[3]>(grouped.data() + 3 * q);
+        int i = 0;
+        for (; i + kernel_pair <= n_batch; i += kernel_pair)
+          group_point_kernels<W, D, Dims, kernel_pair>(tx.data(), tx_row, a, u + i, 8 * h, kx + i * V,
+                                                       zy + i * planes * L);
+        for (; i < n_batch; ++i)
+          group_point_kernels<W, D, Dims, 1>(tx.data(), tx_row, a, u + i, 8 * h, kx + i * V,
+                                             zy + i * planes * L);
+        for (int pa = 0; pa < planes; ++pa)
+          add_plane<W>(chunks, group_rows + pa * ly * lx, lx, n_batch, zy + pa * L, planes * L, kx);
+      }
+      begin = end;
+    }
     // Add the buffer to the grid; x wraps at most once (n1 >= 2W), and only near x = n1.
     const long x_direct = std::min(reach[0], g.n1 - origin[0]);
-    for (long z = 0; z < reach[2]; ++z) {
-      const long gz = g.dims == 3 ? (origin[2] + z) % g.n3 : 0;
-      for (long y = 0; y < reach[1]; ++y) {
-        const long gy = (origin[1] + y) % g.n2;
+    // (Rows and planes wrap by counting: a 64-bit division per row took 4% of the spreading.)
+    for (long z = 0, gz = Dims == 3 ? origin[2] : 0; z < reach[2]; ++z) {
+      for (long y = 0, gy = origin[1]; y < reach[1]; ++y) {
         double* __restrict row = grid + (gz * g.n2 + gy) * n1p;
         const double* __restrict src = buf + (z * ly + y) * lx;
 #pragma omp simd
         for (long x = 0; x < x_direct; ++x) row[origin[0] + x] += src[x];
         for (long x = x_direct; x < reach[0]; ++x) row[origin[0] + x - g.n1] += src[x];
+        if (++gy == g.n2) gy = 0;
       }
+      if (Dims == 3 && ++gz == g.n3) gz = 0;
     }
   }
 }
 
+template <int W, int D>
+void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
+                 const double* u2, const double* u3, const std::size_t* point_begin,
+                 std::size_t bin_begin, std::size_t bin_end, double* grid) {
+  if (g.dims == 3)
+    spread_bins_of<W, D, 3>(g, bs, a, u1, u2, u3, point_begin, bin_begin, bin_end, grid);
+  else
+    spread_bins_of<W, D, 2>(g, bs, a, u1, u2, u3, point_begin, bin_begin, bin_end, grid);
+}
 using SpreadFn = void (*)(const GridShape&, const BinShape&, const double*, const double*,
                           const double*, const double*, const std::size_t*, std::size_t, std::size_t,
                           double*);
@@ -467,7 +596,7 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
   const Spreader spreader = spreader_dispatch(kernel.width, poly.degree);
   const SpreadFn spread = spreader.spread;
   // Coefficients a[d][c] at d * L + c, L = row_lanes(w) (zero for c >= w and d > fitted degree),
-  // 64-byte aligned (kernel_rows).
+  // 64-byte aligned (group_point_kernels).
   const std::size_t lanes = static_cast<std::size_t>(row_lanes(kernel.width));
   std::vector<double> table((spreader.degree + 1) * lanes + 8, 0.0);
   double* padded = table.data() + (8 - reinterpret_cast<std::uintptr_t>(table.data()) / 8 % 8) % 8;
