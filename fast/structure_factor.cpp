@@ -120,8 +120,10 @@ struct BinShape {
   std::size_t count() const { return static_cast<std::size_t>(nb[0] * nb[1] * nb[2]); }
 };
 
+constexpr long bin_cells_x = 16, bin_cells_y = 8, bin_cells_z = 8;  // (z: 3D only)
+
 BinShape bin_shape(const GridShape& g) {
-  BinShape s{{16, 8, g.dims == 3 ? 8L : 1L}, {0, 0, 0}, {1, 1, 1}};
+  BinShape s{{bin_cells_x, bin_cells_y, g.dims == 3 ? bin_cells_z : 1L}, {0, 0, 0}, {1, 1, 1}};
   for (int a = 0; a < 3; ++a) s.log2_b[a] = std::countr_zero(static_cast<unsigned long>(s.b[a]));
   const long n[3] = {g.n1, g.n2, g.n3};
   for (int a = 0; a < 3; ++a) s.nb[a] = (n[a] + s.b[a] - 1) / s.b[a];
@@ -135,18 +137,26 @@ typedef double Vec8 __attribute__((vector_size(64), may_alias));
 typedef double Vec8Unaligned __attribute__((vector_size(64), may_alias, aligned(8)));
 
 // Register-blocked spreading (the rows of a group of points). The points of a bin are grouped by
-// the first cell of their footprint: its y and z cells, and which 8-cell half h of the bin's 16
-// x cells it lies in. All points of a group add to the same W rows per plane (W planes in 3D, one
-// in 2D), each over the same V aligned vectors of x cells from 8 h: V = ceil((7 + W) / 8) vectors
-// hold a footprint starting at any of the 8 offsets. A row chunk's vectors are loaded into
-// registers once per batch of points, every point of the batch adds (k_z[a] k_y[b]) k_x to them
-// (its x row shifted to its offset and exactly 0 outside its W cells), and they are stored once.
-// The loop is then bound by the V FMAs per point and row, not by one unaligned load and store per
-// point and row as when each point was spread on its own (those split two cache lines 7 times in
-// 8 and ran at ~3.5 cycles per row on the Xeon VM of BENCHMARKS.md).
+// the first cell of their footprint: its y and z cells, and which run of G x cells (of the bin's
+// 16) it lies in. All points of a group add to the same W rows per plane (W planes in 3D, one in
+// 2D), each over the same V vectors of x cells from G h: V = ceil((G - 1 + W) / 8) vectors hold a
+// footprint starting at any of the G offsets. A row chunk's vectors are loaded into registers once
+// per batch of points, every point of the batch adds (k_z[a] k_y[b]) k_x to them (its x row
+// shifted to its offset and exactly 0 outside its W cells), and they are stored once. The loop is
+// then bound by the V FMAs per point and row, not by one unaligned load and store per point and
+// row as when each point was spread on its own (those split two cache lines 7 times in 8 and ran
+// at ~3.5 cycles per row on the Xeon VM of BENCHMARKS.md). G trades FMAs against points per
+// group: G = 8 (aligned vectors) up to W = 9, where V = 2 is the least any W > 8 needs; for wider
+// kernels the largest G that keeps V = 2 (W = 10..13: G = 4, 1.5x fewer FMAs than V = 3 at G = 8;
+// W = 14, 15: G = 2; W = 16: G = 1), with unaligned row loads and stores (once per batch, so their
+// cache-line splits are amortised).
 template <int W>
 struct GroupRows {
-  static constexpr int vectors = (7 + W + 7) / 8;
+  static_assert(W >= 2 && W <= 16);
+  static constexpr int cells = W <= 9 ? 8 : static_cast<int>(std::bit_floor(static_cast<unsigned>(17 - W)));
+  static constexpr int log2_cells = std::countr_zero(static_cast<unsigned>(cells));
+  static constexpr bool aligned = cells == 8;
+  static constexpr int vectors = (cells - 1 + W + 7) / 8;
 #if defined(__AVX512F__)
   static constexpr int register_budget = 24;  // of 32 vector registers: the accumulators of a chunk
 #else
@@ -157,6 +167,18 @@ struct GroupRows {
   static_assert((chunks - 1) * rows_per_chunk < W, "every row chunk is non-empty");
 };
 
+// Row vector v of a group's buffer row: aligned where G = 8.
+template <int W>
+inline Vec8 load_row(const double* p) {
+  if constexpr (GroupRows<W>::aligned) return *reinterpret_cast<const Vec8*>(p);
+  else return *reinterpret_cast<const Vec8Unaligned*>(p);
+}
+template <int W>
+inline void store_row(double* p, Vec8 x) {
+  if constexpr (GroupRows<W>::aligned) *reinterpret_cast<Vec8*>(p) = x;
+  else *reinterpret_cast<Vec8Unaligned*>(p) = x;
+}
+
 // Points whose kernels are held at once (x rows and the z-y products: 20 kB at W = 9), and how
 // many of them group_point_kernels evaluates together (their chains fill the registers).
 constexpr int spread_batch = 16;
@@ -166,17 +188,19 @@ constexpr int kernel_pair = 2;
 constexpr int kernel_pair = 1;
 #endif
 
-// Rows B0 .. B0 + NB - 1 (of W) of one plane of a group: rows[b lx + 8 v] is vector v of row b.
+// Rows B0 .. B0 + NB - 1 (of W) of one plane of a group: rows[b LX + 8 v] is vector v of row b
+// (LX a compile-time constant: the row addresses are then immediate offsets, where a runtime row
+// length spilled the W row offsets to the stack and reloaded them for every chunk).
 // zy[p * zy_stride + b] = k_z[a] k_y[b] of batch point p for this plane, kx[p V + v] its x row.
-template <int W, int B0, int NB>
-inline void add_row_chunk(double* rows, long lx, int n_batch, const double* zy, long zy_stride,
+template <int W, long LX, int B0, int NB>
+inline void add_row_chunk(double* rows, int n_batch, const double* zy, long zy_stride,
                           const Vec8* kx) {
   constexpr int V = GroupRows<W>::vectors;
   Vec8 acc[NB][V];
 #pragma GCC unroll 16
   for (int rb = 0; rb < NB; ++rb)
 #pragma GCC unroll 4
-    for (int v = 0; v < V; ++v) acc[rb][v] = *reinterpret_cast<const Vec8*>(rows + (B0 + rb) * lx + 8 * v);
+    for (int v = 0; v < V; ++v) acc[rb][v] = load_row<W>(rows + (B0 + rb) * LX + 8 * v);
   for (int p = 0; p < n_batch; ++p) {
     const double* z = zy + p * zy_stride + B0;
     const Vec8* k = kx + p * V;
@@ -190,14 +214,14 @@ inline void add_row_chunk(double* rows, long lx, int n_batch, const double* zy, 
 #pragma GCC unroll 16
   for (int rb = 0; rb < NB; ++rb)
 #pragma GCC unroll 4
-    for (int v = 0; v < V; ++v) *reinterpret_cast<Vec8*>(rows + (B0 + rb) * lx + 8 * v) = acc[rb][v];
+    for (int v = 0; v < V; ++v) store_row<W>(rows + (B0 + rb) * LX + 8 * v, acc[rb][v]);
 }
 
-template <int W, int... Chunk>
-inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, long lx, int n_batch,
+template <int W, long LX, int... Chunk>
+inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, int n_batch,
                       const double* zy, long zy_stride, const Vec8* kx) {
   constexpr int RB = GroupRows<W>::rows_per_chunk;
-  (add_row_chunk<W, Chunk * RB, std::min(RB, W - Chunk * RB)>(rows, lx, n_batch, zy, zy_stride, kx),
+  (add_row_chunk<W, LX, Chunk * RB, std::min(RB, W - Chunk * RB)>(rows, n_batch, zy, zy_stride, kx),
    ...);
 }
 
@@ -207,7 +231,7 @@ inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, long l
 // D is a compile-time constant (a runtime degree cost 20-30% of the spreading rate): the fitted
 // coefficients are padded with zero leading terms up to D, which leaves every value bit for bit
 // unchanged. Outputs: the x row shifted so that lane j of vector v is footprint cell
-// c = 8 v + j - offset (offset = the point's first x cell - 8 h, 0..7), from a table whose rows
+// c = 8 v + j - offset (offset = the point's first x cell - G h, 0..G-1), from a table whose rows
 // carry 8 zero columns before the W fitted ones and zeros after (lanes outside 0 <= c < W are
 // exactly 0); and the z-y products zy[a L + b] = k_z[a] k_y[b] (3D) or k_y[b] (2D). The 2 to 3
 // Horner chains of each point (D dependent FMAs of 4 cycles) run interleaved for the P points:
@@ -282,15 +306,19 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
                     std::size_t bin_begin, std::size_t bin_end, double* grid) {
   constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), planes = Dims == 3 ? W : 1;
   constexpr auto chunks = std::make_integer_sequence<int, GroupRows<W>::chunks>{};
-  const long halves = bs.b[0] / 8;  // x groups per bin row
-  const long lx = 8 * (halves - 1) + 8 * V, ly = bs.b[1] + W - 1, lz = Dims == 3 ? bs.b[2] + W - 1 : 1;
+  constexpr int G = GroupRows<W>::cells;
+  constexpr long x_groups = bin_cells_x / G;  // per bin row
+  constexpr long lx = (G * (x_groups - 1) + 8 * V + 7) / 8 * 8, ly = bin_cells_y + W - 1,
+                 lz = Dims == 3 ? bin_cells_z + W - 1 : 1;
+  if (bs.b[0] != bin_cells_x || bs.b[1] != bin_cells_y || bs.b[2] != (Dims == 3 ? bin_cells_z : 1))
+    throw NumericalError("spread_bins: bins are not the shape the spreader is compiled for");
   std::vector<double> storage(static_cast<std::size_t>(lx * ly * lz) + 8);
   double* buf = storage.data() + (8 - reinterpret_cast<std::uintptr_t>(storage.data()) / 8 % 8) % 8;  // 64-byte aligned rows
   // Shifted x table: row d = 8 zeros, a[d][0..W-1], zeros up to 8 + 8 V columns.
   const long tx_row = 8 + 8 * V;
   std::vector<double> tx(static_cast<std::size_t>((D + 1) * tx_row), 0.0);
   for (int d = 0; d <= D; ++d) std::copy_n(a + d * L, W, tx.data() + d * tx_row + 8);
-  const int n_groups = static_cast<int>(halves * bs.b[1] * bs.b[2]);
+  const int n_groups = static_cast<int>(x_groups * bin_cells_y * (Dims == 3 ? bin_cells_z : 1));
   std::vector<std::uint32_t> group_begin(n_groups + 1), group_of;
   std::vector<double> grouped;  // the bin's coordinates in group order, 3 per point
   alignas(64) Vec8 kx[spread_batch * V];
@@ -310,7 +338,7 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
     }
     for (long z = 0; z < reach[2]; ++z)
       for (long y = 0; y < reach[1]; ++y) std::fill_n(buf + (z * ly + y) * lx, reach[0], 0.0);
-    // Group of each point: (z cell, y cell, x half) of its footprint's first cell, in [0, b) per
+    // Group of each point: (z cell, y cell, run of G x cells) of its footprint's first cell, in [0, b) per
     // axis (sort_points); a stable counting sort of the bin's points by group.
     const std::size_t count = p1 - p0;
     if (group_of.size() < count) {
@@ -323,7 +351,7 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
       const long sx = static_cast<long>(std::ceil(u1[p] - 0.5 * W)),
                  sy = static_cast<long>(std::ceil(u2[p] - 0.5 * W)),
                  sz = Dims == 3 ? static_cast<long>(std::ceil(u3[p] - 0.5 * W)) : 0;
-      const auto grp = static_cast<std::uint32_t>((sz * bs.b[1] + sy) * halves + (sx >> 3));
+      const auto grp = static_cast<std::uint32_t>((sz * bin_cells_y + sy) * x_groups + (sx >> GroupRows<W>::log2_cells));
       group_of[i] = grp;
       ++group_begin[grp + 1];
     }
@@ -339,20 +367,25 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
     for (int grp = 0; grp < n_groups; ++grp) {
       const std::uint32_t end = group_begin[grp];
       if (begin == end) continue;
-      const long h = grp % halves, y0 = grp / halves % bs.b[1], z0 = grp / (halves * bs.b[1]);
-      double* group_rows = buf + (z0 * ly + y0) * lx + 8 * h;
-      for (std::uint32_t q = begin; q < end; q += spread_batch) {
-        const int n_batch = static_cast<int>(std::min<std::uint32_t>(spread_batch, end - q));
+      const long h = grp % x_groups, y0 = grp / x_groups % bin_cells_y, z0 = grp / (x_groups * bin_cells_y);
+      double* group_rows = buf + (z0 * ly + y0) * lx + G * h;
+      // Batches of near-equal size (18 points as 9 + 9, not 16 + 2: each batch loads and stores
+      // the group's rows once).
+      const std::uint32_t n_in_group = end - begin;
+      const std::uint32_t n_batches = (n_in_group + spread_batch - 1) / spread_batch;
+      for (std::uint32_t j = 0; j < n_batches; ++j) {
+        const std::uint32_t q = begin + n_in_group * j / n_batches;
+        const int n_batch = static_cast<int>(begin + n_in_group * (j + 1) / n_batches - q);
         const auto* u = reinterpret_cast<const double(*)[3]>(grouped.data() + 3 * q);
         int i = 0;
         for (; i + kernel_pair <= n_batch; i += kernel_pair)
-          group_point_kernels<W, D, Dims, kernel_pair>(tx.data(), tx_row, a, u + i, 8 * h, kx + i * V,
+          group_point_kernels<W, D, Dims, kernel_pair>(tx.data(), tx_row, a, u + i, G * h, kx + i * V,
                                                        zy + i * planes * L);
         for (; i < n_batch; ++i)
-          group_point_kernels<W, D, Dims, 1>(tx.data(), tx_row, a, u + i, 8 * h, kx + i * V,
+          group_point_kernels<W, D, Dims, 1>(tx.data(), tx_row, a, u + i, G * h, kx + i * V,
                                              zy + i * planes * L);
         for (int pa = 0; pa < planes; ++pa)
-          add_plane<W>(chunks, group_rows + pa * ly * lx, lx, n_batch, zy + pa * L, planes * L, kx);
+          add_plane<W, lx>(chunks, group_rows + pa * ly * lx, n_batch, zy + pa * L, planes * L, kx);
       }
       begin = end;
     }
