@@ -150,13 +150,22 @@ typedef double Vec8Unaligned __attribute__((vector_size(64), may_alias, aligned(
 // kernels the largest G that keeps V = 2 (W = 10..13: G = 4, 1.5x fewer FMAs than V = 3 at G = 8;
 // W = 14, 15: G = 2; W = 16: G = 1), with unaligned row loads and stores (once per batch, so their
 // cache-line splits are amortised).
+constexpr int group_cells(int w) {
+  return w <= 9 ? 8 : static_cast<int>(std::bit_floor(static_cast<unsigned>(17 - w)));
+}
+constexpr int group_vectors(int w) { return (group_cells(w) - 1 + w + 7) / 8; }
+// Doubles per row of a bin's buffer: the last group's vectors, rounded to whole 64-byte lines.
+constexpr long buffer_row(int w) {
+  return (group_cells(w) * (bin_cells_x / group_cells(w) - 1) + 8 * group_vectors(w) + 7) / 8 * 8;
+}
+
 template <int W>
 struct GroupRows {
   static_assert(W >= 2 && W <= 16);
-  static constexpr int cells = W <= 9 ? 8 : static_cast<int>(std::bit_floor(static_cast<unsigned>(17 - W)));
+  static constexpr int cells = group_cells(W);
   static constexpr int log2_cells = std::countr_zero(static_cast<unsigned>(cells));
   static constexpr bool aligned = cells == 8;
-  static constexpr int vectors = (cells - 1 + W + 7) / 8;
+  static constexpr int vectors = group_vectors(W);
 #if defined(__AVX512F__)
   static constexpr int register_budget = 24;  // of 32 vector registers: the accumulators of a chunk
 #else
@@ -308,7 +317,7 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
   constexpr auto chunks = std::make_integer_sequence<int, GroupRows<W>::chunks>{};
   constexpr int G = GroupRows<W>::cells;
   constexpr long x_groups = bin_cells_x / G;  // per bin row
-  constexpr long lx = (G * (x_groups - 1) + 8 * V + 7) / 8 * 8, ly = bin_cells_y + W - 1,
+  constexpr long lx = buffer_row(W), ly = bin_cells_y + W - 1,
                  lz = Dims == 3 ? bin_cells_z + W - 1 : 1;
   if (bs.b[0] != bin_cells_x || bs.b[1] != bin_cells_y || bs.b[2] != (Dims == 3 ? bin_cells_z : 1))
     throw NumericalError("spread_bins: bins are not the shape the spreader is compiled for");
@@ -751,18 +760,33 @@ static EsKernel kernel_for(double tol, double s_bound, double upsampling, double
   return k;
 }
 
-// Relative run time of a plan (spreading + FFT + grid zeroing), for the automatic upsampling.
-// Spreading: ns per point at width w, measured with one thread on the Xeon VM of BENCHMARKS.md
-// (N = 1e6 on a 60^3 grid, 3D; w >= 14 extrapolated as w^3); a 2D point has w times fewer rows.
-// Grid: FFT ~1.1 ns per cell and log2(cells), zeroing and first touch of fresh memory ~14 ns per
-// cell (1.7 s/GB). Only the ratio between two plans matters.
+// Relative run time of a plan (spreading + FFT), for the automatic upsampling. Spreading (ns, the
+// spread phase with the zeroing of the grid) by the model of the grouped spreader:
+//   N (0.93 R) + groups (1.77 R) + bins (4.9 B),
+// R = W^(dims-1) V vector FMAs per point (W^(dims-1) rows of V vectors), groups = the expected
+// number of non-empty point groups (each loads and stores its R row vectors once per batch:
+// cells / G (1 - exp(-G N / cells)) for uniform points), B = buffer cells per bin (zeroed, added
+// to the grid). Fitted to 24 one-thread runs on the Xeon VM of BENCHMARKS.md (N = 1e6 random,
+// q_max 0.7-2, tol 1e-3 / 1e-6 / 1e-9, upsampling 2 and 3: grids 48^3-180^3, w 6-12), rms
+// relative residual 19 %, the run-to-run noise of that VM; it orders sigma 2 against 3 as measured
+// in alternating runs (sigma 3 at N = 1e6, q_max 0.7, tol 1e-6; a tie at q_max 1; sigma 2 at
+// q_max 1, tol 1e-9 and at q_max 1.5). FFT ~1.1 ns per cell and log2(cells). Only the ratio
+// between two plans matters.
 double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& kernel) {
-  constexpr double spread_ns[17] = {0,   60,  60,  80,  94,  101, 150,  230,  205,
-                                    320, 400, 550, 700, 1070, 1340, 1640, 1990};
   const GridShape g = grid_shape(set, kernel);
-  const double cells = static_cast<double>(g.reals());
-  const double per_point = spread_ns[kernel.width] / (set.dims == 3 ? 1.0 : kernel.width);
-  return static_cast<double>(n_points) * per_point + cells * (1.1 * std::log2(cells) + 14.0);
+  const int w = kernel.width;
+  const double cells = static_cast<double>(g.n1) * g.n2 * g.n3;
+  const double n = static_cast<double>(n_points);
+  const double rows = set.dims == 3 ? double(w) * w : double(w);
+  const double R = rows * group_vectors(w);
+  const double G = group_cells(w);
+  const double groups = cells / G * -std::expm1(-G * n / std::max(cells, 1.0));
+  const BinShape bs = bin_shape(g);
+  const double buffer_cells = static_cast<double>(buffer_row(w)) * (bin_cells_y + w - 1) *
+                              (set.dims == 3 ? bin_cells_z + w - 1 : 1);
+  const double spread = n * 0.93 * R + groups * 1.77 * R + static_cast<double>(bs.count()) * 4.9 * buffer_cells;
+  const double fft_cells = static_cast<double>(g.reals());
+  return spread + fft_cells * 1.1 * std::log2(fft_cells);
 }
 
 // The kernel of a pass: at options.upsampling if set, else (0 = automatic) at 2 or 3, whichever

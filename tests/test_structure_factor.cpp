@@ -439,9 +439,12 @@ BOOST_AUTO_TEST_CASE(automatic_upsampling_picks_the_cheaper_plan_and_meets_tol) 
     double q_max;
     double expected_sigma;
   };
-  // Box 25^3: N = 2e4 at q <= 1.5 has a 30^3 grid at sigma 2 (points dominate); N = 500 at q <= 4
-  // a 66^3 one (the sigma-3 grid would cost ~3.7x the whole sigma-2 plan).
-  for (const Scene sc : {Scene{20000, 1.5, 3.0}, Scene{500, 4.0, 2.0}}) {
+  // Box 25^3: N = 1e5 at q <= 1 has an 18^3 grid at sigma 2, 17 points per cell (points dominate:
+  // w = 8 on 22^3 instead of w = 9, ~20% cheaper by plan_cost); N = 500 at q <= 4 a 66^3 one (the
+  // sigma-3 grid would cost several times the whole sigma-2 plan). (N = 2e4 at q <= 1.5, 1.4
+  // points per cell at sigma 2, took sigma 3 before the grouped spreader; plan_cost now says
+  // sigma 2, and so do the timings at such densities, BENCHMARKS.md.)
+  for (const Scene sc : {Scene{100000, 1.0, 3.0}, Scene{500, 4.0, 2.0}}) {
     const Box box = Box::from_lammps(0, 25, 0, 25, 0, 25, 1.5, -2.0, 0.5);
     const Snapshot snap = compare::random_configuration(sc.n, box, 5);
     const FractionalPoints pts = fractional_points(snap.box, snap.particles);
