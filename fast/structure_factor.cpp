@@ -310,8 +310,8 @@ inline void group_point_kernels(const double* tx, long tx_row, const double* a,
 // bin, points are taken group by group (GroupRows), in their sorted order within a group, so the
 // order of the sums, and the grid, depend only on the input.
 template <int W, int D, int Dims>
-void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
-                    const double* u2, const double* u3, const std::size_t* point_begin,
+void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, const double* u,
+                    const std::size_t* point_begin,
                     std::size_t bin_begin, std::size_t bin_end, double* grid) {
   constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), planes = Dims == 3 ? W : 1;
   constexpr auto chunks = std::make_integer_sequence<int, GroupRows<W>::chunks>{};
@@ -357,9 +357,10 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
     std::fill(group_begin.begin(), group_begin.end(), 0u);
     for (std::size_t i = 0; i < count; ++i) {
       const std::size_t p = p0 + i;
-      const long sx = static_cast<long>(std::ceil(u1[p] - 0.5 * W)),
-                 sy = static_cast<long>(std::ceil(u2[p] - 0.5 * W)),
-                 sz = Dims == 3 ? static_cast<long>(std::ceil(u3[p] - 0.5 * W)) : 0;
+      const double* up = u + Dims * p;
+      const long sx = static_cast<long>(std::ceil(up[0] - 0.5 * W)),
+                 sy = static_cast<long>(std::ceil(up[1] - 0.5 * W)),
+                 sz = Dims == 3 ? static_cast<long>(std::ceil(up[2] - 0.5 * W)) : 0;
       const auto grp = static_cast<std::uint32_t>((sz * bin_cells_y + sy) * x_groups + (sx >> GroupRows<W>::log2_cells));
       group_of[i] = grp;
       ++group_begin[grp + 1];
@@ -367,9 +368,10 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
     for (int k = 0; k < n_groups; ++k) group_begin[k + 1] += group_begin[k];
     for (std::size_t i = 0; i < count; ++i) {
       double* to = grouped.data() + 3 * group_begin[group_of[i]]++;
-      to[0] = u1[p0 + i];
-      to[1] = u2[p0 + i];
-      to[2] = Dims == 3 ? u3[p0 + i] : 0.0;
+      const double* up = u + Dims * (p0 + i);
+      to[0] = up[0];
+      to[1] = up[1];
+      to[2] = Dims == 3 ? up[2] : 0.0;
     }
     // (group_begin[k] now holds the end of group k.)
     std::uint32_t begin = 0;
@@ -416,17 +418,16 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
 }
 
 template <int W, int D>
-void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const double* u1,
-                 const double* u2, const double* u3, const std::size_t* point_begin,
+void spread_bins(const GridShape& g, const BinShape& bs, const double* a, const double* u,
+                 const std::size_t* point_begin,
                  std::size_t bin_begin, std::size_t bin_end, double* grid) {
   if (g.dims == 3)
-    spread_bins_of<W, D, 3>(g, bs, a, u1, u2, u3, point_begin, bin_begin, bin_end, grid);
+    spread_bins_of<W, D, 3>(g, bs, a, u, point_begin, bin_begin, bin_end, grid);
   else
-    spread_bins_of<W, D, 2>(g, bs, a, u1, u2, u3, point_begin, bin_begin, bin_end, grid);
+    spread_bins_of<W, D, 2>(g, bs, a, u, point_begin, bin_begin, bin_end, grid);
 }
 using SpreadFn = void (*)(const GridShape&, const BinShape&, const double*, const double*,
-                          const double*, const double*, const std::size_t*, std::size_t, std::size_t,
-                          double*);
+                          const std::size_t*, std::size_t, std::size_t, double*);
 
 struct Spreader {
   SpreadFn spread;
@@ -475,10 +476,11 @@ struct FftwFree {
 std::mutex fftw_planner_mutex;  // FFTW's planner is not thread-safe
 
 // Points sorted by bin (bins ordered outer axis slowest, x fastest), coordinates in grid units
-// relative to the first cell of their bin.
+// relative to the first cell of their bin, dims per point side by side (the scatter of the sort
+// writes one 16- or 24-byte run per point: as three arrays it missed the cache three times).
 struct SortedPoints {
   BinShape bins;
-  std::vector<double> u1, u2, u3;
+  std::vector<double> u;  // u[dims p + axis]
   std::vector<std::size_t> point_begin;  // bins.count() + 1 offsets into the sorted arrays
   std::vector<std::size_t> slab_begin;   // K + 1 bin indices: slab k = bins [slab_begin[k], slab_begin[k+1])
 };
@@ -565,10 +567,8 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     }
   }
   sp.point_begin[n_keys] = running;
-  resize_large(sp.u1, n);
-  resize_large(sp.u2, n);
-  if (d == 3) resize_large(sp.u3, n);
-  double* out[3] = {sp.u1.data(), sp.u2.data(), d == 3 ? sp.u3.data() : nullptr};
+  resize_large(sp.u, static_cast<std::size_t>(d) * n);
+  double* out = sp.u.data();
   // Local coordinate = (u - start) + (wrapped start - bin origin). Both terms are exact in
   // floating point (an integer subtracted from u, then a small integer added), so the kernel
   // values equal those of the unsorted point bit for bit.
@@ -582,7 +582,7 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
         const double u = folded(pts.s[d * j + a]) * static_cast<double>(ns[a]);
         const long start = static_cast<long>(std::ceil(u - half));
         const long wrapped = wrap_once(start, ns[a]);
-        out[a][p] = (u - static_cast<double>(start)) + static_cast<double>(wrapped & (bs.b[a] - 1));
+        out[d * p + a] = (u - static_cast<double>(start)) + static_cast<double>(wrapped & (bs.b[a] - 1));
       }
     }
   }
@@ -646,11 +646,10 @@ PassResult run_pass(const FractionalPoints& pts, const QVectorSet& set, const Es
     std::copy_n(poly.coefficients.begin() + d * kernel.width, kernel.width, padded + d * lanes);
   rep.kernel_degree = poly.degree;
   const long K = static_cast<long>(sp.slab_begin.size()) - 1;
-  const double* u3 = sp.u3.empty() ? nullptr : sp.u3.data();
   for (int parity = 0; parity < 2; ++parity) {
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
     for (long k = parity; k < K; k += 2)
-      spread(g, sp.bins, padded, sp.u1.data(), sp.u2.data(), u3, sp.point_begin.data(),
+      spread(g, sp.bins, padded, sp.u.data(), sp.point_begin.data(),
              sp.slab_begin[k], sp.slab_begin[k + 1], G);
     if (K == 1) break;
   }
