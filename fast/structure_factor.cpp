@@ -188,9 +188,10 @@ inline void store_row(double* p, Vec8 x) {
   else *reinterpret_cast<Vec8Unaligned*>(p) = x;
 }
 
-// Points whose kernels are held at once (x rows and the z-y products: 20 kB at W = 9), and how
+// Points whose kernels are held at once (x rows and the z-y products: 41 kB at W = 9, in L2; 16
+// spread 8% slower at N = 1e6, w = 12, where groups of ~18 points took two batches), and how
 // many of them group_point_kernels evaluates together (their chains fill the registers).
-constexpr int spread_batch = 16;
+constexpr int spread_batch = 32;
 #if defined(__AVX512F__)
 constexpr int kernel_pair = 2;
 #else
