@@ -7,6 +7,8 @@
 // mode (Debian's default). A hint only: without THP nothing changes but speed.
 #pragma once
 #include <cstddef>
+#include <memory>
+#include <type_traits>
 #include <vector>
 
 namespace jampack {
@@ -26,5 +28,29 @@ void resize_large(std::vector<T>& v, std::size_t n) {
   }
   v.resize(n);
 }
+
+// An array of n trivially constructible T left uninitialised, huge pages advised: no serial
+// memset, so its pages are first touched by the code that fills it (an OpenMP loop faults them in
+// on every thread). For arrays every element of which is written before it is read. (The S(q)
+// sort's 28 MB at N = 1e6 spent ~12 ms in resize_large's one-thread zeroing and faults.)
+template <class T>
+class UninitializedArray {
+  static_assert(std::is_trivially_default_constructible_v<T>);
+
+ public:
+  UninitializedArray() = default;
+  explicit UninitializedArray(std::size_t n) : data_(new T[n]), size_(n) {
+    advise_huge_pages(data_.get(), n * sizeof(T));
+  }
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  std::size_t size() const { return size_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  std::size_t size_ = 0;
+};
 
 }  // namespace jampack

@@ -481,7 +481,7 @@ std::mutex fftw_planner_mutex;  // FFTW's planner is not thread-safe
 // writes one 16- or 24-byte run per point: as three arrays it missed the cache three times).
 struct SortedPoints {
   BinShape bins;
-  std::vector<double> u;  // u[dims p + axis]
+  UninitializedArray<double> u;  // u[dims p + axis]
   std::vector<std::size_t> point_begin;  // bins.count() + 1 offsets into the sorted arrays
   std::vector<std::size_t> slab_begin;   // K + 1 bin indices: slab k = bins [slab_begin[k], slab_begin[k+1])
 };
@@ -512,8 +512,7 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   const std::size_t n_keys = bs.count();
   if (n_keys >= std::numeric_limits<std::uint32_t>::max())
     throw ResourceError(fmt::format("the fine grid {}x{}x{} has too many spreading bins", g.n1, g.n2, g.n3));
-  std::vector<std::uint32_t> key;
-  resize_large(key, n);
+  UninitializedArray<std::uint32_t> key(n);
   const long ns[3] = {g.n1, g.n2, g.n3};
   const double half = 0.5 * w;
   auto folded = [fold](double s) {
@@ -568,7 +567,7 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     }
   }
   sp.point_begin[n_keys] = running;
-  resize_large(sp.u, static_cast<std::size_t>(d) * n);
+  sp.u = UninitializedArray<double>(static_cast<std::size_t>(d) * n);
   double* out = sp.u.data();
   // Local coordinate = (u - start) + (wrapped start - bin origin). Both terms are exact in
   // floating point (an integer subtracted from u, then a small integer added), so the kernel
