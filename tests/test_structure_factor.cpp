@@ -3,6 +3,7 @@
 #include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <set>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <map>
@@ -401,6 +402,75 @@ BOOST_AUTO_TEST_CASE(every_spreader_instance_meets_tol_against_the_direct_sum) {
       for (std::size_t i = 0; i < S.size(); ++i) worst = std::max(worst, std::abs(S[i] - S_ref[i]));
       BOOST_TEST_CONTEXT("upsampling " << sigma << " tol " << tol << " w " << rep.kernel.width
                                        << " degree " << rep.kernel_degree) {
+        BOOST_TEST(worst <= tol);
+      }
+    }
+  }
+}
+
+// The spreader groups points by runs of G x cells (G = 8 up to w = 9, 4 for w = 10-13, 2 for 14-15,
+// 1 for 16: aligned or unaligned row vectors, one or more row chunks per plane). Every width 2..16,
+// in 3D and in 2D, meets tol against the direct sum; the (upsampling, tol) pairs are chosen so that
+// together they reach every width, which the test checks too. These 300 points leave most groups
+// with one point; the next test packs hundreds into each.
+BOOST_AUTO_TEST_CASE(every_kernel_width_and_point_grouping_meets_tol_in_3d_and_2d) {
+  const Box box = Box::from_lammps(0, 7, 0, 8, 0, 9, 2.5, -3.0, 4.0);
+  const Snapshot snap = compare::random_configuration(300, box, 23);
+  for (int dims : {3, 2}) {
+    // (2D: q_z = 0 on the in-plane lattice, all particles as one slab.)
+    const FractionalPoints pts = fractional_points(snap.box, snap.particles, dims);
+    const QVectorSet set = half_space_vectors(snap.box, dims == 3 ? 3.0 : 6.0, dims);
+    const std::vector<double> S_ref = reference::structure_factor(pts, set);
+    std::set<int> widths;
+    for (double sigma : {2.0, 1.25, 1.1}) {
+      for (int w = 2; w <= 16; ++w) {
+        fast::SqOptions o;
+        o.upsampling = sigma;
+        o.tol = std::pow(10.0, 3 - w);  // sigma 2: eps_k = tol / 32 selects width w
+        fast::SqReport rep;
+        std::vector<double> S;
+        try {
+          S = fast::structure_factor(pts, set, o, &rep);
+        } catch (const NumericalError&) {
+          continue;  // below the rounding floor or beyond the width-16 kernel: refused, tested elsewhere
+        }
+        widths.insert(rep.kernel.width);
+        double worst = 0;
+        for (std::size_t i = 0; i < S.size(); ++i) worst = std::max(worst, std::abs(S[i] - S_ref[i]));
+        BOOST_TEST_CONTEXT(dims << "D upsampling " << sigma << " tol " << o.tol << " w "
+                                << rep.kernel.width) {
+          BOOST_TEST(worst <= o.tol);
+        }
+      }
+    }
+    std::string found;
+    for (int w : widths) found += " " + std::to_string(w);
+    BOOST_TEST_MESSAGE(dims << "D widths reached:" << found);
+    for (int w = 2; w <= 16; ++w) BOOST_TEST_CONTEXT(dims << "D width " << w) { BOOST_TEST(widths.count(w) == 1u); }
+  }
+}
+
+// Dense points (11-460 per fine cell at q_max 1.5: groups of tens to thousands, in several batches of
+// up to 32, kernels evaluated two at a time with an odd one left over) meet tol in 3D and 2D.
+BOOST_AUTO_TEST_CASE(dense_groups_spread_in_batches_meet_tol) {
+  const Box box = Box::from_lammps(0, 7, 0, 8, 0, 9, 2.5, -3.0, 4.0);
+  const Snapshot snap = compare::random_configuration(150001, box, 29);
+  for (int dims : {3, 2}) {
+    const FractionalPoints pts = fractional_points(snap.box, snap.particles, dims);
+    const QVectorSet set = half_space_vectors(snap.box, 1.5, dims);
+    const std::vector<double> S_ref = reference::structure_factor(pts, set);
+    for (double tol : {1e-6, 1e-9}) {
+      fast::SqOptions o;
+      o.tol = tol;
+      o.upsampling = 2;
+      fast::SqReport rep;
+      const std::vector<double> S = fast::structure_factor(pts, set, o, &rep);
+      double worst = 0;
+      for (std::size_t i = 0; i < S.size(); ++i) worst = std::max(worst, std::abs(S[i] - S_ref[i]));
+      const double cells = double(rep.grid[0]) * rep.grid[1] * rep.grid[2];
+      BOOST_TEST_CONTEXT(dims << "D tol " << tol << " w " << rep.kernel.width << " points per cell "
+                              << pts.size() / cells) {
+        BOOST_TEST(pts.size() / cells > 32.0 / (rep.kernel.width <= 9 ? 8 : 4));  // > 1 batch per group
         BOOST_TEST(worst <= tol);
       }
     }
