@@ -531,14 +531,35 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   auto first_cell = [half, wrap_once](double u, long n_axis) {
     return wrap_once(static_cast<long>(std::ceil(u - half)), n_axis);
   };
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long j = 0; j < static_cast<long>(n); ++j) {
-    std::size_t k = 0;
-    for (int a = d - 1; a >= 0; --a) {
-      const long c = first_cell(folded(pts.s[d * j + a]) * static_cast<double>(ns[a]), ns[a]);
-      k = k * static_cast<std::size_t>(bs.nb[a]) + static_cast<std::size_t>(c >> bs.log2_b[a]);
+  if (d == 3 && fold == 1) {
+    // The common case (3D, unfolded) as one vectorised loop over points, the same keys: ceil as
+    // truncation plus one below v (GCC turns (long) ceil(v) into lceil, which it does not
+    // vectorise; the two agree for |v| < 2^52).
+    auto ceil_to_long = [](double v) {
+      const long t = static_cast<long>(v);
+      return t + (static_cast<double>(t) < v);
+    };
+    const double* s = pts.s.data();
+    const long n0 = ns[0], n1 = ns[1], n2 = ns[2], nb0 = bs.nb[0], nb1 = bs.nb[1];
+    const int b0 = bs.log2_b[0], b1 = bs.log2_b[1], b2 = bs.log2_b[2];
+    std::uint32_t* keys = key.data();
+#pragma omp parallel for simd num_threads(threads) schedule(static)
+    for (long j = 0; j < static_cast<long>(n); ++j) {
+      const long c0 = wrap_once(ceil_to_long(s[3 * j] * static_cast<double>(n0) - half), n0),
+                 c1 = wrap_once(ceil_to_long(s[3 * j + 1] * static_cast<double>(n1) - half), n1),
+                 c2 = wrap_once(ceil_to_long(s[3 * j + 2] * static_cast<double>(n2) - half), n2);
+      keys[j] = static_cast<std::uint32_t>(((c2 >> b2) * nb1 + (c1 >> b1)) * nb0 + (c0 >> b0));
     }
-    key[j] = static_cast<std::uint32_t>(k);
+  } else {
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (long j = 0; j < static_cast<long>(n); ++j) {
+      std::size_t k = 0;
+      for (int a = d - 1; a >= 0; --a) {
+        const long c = first_cell(folded(pts.s[d * j + a]) * static_cast<double>(ns[a]), ns[a]);
+        k = k * static_cast<std::size_t>(bs.nb[a]) + static_cast<std::size_t>(c >> bs.log2_b[a]);
+      }
+      key[j] = static_cast<std::uint32_t>(k);
+    }
   }
   // Stable counting sort by key, in parallel: thread t owns the points [t n/T, (t+1) n/T) and writes
   // them, in their original order, after those of threads < t with the same key. The result is
