@@ -383,18 +383,19 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
       double* group_rows = buf + (z0 * ly + y0) * lx + G * h;
       // Batches of near-equal size (18 points as 9 + 9, not 16 + 2: each batch loads and stores
       // the group's rows once).
-      const std::uint32_t n_in_group = end - begin;
-      const std::uint32_t n_batches = (n_in_group + spread_batch - 1) / spread_batch;
-      for (std::uint32_t j = 0; j < n_batches; ++j) {
-        const std::uint32_t q = begin + n_in_group * j / n_batches;
+      // (64-bit: n_in_group * j overflows 32 bits for groups of more than ~370k points.)
+      const std::size_t n_in_group = end - begin;
+      const std::size_t n_batches = (n_in_group + spread_batch - 1) / spread_batch;
+      for (std::size_t j = 0; j < n_batches; ++j) {
+        const std::size_t q = begin + n_in_group * j / n_batches;
         const int n_batch = static_cast<int>(begin + n_in_group * (j + 1) / n_batches - q);
-        const auto* u = reinterpret_cast<const double(*)[3]>(grouped.data() + 3 * q);
+        const auto* batch_u = reinterpret_cast<const double(*)[3]>(grouped.data() + 3 * q);
         int i = 0;
         for (; i + kernel_pair <= n_batch; i += kernel_pair)
-          group_point_kernels<W, D, Dims, kernel_pair>(tx.data(), tx_row, a, u + i, G * h, kx + i * V,
-                                                       zy + i * planes * L);
+          group_point_kernels<W, D, Dims, kernel_pair>(tx.data(), tx_row, a, batch_u + i, G * h,
+                                                       kx + i * V, zy + i * planes * L);
         for (; i < n_batch; ++i)
-          group_point_kernels<W, D, Dims, 1>(tx.data(), tx_row, a, u + i, G * h, kx + i * V,
+          group_point_kernels<W, D, Dims, 1>(tx.data(), tx_row, a, batch_u + i, G * h, kx + i * V,
                                              zy + i * planes * L);
         for (int pa = 0; pa < planes; ++pa)
           add_plane<W, lx>(chunks, group_rows + pa * ly * lx, n_batch, zy + pa * L, planes * L, kx);
@@ -528,26 +529,31 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     i += i < 0 ? n_axis : 0;
     return i >= n_axis ? i - n_axis : i;
   };
-  auto first_cell = [half, wrap_once](double u, long n_axis) {
-    return wrap_once(static_cast<long>(std::ceil(u - half)), n_axis);
+  // u = s n, rounded once. Written as fma(s, n, 0) so that the compiler cannot fuse the product
+  // into the subtraction that follows (-ffp-contract=fast): the key pass and the scatter must
+  // find the same first cell for every point, and each of them is free to contract differently.
+  auto grid_coordinate = [](double s, long n_axis) { return std::fma(s, static_cast<double>(n_axis), 0.0); };
+  // ceil(v) as truncation plus one below v (equal to std::ceil for |v| < 2^52): GCC turns
+  // (long) std::ceil(v) into lceil, which it does not vectorise (the scalar scatter below keeps
+  // std::ceil, which is faster there and gives the same integers).
+  auto ceil_to_long = [](double v) {
+    const long t = static_cast<long>(v);
+    return t + (static_cast<double>(t) < v);
+  };
+  auto first_cell = [half, wrap_once, ceil_to_long](double u, long n_axis) {
+    return wrap_once(ceil_to_long(u - half), n_axis);
   };
   if (d == 3 && fold == 1) {
-    // The common case (3D, unfolded) as one vectorised loop over points, the same keys: ceil as
-    // truncation plus one below v (GCC turns (long) ceil(v) into lceil, which it does not
-    // vectorise; the two agree for |v| < 2^52).
-    auto ceil_to_long = [](double v) {
-      const long t = static_cast<long>(v);
-      return t + (static_cast<double>(t) < v);
-    };
+    // The common case (3D, unfolded) as one vectorised loop over points; the same keys.
     const double* s = pts.s.data();
     const long n0 = ns[0], n1 = ns[1], n2 = ns[2], nb0 = bs.nb[0], nb1 = bs.nb[1];
     const int b0 = bs.log2_b[0], b1 = bs.log2_b[1], b2 = bs.log2_b[2];
     std::uint32_t* keys = key.data();
 #pragma omp parallel for simd num_threads(threads) schedule(static)
     for (long j = 0; j < static_cast<long>(n); ++j) {
-      const long c0 = wrap_once(ceil_to_long(s[3 * j] * static_cast<double>(n0) - half), n0),
-                 c1 = wrap_once(ceil_to_long(s[3 * j + 1] * static_cast<double>(n1) - half), n1),
-                 c2 = wrap_once(ceil_to_long(s[3 * j + 2] * static_cast<double>(n2) - half), n2);
+      const long c0 = first_cell(grid_coordinate(s[3 * j], n0), n0),
+                 c1 = first_cell(grid_coordinate(s[3 * j + 1], n1), n1),
+                 c2 = first_cell(grid_coordinate(s[3 * j + 2], n2), n2);
       keys[j] = static_cast<std::uint32_t>(((c2 >> b2) * nb1 + (c1 >> b1)) * nb0 + (c0 >> b0));
     }
   } else {
@@ -555,7 +561,7 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     for (long j = 0; j < static_cast<long>(n); ++j) {
       std::size_t k = 0;
       for (int a = d - 1; a >= 0; --a) {
-        const long c = first_cell(folded(pts.s[d * j + a]) * static_cast<double>(ns[a]), ns[a]);
+        const long c = first_cell(grid_coordinate(folded(pts.s[d * j + a]), ns[a]), ns[a]);
         k = k * static_cast<std::size_t>(bs.nb[a]) + static_cast<std::size_t>(c >> bs.log2_b[a]);
       }
       key[j] = static_cast<std::uint32_t>(k);
@@ -600,8 +606,8 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
     for (std::size_t j = j0; j < j1; ++j) {
       const std::size_t p = cursor[key[j]]++;
       for (int a = 0; a < d; ++a) {
-        const double u = folded(pts.s[d * j + a]) * static_cast<double>(ns[a]);
-        const long start = static_cast<long>(std::ceil(u - half));
+        const double u = grid_coordinate(folded(pts.s[d * j + a]), ns[a]);
+        const long start = static_cast<long>(std::ceil(u - half));  // = ceil_to_long (faster here)
         const long wrapped = wrap_once(start, ns[a]);
         out[d * p + a] = (u - static_cast<double>(start)) + static_cast<double>(wrapped & (bs.b[a] - 1));
       }
