@@ -122,3 +122,5 @@ add_dependencies(test_io jampack)
 # ---- benchmarks (not tests: they time, they do not assert) ----
 add_executable(make_sq_input compare/bench/make_sq_input.cpp)
 target_link_libraries(make_sq_input PRIVATE jampack_compare)
+add_executable(bench_spread compare/bench/bench_spread.cpp)
+target_link_libraries(bench_spread PRIVATE jampack_compare)

@@ -192,10 +192,11 @@ inline void store_row(double* p, Vec8 x) {
 // spread 8% slower at N = 1e6, w = 12, where groups of ~18 points took two batches), and how
 // many of them group_point_kernels evaluates together (their chains fill the registers).
 constexpr int spread_batch = 32;
+// (AVX-512; 4 points at W <= 8, 12 chains, spread 10% slower at N = 1e6, w = 8.)
 #if defined(__AVX512F__)
-constexpr int kernel_pair = 2;
+constexpr int kernel_points = 2;
 #else
-constexpr int kernel_pair = 1;
+constexpr int kernel_points = 1;
 #endif
 
 // Rows B0 .. B0 + NB - 1 (of W) of one plane of a group: rows[b LX + 8 v] is vector v of row b
@@ -236,70 +237,69 @@ inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, int n_
 }
 
 // The kernels of P points of one group. A point at grid coordinate u touches the W cells from
-// start = ceil(u - W/2); its values phi(start + c - u), c = 0..W-1, come from the piecewise
-// polynomial (EsPolynomial), Horner in y = 2 (start - u + W/2) - 1 with one lane per c. The degree
-// D is a compile-time constant (a runtime degree cost 20-30% of the spreading rate): the fitted
-// coefficients are padded with zero leading terms up to D, which leaves every value bit for bit
-// unchanged. Outputs: the x row shifted so that lane j of vector v is footprint cell
-// c = 8 v + j - offset (offset = the point's first x cell - G h, 0..G-1), from a table whose rows
-// carry 8 zero columns before the W fitted ones and zeros after (lanes outside 0 <= c < W are
-// exactly 0); and the z-y products zy[a L + b] = k_z[a] k_y[b] (3D) or k_y[b] (2D). The 2 to 3
-// Horner chains of each point (D dependent FMAs of 4 cycles) run interleaved for the P points:
-// one point at a time they left the FMA units idle most of the time (a profile, N = 1e6, w = 8).
+// start = ceil(u - W/2) per axis; its values phi(start + c - u), c = 0..W-1, come from the
+// piecewise polynomial (EsPolynomial), Horner in y = 2 (start - u + W/2) - 1 with one lane per c
+// (lanes c >= W exactly 0: zero coefficients). The degree D is a compile-time constant (a runtime
+// degree cost 20-30% of the spreading rate): the fitted coefficients are padded with zero leading
+// terms up to D, which leaves every value bit for bit unchanged. The Dims axes of the P points are
+// Dims P independent Horner chains (D dependent FMAs of 4 cycles each) that share each
+// coefficient load; one point at a time they left the FMA units idle most of the time (a profile,
+// N = 1e6, w = 8). Outputs: the x row shifted to the point's offset in its group's window,
+// lane j of window vector v = footprint cell c = 8 v + j - offset (offset = the point's first x
+// cell - G h, 0..G-1; two two-source permutes of (0, row): an x table pre-shifted per offset cost
+// twice the FMAs, on unaligned loads); and the z-y products zy[a L + b] = k_z[a] k_y[b] (3D) or
+// k_y[b] (2D).
+typedef long long Index8 __attribute__((vector_size(64)));
 template <int W, int D, int Dims, int P>
-inline void group_point_kernels(const double* tx, long tx_row, const double* a,
-                                const double (*u)[3], long x0, Vec8* kx, double* zy) {
-  constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), LV = L / 8, R = Dims - 1;
+inline void group_point_kernels(const double* a, const double (*u)[3], long x0, Vec8* kx, double* zy) {
+  constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), LV = L / 8;
   constexpr int planes = Dims == 3 ? W : 1;
+  static_assert(V == 2 && LV <= 2, "the window shift below assumes 2 window vectors, rows of <= 16 lanes");
   a = std::assume_aligned<64>(a);
-  const double* t[P];
-  double yx[P], yr[P][R];
-  Vec8 ax[P][V], ar[P][R][LV];
+  double y[P][Dims];
+  long offset[P];
+  Vec8 k[P][Dims][LV];
 #pragma GCC unroll 4
   for (int i = 0; i < P; ++i) {
-    const double sx = std::ceil(u[i][0] - 0.5 * W);
-    yx[i] = 2.0 * (sx - u[i][0] + 0.5 * W) - 1.0;
-    t[i] = tx + 8 - (static_cast<long>(sx) - x0);
 #pragma GCC unroll 4
-    for (int k = 0; k < R; ++k) {
-      const double s = std::ceil(u[i][k + 1] - 0.5 * W);
-      yr[i][k] = 2.0 * (s - u[i][k + 1] + 0.5 * W) - 1.0;
+    for (int ax = 0; ax < Dims; ++ax) {
+      const double s = std::ceil(u[i][ax] - 0.5 * W);
+      y[i][ax] = 2.0 * (s - u[i][ax] + 0.5 * W) - 1.0;
+      if (ax == 0) offset[i] = static_cast<long>(s) - x0;
+#pragma GCC unroll 4
+      for (int lv = 0; lv < LV; ++lv) k[i][ax][lv] = *reinterpret_cast<const Vec8*>(a + D * L + 8 * lv);
     }
-#pragma GCC unroll 4
-    for (int v = 0; v < V; ++v) ax[i][v] = *reinterpret_cast<const Vec8Unaligned*>(t[i] + D * tx_row + 8 * v);
-#pragma GCC unroll 4
-    for (int k = 0; k < R; ++k)
-#pragma GCC unroll 4
-      for (int lv = 0; lv < LV; ++lv) ar[i][k][lv] = *reinterpret_cast<const Vec8*>(a + D * L + 8 * lv);
   }
   for (int d = D - 1; d >= 0; --d) {
 #pragma GCC unroll 4
-    for (int i = 0; i < P; ++i) {
+    for (int lv = 0; lv < LV; ++lv) {
+      const Vec8 c = *reinterpret_cast<const Vec8*>(a + d * L + 8 * lv);
 #pragma GCC unroll 4
-      for (int v = 0; v < V; ++v)
-        ax[i][v] = ax[i][v] * yx[i] + *reinterpret_cast<const Vec8Unaligned*>(t[i] + d * tx_row + 8 * v);
+      for (int i = 0; i < P; ++i)
 #pragma GCC unroll 4
-      for (int k = 0; k < R; ++k)
-#pragma GCC unroll 4
-        for (int lv = 0; lv < LV; ++lv)
-          ar[i][k][lv] = ar[i][k][lv] * yr[i][k] + *reinterpret_cast<const Vec8*>(a + d * L + 8 * lv);
+        for (int ax = 0; ax < Dims; ++ax) k[i][ax][lv] = k[i][ax][lv] * y[i][ax] + c;
     }
   }
+  const Index8 lane = {0, 1, 2, 3, 4, 5, 6, 7};
+  const Vec8 zero = {};
 #pragma GCC unroll 4
   for (int i = 0; i < P; ++i) {
-#pragma GCC unroll 4
-    for (int v = 0; v < V; ++v) kx[i * V + v] = ax[i][v];
+    // Window lane j of vector v is lane 8 v + 8 + j - offset of (0, row lanes 0-7, row lanes 8-15).
+    const Index8 from = lane + (8 - offset[i]);
+    const Vec8 row_hi = LV == 2 ? k[i][0][LV - 1] : zero;
+    kx[i * V] = __builtin_shuffle(zero, k[i][0][0], from);
+    kx[i * V + 1] = __builtin_shuffle(k[i][0][0], row_hi, from);
     double* out = zy + i * planes * L;
     if constexpr (Dims == 3) {
 #pragma GCC unroll 16
       for (int pa = 0; pa < W; ++pa) {
-        const double kz = ar[i][1][pa / 8][pa % 8];
+        const double kz = k[i][2][pa / 8][pa % 8];
 #pragma GCC unroll 4
-        for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + pa * L + 8 * lv) = kz * ar[i][0][lv];
+        for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + pa * L + 8 * lv) = kz * k[i][1][lv];
       }
     } else {
 #pragma GCC unroll 4
-      for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + 8 * lv) = ar[i][0][lv];
+      for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + 8 * lv) = k[i][1][lv];
     }
   }
 }
@@ -324,10 +324,6 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
     throw NumericalError("spread_bins: bins are not the shape the spreader is compiled for");
   std::vector<double> storage(static_cast<std::size_t>(lx * ly * lz) + 8);
   double* buf = storage.data() + (8 - reinterpret_cast<std::uintptr_t>(storage.data()) / 8 % 8) % 8;  // 64-byte aligned rows
-  // Shifted x table: row d = 8 zeros, a[d][0..W-1], zeros up to 8 + 8 V columns.
-  const long tx_row = 8 + 8 * V;
-  std::vector<double> tx(static_cast<std::size_t>((D + 1) * tx_row), 0.0);
-  for (int d = 0; d <= D; ++d) std::copy_n(a + d * L, W, tx.data() + d * tx_row + 8);
   const int n_groups = static_cast<int>(x_groups * bin_cells_y * (Dims == 3 ? bin_cells_z : 1));
   std::vector<std::uint32_t> group_begin(n_groups + 1), group_of;
   std::vector<double> grouped;  // the bin's coordinates in group order, 3 per point
@@ -387,15 +383,17 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
       const std::size_t n_in_group = end - begin;
       const std::size_t n_batches = (n_in_group + spread_batch - 1) / spread_batch;
       for (std::size_t j = 0; j < n_batches; ++j) {
-        const std::size_t q = begin + n_in_group * j / n_batches;
-        const int n_batch = static_cast<int>(begin + n_in_group * (j + 1) / n_batches - q);
+        // (Most groups are one batch: no 64-bit divisions, ~40 cycles each, for them.)
+        const std::size_t q = n_batches == 1 ? begin : begin + n_in_group * j / n_batches;
+        const std::size_t q_end = n_batches == 1 ? end : begin + n_in_group * (j + 1) / n_batches;
+        const int n_batch = static_cast<int>(q_end - q);
         const auto* batch_u = reinterpret_cast<const double(*)[3]>(grouped.data() + 3 * q);
         int i = 0;
-        for (; i + kernel_pair <= n_batch; i += kernel_pair)
-          group_point_kernels<W, D, Dims, kernel_pair>(tx.data(), tx_row, a, batch_u + i, G * h,
-                                                       kx + i * V, zy + i * planes * L);
+        for (; i + kernel_points <= n_batch; i += kernel_points)
+          group_point_kernels<W, D, Dims, kernel_points>(a, batch_u + i, G * h, kx + i * V,
+                                                         zy + i * planes * L);
         for (; i < n_batch; ++i)
-          group_point_kernels<W, D, Dims, 1>(tx.data(), tx_row, a, batch_u + i, G * h, kx + i * V,
+          group_point_kernels<W, D, Dims, 1>(a, batch_u + i, G * h, kx + i * V,
                                              zy + i * planes * L);
         for (int pa = 0; pa < planes; ++pa)
           add_plane<W, lx>(chunks, group_rows + pa * ly * lx, n_batch, zy + pa * L, planes * L, kx);
