@@ -786,16 +786,19 @@ static EsKernel kernel_for(double tol, double s_bound, double upsampling, double
 
 // Relative run time of a plan (spreading + FFT), for the automatic upsampling. Spreading (ns, the
 // spread phase with the zeroing of the grid) by the model of the grouped spreader:
-//   N (0.93 R) + groups (1.77 R) + bins (4.9 B),
-// R = W^(dims-1) V vector FMAs per point (W^(dims-1) rows of V vectors), groups = the expected
-// number of non-empty point groups (each loads and stores its R row vectors once per batch:
-// cells / G (1 - exp(-G N / cells)) for uniform points), B = buffer cells per bin (zeroed, added
-// to the grid). Fitted to 24 one-thread runs on the Xeon VM of BENCHMARKS.md (N = 1e6 random,
-// q_max 0.7-2, tol 1e-3 / 1e-6 / 1e-9, upsampling 2 and 3: grids 48^3-180^3, w 6-12), rms
-// relative residual 19 %, the run-to-run noise of that VM; it orders sigma 2 against 3 as measured
-// in alternating runs (sigma 3 at N = 1e6, q_max 0.7, tol 1e-6; a tie at q_max 1; sigma 2 at
-// q_max 1, tol 1e-9 and at q_max 1.5). FFT ~1.1 ns per cell and log2(cells). Only the ratio
-// between two plans matters.
+//   N (0.43 R + 1.07 K) + groups (1.50 R) + bins (2.95 B),
+// R = W^(dims-1) V vector FMAs per point (W^(dims-1) rows of V vectors), K = LV (dims D + 2 P) the
+// vector operations of a point's kernels (dims Horner chains of LV = ceil(W / 8) vectors and
+// degree D, and P = W planes (1 in 2D) of z-y products), groups = the expected number of non-empty
+// point groups (each loads and stores its R row vectors once per batch: cells / G (1 - exp(-G N /
+// cells)) for uniform points), B = buffer cells per bin (zeroed, added to the grid). Fitted
+// (non-negative least squares) to 24 configurations x 2 one-thread runs of compare/bench
+// bench_spread on the Xeon VM of BENCHMARKS.md (N = 1e6 random, q_max 0.7, 1, 1.5, 2, tol 1e-3 /
+// 1e-6 / 1e-9, upsampling 2 and 3: grids 48^3-180^3, w 6-12): rms relative residual 17% (the
+// session-9 model without K: 23%, which missed that the 2-vector kernels of W > 8 cost twice those
+// of W <= 8, and so chose sigma 2, w 9 at N = 1e6, q_max 1, tol 1e-6 where sigma 3, w 8 spreads
+// 1.5x faster). It orders sigma 2 against 3 as measured in 10 of the 12 pairs; the two others differ
+// by less than 15%. FFT ~1.1 ns per cell and log2(cells). Only the ratio between two plans matters.
 double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& kernel) {
   const GridShape g = grid_shape(set, kernel);
   const int w = kernel.width;
@@ -803,12 +806,15 @@ double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& ke
   const double n = static_cast<double>(n_points);
   const double rows = set.dims == 3 ? double(w) * w : double(w);
   const double R = rows * group_vectors(w);
+  const double planes = set.dims == 3 ? w : 1;
+  const double K = (w + 7) / 8 * (set.dims * fitted(kernel).poly.degree + 2 * planes);
   const double G = group_cells(w);
   const double groups = cells / G * -std::expm1(-G * n / std::max(cells, 1.0));
   const BinShape bs = bin_shape(g);
   const double buffer_cells = static_cast<double>(buffer_row(w)) * (bin_cells_y + w - 1) *
                               (set.dims == 3 ? bin_cells_z + w - 1 : 1);
-  const double spread = n * 0.93 * R + groups * 1.77 * R + static_cast<double>(bs.count()) * 4.9 * buffer_cells;
+  const double spread = n * (0.43 * R + 1.07 * K) + groups * 1.50 * R +
+                        static_cast<double>(bs.count()) * 2.95 * buffer_cells;
   const double fft_cells = static_cast<double>(g.reals());
   return spread + fft_cells * 1.1 * std::log2(fft_cells);
 }
@@ -818,7 +824,8 @@ double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& ke
 // allows a narrower kernel for the same accuracy, so it wins where the grid is small next to the
 // points (N = 1e6 at q sigma <= 0.7: w = 8 on 64^3 instead of w = 9 on 48^3); sigma = 2 wins where
 // the FFT and its memory dominate. (The sigma-3 width is first bounded below by FINUFFT's rule,
-// which needs no polynomial fit, so a plan sigma 3 cannot win costs nothing to reject.)
+// which needs no polynomial fit, so a plan sigma 3 cannot win costs one cached 2-8 ms fit at
+// most: plan_cost reads the degree of the kernel polynomial.)
 EsKernel kernel_for_pass(const QVectorSet& set, std::size_t n_points, const SqOptions& o,
                          double s_bound, double* eps_k) {
   if (o.upsampling > 0) return kernel_for(o.tol, s_bound, o.upsampling, eps_k);

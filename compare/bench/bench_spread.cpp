@@ -52,9 +52,9 @@ int main(int argc, char** argv) {
       fft.push_back(rep.seconds_fft);
     }
     const double n = static_cast<double>(pts.size());
-    std::printf("N = %.0f, w = %d, sigma = %g, grid %ldx%ldx%ld, passes %d, threads %d, repeats %d\n", n,
-                rep.kernel.width, rep.kernel.upsampling, rep.grid[0], rep.grid[1], rep.grid[2],
-                rep.passes, o.threads, repeats);
+    std::printf("N = %.0f, w = %d, degree = %d, sigma = %g, grid %ldx%ldx%ld, passes %d, threads %d, repeats %d\n",
+                n, rep.kernel.width, rep.kernel_degree, rep.kernel.upsampling, rep.grid[0], rep.grid[1],
+                rep.grid[2], rep.passes, o.threads, repeats);
     std::printf("median s: sort %.4f spread %.4f fft %.4f | min s: sort %.4f spread %.4f fft %.4f\n",
                 median(sort), median(spread), median(fft), minimum(sort), minimum(spread),
                 minimum(fft));
