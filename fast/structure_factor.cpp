@@ -822,7 +822,7 @@ double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& ke
 // The kernel of a pass: at options.upsampling if set, else (0 = automatic) at 2 or 3, whichever
 // plan_cost prefers at this tol and S_b, provided its grid fits the memory limit. A larger sigma
 // allows a narrower kernel for the same accuracy, so it wins where the grid is small next to the
-// points (N = 1e6 at q sigma <= 0.7: w = 8 on 64^3 instead of w = 9 on 48^3); sigma = 2 wins where
+// points (N = 1e6 at q sigma <= 1: w = 8 on 90^3 instead of w = 9 on 60^3); sigma = 2 wins where
 // the FFT and its memory dominate. (The sigma-3 width is first bounded below by FINUFFT's rule,
 // which needs no polynomial fit, so a plan sigma 3 cannot win costs one cached 2-8 ms fit at
 // most: plan_cost reads the degree of the kernel polynomial.)
