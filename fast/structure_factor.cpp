@@ -238,12 +238,14 @@ inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, int n_
 
 // The kernels of P points of one group. A point at grid coordinate u touches the W cells from
 // start = ceil(u - W/2) per axis; its values phi(start + c - u), c = 0..W-1, come from the
-// piecewise polynomial (EsPolynomial), Horner in y = 2 (start - u + W/2) - 1 with one lane per c
+// piecewise polynomial (EsPolynomial) in y = 2 (start - u + W/2) - 1 with one lane per c
 // (lanes c >= W exactly 0: zero coefficients). The degree D is a compile-time constant (a runtime
 // degree cost 20-30% of the spreading rate): the fitted coefficients are padded with zero leading
 // terms up to D, which leaves every value bit for bit unchanged. The Dims axes of the P points are
-// Dims P independent Horner chains (D dependent FMAs of 4 cycles each) that share each
-// coefficient load; one point at a time they left the FMA units idle most of the time (a profile,
+// Dims P independent chains that share each coefficient load: Horner in y^2 over the coefficient
+// pairs (a_2j + a_2j+1 y), ~D/2 dependent FMAs of 4 cycles each instead of D (3-5% of the spreading
+// at w = 8 and 12, 8-10 alternating pairs; values change at rounding level, 5e-14 in S at tol
+// 1e-9); one point at a time the chains left the FMA units idle most of the time (a profile,
 // N = 1e6, w = 8). Outputs: the x row shifted to the point's offset in its group's window,
 // lane j of window vector v = footprint cell c = 8 v + j - offset (offset = the point's first x
 // cell - G h, 0..G-1; two two-source permutes of (0, row): an x table pre-shifted per offset cost
@@ -267,17 +269,25 @@ inline void group_point_kernels(const double* a, const double (*u)[3], long x0, 
       y[i][ax] = 2.0 * (s - u[i][ax] + 0.5 * W) - 1.0;
       if (ax == 0) offset[i] = static_cast<long>(s) - x0;
 #pragma GCC unroll 4
-      for (int lv = 0; lv < LV; ++lv) k[i][ax][lv] = *reinterpret_cast<const Vec8*>(a + D * L + 8 * lv);
+      for (int lv = 0; lv < LV; ++lv) {
+        const Vec8 top = *reinterpret_cast<const Vec8*>(a + D * L + 8 * lv);
+        k[i][ax][lv] = D % 2 ? top * y[i][ax] + *reinterpret_cast<const Vec8*>(a + (D - 1) * L + 8 * lv) : top;
+      }
     }
   }
-  for (int d = D - 1; d >= 0; --d) {
+  // (The pairs a_2j + a_2j+1 y are off the chain through k.)
+  for (int j = (D - 1) / 2 - D % 2; j >= 0; --j) {
 #pragma GCC unroll 4
     for (int lv = 0; lv < LV; ++lv) {
-      const Vec8 c = *reinterpret_cast<const Vec8*>(a + d * L + 8 * lv);
+      const Vec8 c0 = *reinterpret_cast<const Vec8*>(a + 2 * j * L + 8 * lv);
+      const Vec8 c1 = *reinterpret_cast<const Vec8*>(a + (2 * j + 1) * L + 8 * lv);
 #pragma GCC unroll 4
       for (int i = 0; i < P; ++i)
 #pragma GCC unroll 4
-        for (int ax = 0; ax < Dims; ++ax) k[i][ax][lv] = k[i][ax][lv] * y[i][ax] + c;
+        for (int ax = 0; ax < Dims; ++ax) {
+          const double y1 = y[i][ax], y2 = y1 * y1;
+          k[i][ax][lv] = k[i][ax][lv] * y2 + (c0 + c1 * y1);
+        }
     }
   }
   const Index8 lane = {0, 1, 2, 3, 4, 5, 6, 7};
