@@ -158,6 +158,9 @@ constexpr int group_vectors(int w) { return (group_cells(w) - 1 + w + 7) / 8; }
 constexpr long buffer_row(int w) {
   return (group_cells(w) * (bin_cells_x / group_cells(w) - 1) + 8 * group_vectors(w) + 7) / 8 * 8;
 }
+// Rows per plane and planes of a bin's buffer: the bin plus the kernel's reach.
+constexpr long buffer_rows(int w) { return bin_cells_y + w - 1; }
+constexpr long buffer_planes(int w, int dims) { return dims == 3 ? bin_cells_z + w - 1 : 1; }
 
 template <int W>
 struct GroupRows {
@@ -328,8 +331,7 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
   constexpr auto chunks = std::make_integer_sequence<int, GroupRows<W>::chunks>{};
   constexpr int G = GroupRows<W>::cells;
   constexpr long x_groups = bin_cells_x / G;  // per bin row
-  constexpr long lx = buffer_row(W), ly = bin_cells_y + W - 1,
-                 lz = Dims == 3 ? bin_cells_z + W - 1 : 1;
+  constexpr long lx = buffer_row(W), ly = buffer_rows(W), lz = buffer_planes(W, Dims);
   if (bs.b[0] != bin_cells_x || bs.b[1] != bin_cells_y || bs.b[2] != (Dims == 3 ? bin_cells_z : 1))
     throw NumericalError("spread_bins: bins are not the shape the spreader is compiled for");
   std::vector<double> storage(static_cast<std::size_t>(lx * ly * lz) + 8);
@@ -821,8 +823,8 @@ double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& ke
   const double G = group_cells(w);
   const double groups = cells / G * -std::expm1(-G * n / std::max(cells, 1.0));
   const BinShape bs = bin_shape(g);
-  const double buffer_cells = static_cast<double>(buffer_row(w)) * (bin_cells_y + w - 1) *
-                              (set.dims == 3 ? bin_cells_z + w - 1 : 1);
+  const double buffer_cells =
+      static_cast<double>(buffer_row(w)) * buffer_rows(w) * buffer_planes(w, set.dims);
   const double spread = n * (0.43 * R + 1.07 * K) + groups * 1.50 * R +
                         static_cast<double>(bs.count()) * 2.95 * buffer_cells;
   const double fft_cells = static_cast<double>(g.reals());
