@@ -304,9 +304,16 @@ inline void group_point_kernels(const double* a, const double (*u)[3], long x0, 
     kx[i * V + 1] = __builtin_shuffle(k[i][0][0], row_hi, from);
     double* out = zy + i * planes * L;
     if constexpr (Dims == 3) {
+      // k_z goes through memory: W broadcast loads (load ports) instead of W lane permutes on
+      // the shuffle port, which the FMAs share (the empty asm keeps GCC from forwarding the
+      // stored vector into permutes).
+      alignas(64) double kz_row[L];
+#pragma GCC unroll 4
+      for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(kz_row + 8 * lv) = k[i][2][lv];
+      asm("" : : "r"(kz_row) : "memory");
 #pragma GCC unroll 16
       for (int pa = 0; pa < W; ++pa) {
-        const double kz = k[i][2][pa / 8][pa % 8];
+        const double kz = kz_row[pa];
 #pragma GCC unroll 4
         for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + pa * L + 8 * lv) = kz * k[i][1][lv];
       }
