@@ -6,7 +6,8 @@
 //   bench_spread INPUT QMAX TOL UPSAMPLING THREADS REPEATS      (UPSAMPLING 0 = automatic)
 //
 // Prints the plan (kernel width, grid) and the median and minimum of each phase, and the spreading
-// rate N / t_spread per thread.
+// rate (N points per pass) / t_spread per thread, from the median and from the fastest repeat (the
+// VM of BENCHMARKS.md alternates between slow and fast phases; the best repeat is its fast phase).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -58,8 +59,10 @@ int main(int argc, char** argv) {
     std::printf("median s: sort %.4f spread %.4f fft %.4f | min s: sort %.4f spread %.4f fft %.4f\n",
                 median(sort), median(spread), median(fft), minimum(sort), minimum(spread),
                 minimum(fft));
-    std::printf("spreading rate (median) %.3g points/s/thread\n",
-                n / median(spread) / std::max(1, o.threads));
+    // Points spread: N per pass (a coherent input takes a second pass with a larger S bound).
+    const double spread_points = n * rep.passes / std::max(1, o.threads);
+    std::printf("spreading rate (median) %.3g points/s/thread, best of %d %.3g\n",
+                spread_points / median(spread), repeats, spread_points / minimum(spread));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_spread: %s\n", e.what());
     return 2;
