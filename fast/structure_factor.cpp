@@ -205,10 +205,11 @@ constexpr int kernel_points = 1;
 // Rows B0 .. B0 + NB - 1 (of W) of one plane of a group: rows[b LX + 8 v] is vector v of row b
 // (LX a compile-time constant: the row addresses are then immediate offsets, where a runtime row
 // length spilled the W row offsets to the stack and reloaded them for every chunk).
-// zy[p * zy_stride + b] = k_z[a] k_y[b] of batch point p for this plane, kx[p V + v] its x row.
-template <int W, long LX, int B0, int NB>
-inline void add_row_chunk(double* rows, int n_batch, const double* zy, long zy_stride,
-                          const Vec8* kx) {
+// k_z[a] k_y[b] of batch point p for this plane is zy[p zy_stride + b] for b < 8 and
+// zy_hi[p zy_stride + (b - 8) CS] for b >= 8 (the layout of zy_layout), kx[p V + v] its x row.
+template <int W, long LX, long CS, int B0, int NB>
+inline void add_row_chunk(double* rows, int n_batch, const double* zy, const double* zy_hi,
+                          long zy_stride, const Vec8* kx) {
   constexpr int V = GroupRows<W>::vectors;
   Vec8 acc[NB][V];
 #pragma GCC unroll 16
@@ -216,11 +217,12 @@ inline void add_row_chunk(double* rows, int n_batch, const double* zy, long zy_s
 #pragma GCC unroll 4
     for (int v = 0; v < V; ++v) acc[rb][v] = load_row<W>(rows + (B0 + rb) * LX + 8 * v);
   for (int p = 0; p < n_batch; ++p) {
-    const double* z = zy + p * zy_stride + B0;
+    const double* z = zy + p * zy_stride;
+    const double* z_hi = zy_hi + p * zy_stride;
     const Vec8* k = kx + p * V;
 #pragma GCC unroll 16
     for (int rb = 0; rb < NB; ++rb) {
-      const double s = z[rb];
+      const double s = B0 + rb < 8 ? z[B0 + rb] : z_hi[(B0 + rb - 8) * CS];
 #pragma GCC unroll 4
       for (int v = 0; v < V; ++v) acc[rb][v] += s * k[v];
     }
@@ -231,13 +233,29 @@ inline void add_row_chunk(double* rows, int n_batch, const double* zy, long zy_s
     for (int v = 0; v < V; ++v) store_row<W>(rows + (B0 + rb) * LX + 8 * v, acc[rb][v]);
 }
 
-template <int W, long LX, int... Chunk>
+template <int W, long LX, long CS, int... Chunk>
 inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, int n_batch,
-                      const double* zy, long zy_stride, const Vec8* kx) {
+                      const double* zy, const double* zy_hi, long zy_stride, const Vec8* kx) {
   constexpr int RB = GroupRows<W>::rows_per_chunk;
-  (add_row_chunk<W, LX, Chunk * RB, std::min(RB, W - Chunk * RB)>(rows, n_batch, zy, zy_stride, kx),
+  (add_row_chunk<W, LX, CS, Chunk * RB, std::min(RB, W - Chunk * RB)>(rows, n_batch, zy, zy_hi,
+                                                                       zy_stride, kx),
    ...);
 }
+
+// Layout of a point's z-y products (zy_layout<W, Dims>::stride doubles per point, 64-byte
+// multiples). 2D: k_y[b] at b. 3D: k_z[a] k_y[b] for b < 8 at 8 a + b (one 8-lane vector per
+// plane), and each further column b >= 8 as the vector over planes k_z[a] k_y[b] at
+// 8 W + 16 (b - 8) + a. At W = 9 a point stores 9 + 2 vectors instead of 9 x 2 whose second
+// halves held one value each (the row loop read the 9th only).
+template <int W, int Dims>
+struct zy_layout {
+  static constexpr long stride =
+      Dims == 3 ? 8 * W + (W > 8 ? 16 * (W - 8) : 0) : row_lanes(W);
+  static constexpr long plane(int a) { return Dims == 3 ? 8 * a : 0; }
+  // zy_hi of plane a (add_row_chunk), and the step CS between its columns.
+  static constexpr long plane_hi(int a) { return Dims == 3 ? 8 * W + a : 8; }
+  static constexpr long column_step = Dims == 3 ? 16 : 1;
+};
 
 // The kernels of P points of one group. A point at grid coordinate u touches the W cells from
 // start = ceil(u - W/2) per axis; its values phi(start + c - u), c = 0..W-1, come from the
@@ -252,13 +270,12 @@ inline void add_plane(std::integer_sequence<int, Chunk...>, double* rows, int n_
 // N = 1e6, w = 8). Outputs: the x row shifted to the point's offset in its group's window,
 // lane j of window vector v = footprint cell c = 8 v + j - offset (offset = the point's first x
 // cell - G h, 0..G-1; two two-source permutes of (0, row): an x table pre-shifted per offset cost
-// twice the FMAs, on unaligned loads); and the z-y products zy[a L + b] = k_z[a] k_y[b] (3D) or
-// k_y[b] (2D).
+// twice the FMAs, on unaligned loads); and the z-y products k_z[a] k_y[b] (3D) or k_y[b] (2D),
+// laid out as zy_layout says.
 typedef long long Index8 __attribute__((vector_size(64)));
 template <int W, int D, int Dims, int P>
 inline void group_point_kernels(const double* a, const double (*u)[3], long x0, Vec8* kx, double* zy) {
   constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), LV = L / 8;
-  constexpr int planes = Dims == 3 ? W : 1;
   static_assert(V == 2 && LV <= 2, "the window shift below assumes 2 window vectors, rows of <= 16 lanes");
   a = std::assume_aligned<64>(a);
   double y[P][Dims];
@@ -302,21 +319,25 @@ inline void group_point_kernels(const double* a, const double (*u)[3], long x0, 
     const Vec8 row_hi = LV == 2 ? k[i][0][LV - 1] : zero;
     kx[i * V] = __builtin_shuffle(zero, k[i][0][0], from);
     kx[i * V + 1] = __builtin_shuffle(k[i][0][0], row_hi, from);
-    double* out = zy + i * planes * L;
+    double* out = zy + i * zy_layout<W, Dims>::stride;
     if constexpr (Dims == 3) {
-      // k_z goes through memory: W broadcast loads (load ports) instead of W lane permutes on
-      // the shuffle port, which the FMAs share (the empty asm keeps GCC from forwarding the
-      // stored vector into permutes).
-      alignas(64) double kz_row[L];
+      // k_z (and k_y's lanes 8..W-1) go through memory: broadcast loads (load ports) instead of
+      // lane permutes on the shuffle port, which the FMAs share (the empty asm keeps GCC from
+      // forwarding the stored vectors into permutes).
+      alignas(64) double kz_row[L], ky_row[L];
 #pragma GCC unroll 4
       for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(kz_row + 8 * lv) = k[i][2][lv];
-      asm("" : : "r"(kz_row) : "memory");
+      if constexpr (W > 8) *reinterpret_cast<Vec8*>(ky_row + 8) = k[i][1][1];
+      asm("" : : "r"(kz_row), "r"(ky_row) : "memory");
 #pragma GCC unroll 16
-      for (int pa = 0; pa < W; ++pa) {
-        const double kz = kz_row[pa];
-#pragma GCC unroll 4
-        for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + pa * L + 8 * lv) = kz * k[i][1][lv];
-      }
+      for (int pa = 0; pa < W; ++pa)
+        *reinterpret_cast<Vec8*>(out + zy_layout<W, Dims>::plane(pa)) = kz_row[pa] * k[i][1][0];
+#pragma GCC unroll 8
+      for (int b = 8; b < W; ++b)
+#pragma GCC unroll 2
+        for (int lv = 0; lv < LV; ++lv)
+          *reinterpret_cast<Vec8*>(out + zy_layout<W, Dims>::plane_hi(8 * lv) +
+                                   zy_layout<W, Dims>::column_step * (b - 8)) = k[i][2][lv] * ky_row[b];
     } else {
 #pragma GCC unroll 4
       for (int lv = 0; lv < LV; ++lv) *reinterpret_cast<Vec8*>(out + 8 * lv) = k[i][1][lv];
@@ -334,7 +355,8 @@ template <int W, int D, int Dims>
 void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, const double* u,
                     const std::size_t* point_begin,
                     std::size_t bin_begin, std::size_t bin_end, double* grid) {
-  constexpr int V = GroupRows<W>::vectors, L = row_lanes(W), planes = Dims == 3 ? W : 1;
+  constexpr int V = GroupRows<W>::vectors, planes = Dims == 3 ? W : 1;
+  using ZS = zy_layout<W, Dims>;
   constexpr auto chunks = std::make_integer_sequence<int, GroupRows<W>::chunks>{};
   constexpr int G = GroupRows<W>::cells;
   constexpr long x_groups = bin_cells_x / G;  // per bin row
@@ -347,7 +369,7 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
   std::vector<std::uint32_t> group_begin(n_groups + 1), group_of;
   std::vector<double> grouped;  // the bin's coordinates in group order, 3 per point
   alignas(64) Vec8 kx[spread_batch * V];
-  alignas(64) double zy[spread_batch * planes * L];
+  alignas(64) double zy[spread_batch * zy_layout<W, Dims>::stride];
   const long n1p = g.n1_padded();
   const long n[3] = {g.n1, g.n2, g.n3};
   for (std::size_t bin = bin_begin; bin < bin_end; ++bin) {
@@ -410,12 +432,12 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
         int i = 0;
         for (; i + kernel_points <= n_batch; i += kernel_points)
           group_point_kernels<W, D, Dims, kernel_points>(a, batch_u + i, G * h, kx + i * V,
-                                                         zy + i * planes * L);
+                                                         zy + i * ZS::stride);
         for (; i < n_batch; ++i)
-          group_point_kernels<W, D, Dims, 1>(a, batch_u + i, G * h, kx + i * V,
-                                             zy + i * planes * L);
+          group_point_kernels<W, D, Dims, 1>(a, batch_u + i, G * h, kx + i * V, zy + i * ZS::stride);
         for (int pa = 0; pa < planes; ++pa)
-          add_plane<W, lx>(chunks, group_rows + pa * ly * lx, n_batch, zy + pa * L, planes * L, kx);
+          add_plane<W, lx, ZS::column_step>(chunks, group_rows + pa * ly * lx, n_batch,
+                                            zy + ZS::plane(pa), zy + ZS::plane_hi(pa), ZS::stride, kx);
       }
       begin = end;
     }
