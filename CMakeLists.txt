@@ -49,7 +49,8 @@ target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
 add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp fast/direct_sum.cpp fast/contacts.cpp
   fast/walls.cpp)
-target_compile_options(jampack_fast PRIVATE -fno-math-errno)  # lets sqrt vectorise; IEEE results unchanged
+target_compile_options(jampack_fast PRIVATE -fno-math-errno  # lets sqrt vectorise; IEEE results unchanged
+  -Wno-psabi)  # Vec8 (64-byte vectors) returned by internal functions: no ABI crosses a library edge
 # The spreader's rows are w doubles (w = 9 at tol 1e-6): GCC's default 256-bit preference on AVX-512
 # CPUs splits them 4+4+1; 512-bit vectors take them as 8+1 (1.3x the w = 7, 9, 12 spreading rate,
 # measured on a 2-core Xeon VM); the spot check's direct sum (fast/direct_sum.cpp) 0.25 -> 0.17 s.
