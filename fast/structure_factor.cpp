@@ -109,10 +109,14 @@ inline long wrap_index(long i, long n) {
 // (B cells per axis, x fastest); the points of one bin are spread into a private buffer that
 // covers the bin plus the kernel's reach (so every update hits L1/L2 and every row is contiguous:
 // no wrapping inside the hot loop), and the buffer is then added to the fine grid once, with
-// periodic wrapping. Bins are 16 x 8 x 8 cells in 3D (16 x 8 in 2D): the buffer holds
-// (16 + 8) x (8 + W - 1)^2 cells (43 kB at W = 9), so each grid cell is read and written ~5 times
-// by the add-back at W = 9; bins of 16 x 4 x 4 made that 13.5 times, and the add-back took a fifth
-// of the spreading at N = 1e7 on 270^3 (memory bound: the grid is far larger than the caches).
+// periodic wrapping. Bins are 16^3 cells in 3D (16^2 in 2D): the buffer holds (16 + 8) x
+// (16 + W - 1)^2 cells (110 kB at W = 9, in L2 like the 43 kB of the 16 x 8 x 8 bins before), so
+// each grid cell is read and written ~3.4 times by the add-back at W = 9 (16 x 8 x 8: 6 times,
+// 16 x 4 x 4: 13.5, when the add-back took a fifth of the spreading at N = 1e7 on 270^3: memory
+// bound, the grid is far larger than the caches). 16^3 against 16 x 8 x 8, one thread,
+// alternating pairs: spread 0.90 / 0.91 at N = 1e7 q2 (w 9), 0.98 at 1e6 q1 (w 8, sigma 3);
+// 32 x 16 x 16 0.99 at 1e7. Slabs (sort_points) are whole layers of bins: grids under 64 cells
+// along z get fewer than 4 slabs, so 2 threads share their spreading less evenly.
 struct BinShape {
   long b[3];      // cells per bin along x, y, z (b[2] = 1 in 2D), powers of two
   int log2_b[3];  // b = 2^log2_b: the per-point bin of sort_points is a shift, not a division
@@ -120,7 +124,7 @@ struct BinShape {
   std::size_t count() const { return static_cast<std::size_t>(nb[0] * nb[1] * nb[2]); }
 };
 
-constexpr long bin_cells_x = 16, bin_cells_y = 8, bin_cells_z = 8;  // (z: 3D only)
+constexpr long bin_cells_x = 16, bin_cells_y = 16, bin_cells_z = 16;  // (z: 3D only)
 
 BinShape bin_shape(const GridShape& g) {
   BinShape s{{bin_cells_x, bin_cells_y, g.dims == 3 ? bin_cells_z : 1L}, {0, 0, 0}, {1, 1, 1}};
