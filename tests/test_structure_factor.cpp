@@ -452,6 +452,45 @@ BOOST_AUTO_TEST_CASE(every_kernel_width_and_point_grouping_meets_tol_in_3d_and_2
 
 // Dense points (11-460 per fine cell at q_max 1.5: groups of tens to thousands, in several batches of
 // up to 32, kernels evaluated two at a time with an odd one left over) meet tol in 3D and 2D.
+// Slabs are cut from whole bin layers (fast/structure_factor.cpp, sort_points). A grid whose
+// length along the slab axis leaves a partial last layer of fewer than w - 1 cells (50 = 3 x 16
+// + 2, 54 = 3 x 16 + 6) once made that layer a slab of its own: slab K - 2 then wrote through it,
+// periodically, into slab 0 of the same parity while another thread spread slab 0 (lost updates,
+// errors of up to 15 tol). Two threads must give the one-thread bits, run after run, and meet tol.
+BOOST_AUTO_TEST_CASE(a_partial_last_bin_layer_spreads_without_races) {
+  fast::SqOptions o;
+  o.tol = 1e-6;
+  o.upsampling = 2;
+  bool found = false;
+  for (double lz = 10.0; lz <= 16.0 && !found; lz += 0.125) {
+    const Box box = Box::from_lammps(0, 9, 0, 8, 0, lz, 1.5, -1.0, 2.0);
+    const Snapshot snap = compare::random_configuration(6000, box, 41);
+    const FractionalPoints pts = fractional_points(box, snap.particles);
+    const QVectorSet set = half_space_vectors(box, 6.0);
+    o.threads = 1;
+    fast::SqReport rep;
+    const std::vector<double> S1 = fast::structure_factor(pts, set, o, &rep);
+    const long n3 = rep.grid[2], partial = n3 % 16;
+    if (n3 / 16 < 3 || partial == 0 || partial >= rep.kernel.width - 1) continue;
+    found = true;
+    BOOST_TEST_CONTEXT("grid " << rep.grid[0] << "x" << rep.grid[1] << "x" << n3 << " w "
+                               << rep.kernel.width) {
+      o.threads = 2;
+      for (int run = 0; run < 4; ++run) {
+        const std::vector<double> S2 = fast::structure_factor(pts, set, o);
+        std::size_t differing = 0;
+        for (std::size_t i = 0; i < S1.size(); ++i) differing += S1[i] != S2[i];
+        BOOST_TEST(differing == 0u);
+      }
+      const std::vector<double> S_ref = reference::structure_factor(pts, set);
+      double worst = 0;
+      for (std::size_t i = 0; i < S1.size(); ++i) worst = std::max(worst, std::abs(S1[i] - S_ref[i]));
+      BOOST_TEST(worst <= o.tol);
+    }
+  }
+  BOOST_TEST(found);  // the scan reaches a grid of 50 or 54 cells along z
+}
+
 BOOST_AUTO_TEST_CASE(dense_groups_spread_in_batches_meet_tol) {
   const Box box = Box::from_lammps(0, 7, 0, 8, 0, 9, 2.5, -3.0, 4.0);
   const Snapshot snap = compare::random_configuration(150001, box, 29);
