@@ -541,24 +541,25 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   // Slabs along the outer axis made of whole bin layers, each >= w cells thick, an even number of
   // them (parity colouring needs slab K-1 and slab 0 to differ in parity); one slab if the grid is
   // too thin. A bin's points reach at most w - 1 cells past its layer, so slabs k and k + 2 never
-  // write the same cell. The slabs are cut from the complete layers only; a last, partial layer
-  // (the grid's length is not a multiple of the bin's) joins the last slab. (Counted as a layer of
-  // its own it could make the last slab thinner than w - 1, and slab K - 2 then reached through
-  // it, periodically, into slab 0 of the same parity: a race, seen with 16-cell layers as
+  // write the same cell, provided every slab is at least w - 1 cells thick: a last, partial layer
+  // (the grid's length is not a multiple of the bin's) thinner than that joins the layer before
+  // it. (Counted as a layer of its own it could be a slab by itself, and slab K - 2 then reached
+  // through it, periodically, into slab 0 of the same parity: a race, seen with 16-cell layers as
   // nondeterministic errors of up to 15 tol in test_compare_sq.)
   const long layers = bs.nb[outer_axis], layer_cells = bs.b[outer_axis];
-  const long full_layers = g.outer() / layer_cells;
+  const long last_layer_cells = g.outer() - (layers - 1) * layer_cells;
+  const long slab_layers = last_layer_cells >= w - 1 ? layers : layers - 1;
   const long layers_per_slab = (w + layer_cells - 1) / layer_cells;
   // K a multiple of 4 where the grid allows (each parity then splits into whole rounds for 1, 2
   // or 4 threads: 10 slabs on 2 threads took 3 rounds of 5 slabs per parity, 8 slabs take 2 of
   // fewer, thicker ones, ~17% faster at N = 1e6 on 90^3). K must not depend on the thread count:
   // the slab boundaries fix the order in which cells receive contributions.
-  const long K_max = full_layers / layers_per_slab;
+  const long K_max = slab_layers / layers_per_slab;
   const long K = K_max >= 4 ? K_max - K_max % 4 : K_max >= 2 ? 2 : 1;
   const std::size_t bins_per_layer = bs.count() / static_cast<std::size_t>(layers);
   sp.slab_begin.resize(K + 1);
   for (long k = 0; k < K; ++k)
-    sp.slab_begin[k] = static_cast<std::size_t>(k * full_layers / K) * bins_per_layer;
+    sp.slab_begin[k] = static_cast<std::size_t>(k * slab_layers / K) * bins_per_layer;
   sp.slab_begin[K] = static_cast<std::size_t>(layers) * bins_per_layer;
   const std::size_t n_keys = bs.count();
   if (n_keys >= std::numeric_limits<std::uint32_t>::max())
