@@ -373,7 +373,7 @@ void spread_bins_of(const GridShape& g, const BinShape& bs, const double* a, con
   std::vector<std::uint32_t> group_begin(n_groups + 1), group_of;
   std::vector<double> grouped;  // the bin's coordinates in group order, 3 per point
   alignas(64) Vec8 kx[spread_batch * V];
-  alignas(64) double zy[spread_batch * zy_layout<W, Dims>::stride];
+  alignas(64) double zy[spread_batch * ZS::stride];
   const long n1p = g.n1_padded();
   const long n[3] = {g.n1, g.n2, g.n3};
   for (std::size_t bin = bin_begin; bin < bin_end; ++bin) {
@@ -538,7 +538,8 @@ SortedPoints sort_points(const FractionalPoints& pts, int fold, const GridShape&
   sp.bins = bin_shape(g);
   const BinShape& bs = sp.bins;
   const int outer_axis = d - 1;
-  // Slabs along the outer axis made of whole bin layers, each >= w cells thick, an even number of
+  // Slabs along the outer axis made of whole bin layers, layers_per_slab or more each (>= w cells
+  // of complete layers, or w - 1 with the partial last layer below), an even number of
   // them (parity colouring needs slab K-1 and slab 0 to differ in parity); one slab if the grid is
   // too thin. A bin's points reach at most w - 1 cells past its layer, so slabs k and k + 2 never
   // write the same cell, provided every slab is at least w - 1 cells thick: a last, partial layer

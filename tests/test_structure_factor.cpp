@@ -450,13 +450,12 @@ BOOST_AUTO_TEST_CASE(every_kernel_width_and_point_grouping_meets_tol_in_3d_and_2
   }
 }
 
-// Dense points (11-460 per fine cell at q_max 1.5: groups of tens to thousands, in several batches of
-// up to 32, kernels evaluated two at a time with an odd one left over) meet tol in 3D and 2D.
 // Slabs are cut from whole bin layers (fast/structure_factor.cpp, sort_points). A grid whose
 // length along the slab axis leaves a partial last layer of fewer than w - 1 cells (50 = 3 x 16
 // + 2, 54 = 3 x 16 + 6) once made that layer a slab of its own: slab K - 2 then wrote through it,
 // periodically, into slab 0 of the same parity while another thread spread slab 0 (lost updates,
 // errors of up to 15 tol). Two threads must give the one-thread bits, run after run, and meet tol.
+// (16 is the spreader's bin layer, bin_cells_z, internal to fast/structure_factor.cpp.)
 BOOST_AUTO_TEST_CASE(a_partial_last_bin_layer_spreads_without_races) {
   fast::SqOptions o;
   o.tol = 1e-6;
@@ -491,6 +490,8 @@ BOOST_AUTO_TEST_CASE(a_partial_last_bin_layer_spreads_without_races) {
   BOOST_TEST(found);  // the scan reaches a grid of 50 or 54 cells along z
 }
 
+// Dense points (11-460 per fine cell at q_max 1.5: groups of tens to thousands, in several batches of
+// up to 32, kernels evaluated two at a time with an odd one left over) meet tol in 3D and 2D.
 BOOST_AUTO_TEST_CASE(dense_groups_spread_in_batches_meet_tol) {
   const Box box = Box::from_lammps(0, 7, 0, 8, 0, 9, 2.5, -3.0, 4.0);
   const Snapshot snap = compare::random_configuration(150001, box, 29);
