@@ -5,9 +5,10 @@
 //
 //   bench_spread INPUT QMAX TOL UPSAMPLING THREADS REPEATS      (UPSAMPLING 0 = automatic)
 //
-// Prints the plan (kernel width, grid) and the median and minimum of each phase, and the spreading
+// Prints the plan (kernel width, grid) and the median and minimum of each phase, the spreading
 // rate (N points per pass) / t_spread per thread, from the median and from the fastest repeat (the
-// VM of BENCHMARKS.md alternates between slow and fast phases; the best repeat is its fast phase).
+// VM of BENCHMARKS.md alternates between slow and fast phases; the best repeat is its fast phase),
+// and the median sort + spread rate, the quantity FINUFFT's spreader benchmark reports.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -44,13 +45,14 @@ int main(int argc, char** argv) {
     const int repeats = std::max(1, std::atoi(argv[6]));
     const FractionalPoints pts = fractional_points(s.box, s.particles);
     const QVectorSet set = half_space_vectors(s.box, q_max);
-    std::vector<double> sort, spread, fft;
+    std::vector<double> sort, spread, fft, sort_spread;
     fast::SqReport rep;
     for (int r = 0; r < repeats; ++r) {
       fast::structure_factor(pts, set, o, &rep);
       sort.push_back(rep.seconds_sort);
       spread.push_back(rep.seconds_spread);
       fft.push_back(rep.seconds_fft);
+      sort_spread.push_back(rep.seconds_sort + rep.seconds_spread);
     }
     const double n = static_cast<double>(pts.size());
     std::printf("N = %.0f, w = %d, degree = %d, sigma = %g, grid %ldx%ldx%ld, passes %d, threads %d, repeats %d\n",
@@ -63,6 +65,11 @@ int main(int argc, char** argv) {
     const double spread_points = n * rep.passes / std::max(1, o.threads);
     std::printf("spreading rate (median) %.3g points/s/thread, best of %d %.3g\n",
                 spread_points / median(spread), repeats, spread_points / minimum(spread));
+    // Sort + spread is what FINUFFT's perftest/spreadtestnd reports ("setpts + exec", spreading
+    // only): the figure to set beside its published rates (BENCHMARKS.md, session 12).
+    const double all_points = n * rep.passes;
+    std::printf("sort + spread rate (median) %.3g points/s in all, %.3g points/s/thread\n",
+                all_points / median(sort_spread), all_points / median(sort_spread) / std::max(1, o.threads));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_spread: %s\n", e.what());
     return 2;
