@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
       sort_spread.push_back(rep.seconds_sort + rep.seconds_spread);
     }
     const double n = static_cast<double>(pts.size());
+    const int threads = std::max(1, o.threads);
     std::printf("N = %.0f, w = %d, degree = %d, sigma = %g, grid %ldx%ldx%ld, passes %d, threads %d, repeats %d\n",
                 n, rep.kernel.width, rep.kernel_degree, rep.kernel.upsampling, rep.grid[0], rep.grid[1],
                 rep.grid[2], rep.passes, o.threads, repeats);
@@ -62,14 +63,14 @@ int main(int argc, char** argv) {
                 median(sort), median(spread), median(fft), minimum(sort), minimum(spread),
                 minimum(fft));
     // Points spread: N per pass (a coherent input takes a second pass with a larger S bound).
-    const double spread_points = n * rep.passes / std::max(1, o.threads);
+    const double all_points = n * rep.passes, spread_points = all_points / threads;
     std::printf("spreading rate (median) %.3g points/s/thread, best of %d %.3g\n",
                 spread_points / median(spread), repeats, spread_points / minimum(spread));
     // Sort + spread is what FINUFFT's perftest/spreadtestnd reports ("setpts + exec", spreading
     // only): the figure to set beside its published rates (BENCHMARKS.md, session 12).
-    const double all_points = n * rep.passes;
+    const double sort_spread_rate = all_points / median(sort_spread);
     std::printf("sort + spread rate (median) %.3g points/s in all, %.3g points/s/thread\n",
-                all_points / median(sort_spread), all_points / median(sort_spread) / std::max(1, o.threads));
+                sort_spread_rate, sort_spread_rate / threads);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_spread: %s\n", e.what());
     return 2;
