@@ -33,7 +33,7 @@ add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
   core/memory.cpp core/contact_params.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
-  core/io/h5md.cpp core/io/snapshot_io.cpp)
+  core/io/h5md.cpp core/io/snapshot_io.cpp core/io/output_files.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES}
@@ -108,6 +108,7 @@ function(jampack_test name)
 endfunction()
 jampack_test(test_box unit)
 jampack_test(test_io unit)
+jampack_test(test_xyz unit)
 jampack_test(test_structure_factor unit)
 jampack_test(test_compare_sq compare)
 jampack_test(test_compare_contacts compare)
@@ -117,8 +118,11 @@ jampack_test(test_contacts_reference unit)
 jampack_test(test_contact_stability unit)
 jampack_test(test_walls unit)
 jampack_test(test_lammps_oracle oracle)
+jampack_test(test_hardening unit)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
+add_dependencies(test_hardening jampack)
+add_dependencies(test_xyz jampack)
 
 # ---- benchmarks (not tests: they time, they do not assert) ----
 add_executable(make_sq_input compare/bench/make_sq_input.cpp)

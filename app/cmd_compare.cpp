@@ -2,9 +2,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <sstream>
 
+#include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
@@ -15,6 +18,7 @@
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 
 namespace jampack::app {
@@ -39,7 +43,7 @@ std::vector<std::size_t> parse_sizes(const std::string& s) {
       if (!(v >= 1)) throw std::invalid_argument("");
       out.push_back(static_cast<std::size_t>(std::llround(v)));
     } catch (const std::logic_error&) {
-      throw InputError(fmt::format("--sizes '{}': expected comma-separated particle counts", s));
+      throw UsageError(fmt::format("--sizes '{}': expected comma-separated particle counts", s));
     }
   }
   return out;
@@ -75,6 +79,8 @@ void run_gate(const CompareSqArgs& a) {
 }
 
 void run_sweep(const CompareSqArgs& a) {
+  io::check_output_location(a.sweep, "--sweep");
+  if (!a.plot.empty()) io::check_output_location(a.plot, "--plot");
   compare::SweepOptions o;
   o.sizes = parse_sizes(a.sizes);
   if (a.q_max > 0) o.q_max = a.q_max;
@@ -100,7 +106,7 @@ void run_sweep(const CompareSqArgs& a) {
     const std::string cmd = fmt::format("/usr/bin/python3 '{}/plot_error_vs_time.py' '{}' -o '{}'",
                                         JAMPACK_TOOLS_DIR, a.sweep, a.plot);
     if (std::system(cmd.c_str()) != 0)
-      throw InputError(fmt::format("--plot {}: plotting failed (command: {})", a.plot, cmd));
+      throw OutputError(fmt::format("--plot {}: plotting failed (command: {})", a.plot, cmd));
   }
 }
 
@@ -114,6 +120,7 @@ struct CompareContactsArgs {
 // flow for `steps` steps, and a 10^4-step damped relaxation with all friction slots; or, with
 // --case, the library check on a sample of that scene.
 void run_dt_sweep(const CompareContactsArgs& a) {
+  io::check_output_location(a.dt_sweep, "--dt-sweep");
   const InteractionParams law = a.case_file.empty() ? compare::standard_laws().back().law
                                                     : read_scene(a.case_file).interaction;
   const std::vector<double> factors{10, 20, 40, 80, 160};
@@ -160,8 +167,7 @@ void run_contacts_gate(const CompareContactsArgs& a) {
       const Snapshot s = compare::dense_random_spheres(spec);
       const auto mass = sphere_masses(s.particles, spec.density);
       const auto c = compare::compare_contact_forces(s, mass, named.law, a.threads);
-      const bool ok = c.same_contact_set && c.force_error <= 1e-12 && c.torque_error <= 1e-12 &&
-                      c.virial_error <= 1e-12;
+      const bool ok = compare::ContactTolerances{}.passed(c);
       fmt::print("  {:<38} {:<38} contacts {:>4} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  ref "
                  "{:.2e} s fast {:.2e} s  {}\n",
                  named.name, compare::gate_config_name(k), c.contacts_reference,
@@ -175,8 +181,7 @@ void run_contacts_gate(const CompareContactsArgs& a) {
     const Snapshot s = compare::dense_random_spheres(spec);
     const auto mass = sphere_masses(s.particles, spec.density);
     const auto c = compare::compare_contact_forces(s, mass, compare::wall_scene(named.law, s, true), a.threads);
-    const bool ok = c.same_contact_set && c.wall_contacts_reference > 0 && c.force_error <= 1e-12 &&
-                    c.torque_error <= 1e-12 && c.virial_error <= 1e-12;
+    const bool ok = compare::ContactTolerances{}.passed(c, true);
     fmt::print("  {:<38} contacts {:>4} wall contacts {:>3} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  {}\n",
                named.name, c.contacts_reference, c.wall_contacts_reference,
                c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
@@ -190,8 +195,7 @@ void run_contacts_gate(const CompareContactsArgs& a) {
     const auto mass = sphere_masses(s.particles, spec.density);
     const sim::SceneLaw scene = walls ? compare::wall_scene(law, s, true) : sim::SceneLaw(law);
     const auto t = compare::compare_trajectories(s, mass, scene, 0.02, steps, 0.1, a.threads, 0);
-    const bool ok = t.same_contact_sets && t.position_error <= 1e-9 && t.velocity_error <= 1e-9 &&
-                    t.omega_error <= 1e-9 && t.history_error <= 1e-9;
+    const bool ok = compare::ContactTolerances{}.passed(t);
     fmt::print("  {:<58} {:>6} steps {:>4} list builds |dx| {:8.2g} |dv| {:8.2g} |dw| {:8.2g} "
                "|dxi| {:8.2g}  ref {:.2f} s fast {:.2f} s  {}\n",
                what, steps, t.list_builds, t.position_error, t.velocity_error, t.omega_error,
@@ -223,18 +227,23 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
       "writes error against run time for tol = 1e-2..1e-12 at the --sizes given.");
   sq->add_option("input", args->input, "compare on this file instead of the standard cases")
       ->check(CLI::ExistingFile);
-  sq->add_option("--frame", args->frame, "frame of INPUT");
-  sq->add_option("--tol", args->tols, "tolerances to check")->default_str("1e-3 1e-6 1e-9");
-  sq->add_option("--qmax", args->q_max, "largest |q| for INPUT or the sweep");
+  sq->add_option("--frame", args->frame, "frame of INPUT")
+      ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
+  sq->add_option("--tol", args->tols, "tolerances to check")
+      ->default_str("1e-3 1e-6 1e-9")
+      ->check(positive_number);
+  sq->add_option("--qmax", args->q_max, "largest |q| for INPUT or the sweep")->check(positive_number);
   sq->add_option("--upsampling", args->upsampling,
                  "fine grid / modes for the gate: 0 = automatic (as jampack sq), or e.g. 2, 3, 1.25")
       ->default_val(0.0);
   sq->add_option("--subset", args->subset,
-                 "compare on this many vectors only (largest S + fixed-seed random)");
+                 "compare on this many vectors only (largest S + fixed-seed random)")
+      ->check(integer_in(1, std::numeric_limits<std::int32_t>::max()));
   sq->add_option("--sweep", args->sweep, "write the error-vs-run-time table (CSV) here");
   sq->add_option("--sizes", args->sizes, "sweep sizes, comma separated")->default_val("1e4,1e5,1e6");
   sq->add_option("--repeats", args->repeats, "sweep: fast timing is the median of this many runs")
-      ->default_val(3);
+      ->default_val(3)
+      ->check(integer_in(1, 1000));
   sq->add_option("--plot", args->plot, "sweep: plot error against run time (PNG)");
   sq->callback([args] {
     if (args->sweep.empty())
@@ -254,8 +263,11 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
   contacts->add_option("--case", cargs->case_file, "check this scene only")->check(CLI::ExistingFile);
   contacts->add_option("--dt-sweep", cargs->dt_sweep,
                        "write time-step error against run time (CSV) here instead of the gate");
-  contacts->add_option("--steps", cargs->steps, "steps of the hot-flow trajectories")->default_val(1000);
-  contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (0: all)")->default_val(0);
+  contacts->add_option("--steps", cargs->steps, "steps of the hot-flow trajectories")
+      ->default_val(1000)
+      ->check(integer_in(1, 1'000'000'000));
+  contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (default: all)")
+      ->check(integer_in(1, max_threads));
   contacts->callback([cargs] { run_contacts_gate(*cargs); });
 }
 

@@ -1,9 +1,12 @@
 // jampack convert: one frame from one file format to another.
 #include <cstdio>
 #include <fmt/format.h>
+#include <limits>
 #include <memory>
 
+#include "app/cli_checks.hpp"
 #include "app/commands.hpp"
+#include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 
 namespace jampack::app {
@@ -17,6 +20,7 @@ struct ConvertArgs {
 void run_convert(const ConvertArgs& a, Provenance provenance) {
   const io::Format from = a.from.empty() ? io::format_from_path(a.input) : io::parse_format(a.from);
   const io::Format to = a.to.empty() ? io::format_from_path(a.output) : io::parse_format(a.to);
+  io::check_output_location(a.output, "OUT");
   io::ReadOptions options;
   options.frame = a.frame;
   const Snapshot snapshot = io::read_snapshot(a.input, from, options);
@@ -40,7 +44,12 @@ void add_convert_command(CLI::App& app, const Provenance& provenance) {
       "  data  LAMMPS data file, atom_style sphere (.data): Atoms and Velocities sections.\n"
       "  h5md  H5MD 1.1 / HDF5 (.h5, .h5md): position, velocity, image, id, species, and\n"
       "        jampack's radius, density, omega and box/offset (the box origin).\n"
-      "  xyz   extended XYZ, ASE/OVITO style (.xyz, .extxyz): Lattice, Origin, Properties.\n"
+      "  xyz   extended XYZ as ASE and OVITO write it (.xyz, .extxyz): Lattice, Origin, pbc and\n"
+      "        Properties species pos radius id type velo omega image density; writes species X\n"
+      "        (ASE's dummy element) and the LAMMPS type in type. Reads the type column, else\n"
+      "        species symbols as types 1, 2, ... in order of appearance (integers as types);\n"
+      "        ASE's momenta and masses; a right-handed cell in any orientation, rotated into\n"
+      "        LAMMPS form with the positions, velocities and angular velocities.\n"
       "Text formats may be gzip-compressed (a further .gz), when read and when written.\n"
       "Doubles are written so that they read back bit for bit. The box is triclinic as in LAMMPS\n"
       "(a along x, b in the x-y plane). A dump states no density, a data file no boundary\n"
@@ -55,7 +64,8 @@ void add_convert_command(CLI::App& app, const Provenance& provenance) {
                       "output format: dump, data, h5md, xyz (default: from OUT's extension)");
   convert
       ->add_option("--frame", args->frame, "frame to read (0-based; negative counts from the end)")
-      ->default_str("-1 (last)");
+      ->default_str("-1 (last)")
+      ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
   convert->callback([args, provenance] { run_convert(*args, provenance); });
 }
 

@@ -1,13 +1,16 @@
 // jampack forces: the per-particle contact force and torque of one configuration (audit tool).
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <memory>
 #include <numbers>
 
+#include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/output.hpp"
 #include "core/contact_params.hpp"
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "app/dem_state.hpp"
 
@@ -23,6 +26,7 @@ struct ForcesArgs {
 };
 
 void run_forces(const ForcesArgs& a, Provenance prov) {
+  io::check_output_location(a.output, "-o");
   DemState d = load_dem_state(a.input, a.frame, a.case_file);
   prov.set_input(a.input);
   const Snapshot& s = d.snapshot;
@@ -34,6 +38,7 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   engine->set_per_particle_virial(a.stress);
   ContactForces f;
   engine->compute(s.box, s.particles, d.mass, d.scene.dt, false, f);
+  check_forces_finite(s, f, a.input);
   const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
@@ -98,10 +103,14 @@ void add_forces_command(CLI::App& app, const Provenance& provenance) {
   c->add_option("-o,--output", args->output, "CSV output")->required();
   c->add_option("--kernel", args->kernel,
                 "reference (all pairs, O(N^2): the audit default) or fast (cell + Verlet list)")
-      ->default_val("reference");
-  c->add_option("--skin", args->skin, "fast kernel: neighbour-list skin (length; default 0.1 diameter)");
-  c->add_option("--threads", args->threads, "fast kernel: OpenMP threads (0: all)")->default_val(0);
-  c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)");
+      ->default_val("reference")
+      ->check(CLI::IsMember({"reference", "fast"}));
+  c->add_option("--skin", args->skin, "fast kernel: neighbour-list skin (length; default 0.1 diameter)")
+      ->check(positive_number);
+  c->add_option("--threads", args->threads, "fast kernel: OpenMP threads (default: all)")
+      ->check(integer_in(1, max_threads));
+  c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)")
+      ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
   c->add_flag("--stress", args->stress,
               "add the contact number z and the per-particle pair virial W_i = 1/2 sum_j r_ij F_ij^T\n"
               "(columns wxx..wzz, force x length; sum over particles = the virial in the # lines;\n"

@@ -5,13 +5,17 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <memory>
 #include <omp.h>
 
+#include "app/cli_checks.hpp"
 #include "app/commands.hpp"
+#include "app/exit_codes.hpp"
 #include "app/dem_state.hpp"
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "sim/spatial_sort.hpp"
 #include "sim/verlet.hpp"
@@ -62,10 +66,21 @@ void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap
 }
 
 void run_nve(const NveArgs& a, Provenance prov) {
-  if (a.steps < 0) throw InputError(fmt::format("--steps {}: expected a count >= 0", a.steps));
-  if (!(a.max_overlap > 0)) throw InputError("--max-overlap: expected a positive fraction of the radius");
   const io::Format out_format = io::format_from_path(a.output);
+  io::check_output_location(a.output, "-o");
   DemState d = load_dem_state(a.input, a.frame, a.case_file);
+  // Springs (tangential history, rolling and twisting springs) survive only in H5MD: a scene that
+  // has them is refused a text output before the run, not after it.
+  const auto stateful = [](const InteractionParams& law) {
+    const Features f = features_of(law);
+    return f.tangential_history || f.rolling || f.twisting;
+  };
+  if (out_format != io::Format::h5md &&
+      (stateful(d.scene.interaction) || (d.scene.walls.any() && stateful(d.scene.walls.law))))
+    throw UsageError(fmt::format(
+        "-o {}: the scene of {} has contact springs, which only H5MD (.h5) keeps; use an .h5 "
+        "output (jampack convert can make any other format from it)",
+        a.output, a.case_file));
   prov.set_input(a.input);
   Snapshot& s = d.snapshot;
   Particles& p = s.particles;
@@ -109,6 +124,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   // an uninterrupted one bit for bit.
   const bool have_forces = restart && p.force.size() == 3 * n;
   if (!have_forces) forces(p, false);
+  check_forces_finite(s, f, a.input);
   // A scene without torques (frictionless pairs and walls) leaves the spins as they are.
   const sim::Rotation rotation = sim::SceneLaw(d.scene).has_torque() ? sim::Rotation::on : sim::Rotation::off;
   const auto t0 = std::chrono::steady_clock::now();
@@ -127,9 +143,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   engine.reset();
   s.list_skin = s.list_reference_position.empty() ? 0.0 : skin;
   if ((!s.contact_history.empty() || !s.wall_history.empty()) && out_format != io::Format::h5md)
-    throw InputError(fmt::format(
-        "{}: only H5MD (.h5) keeps the {} contact springs of the final state; use an .h5 output",
-        a.output, s.contact_history.size() + s.wall_history.size()));
+    throw std::logic_error(fmt::format("{}: springs of a scene without springs", a.output));
   const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
@@ -164,16 +178,23 @@ void add_nve_command(CLI::App& app, const Provenance& provenance) {
   c->add_option("--case", args->case_file, "scene file (TOML) with [interaction], [particles], [run]; optional [walls], [gravity]")
       ->required()
       ->check(CLI::ExistingFile);
-  c->add_option("--steps", args->steps, "number of steps")->required();
+  c->add_option("--steps", args->steps, "number of steps")
+      ->required()
+      ->check(integer_in(0, 1'000'000'000'000'000));
   c->add_option("-o,--output", args->output, "final state (.h5 keeps the springs)")->required();
   c->add_option("--kernel", args->kernel, "fast (cell + Verlet list) or reference (all pairs)")
-      ->default_val("fast");
-  c->add_option("--threads", args->threads, "OpenMP threads (0: all)")->default_val(0);
-  c->add_option("--skin", args->skin, "neighbour-list skin (length; default 0.1 diameter)");
+      ->default_val("fast")
+      ->check(CLI::IsMember({"fast", "reference"}));
+  c->add_option("--threads", args->threads, "OpenMP threads (default: all)")
+      ->check(integer_in(1, max_threads));
+  c->add_option("--skin", args->skin, "neighbour-list skin (length; default 0.1 diameter)")
+      ->check(positive_number);
   c->add_option("--max-overlap", args->max_overlap,
                 "stop if an overlap exceeds this fraction of the smaller radius")
-      ->default_val(0.5);
-  c->add_option("--frame", args->frame, "frame index of INPUT (0-based; negative from the end)");
+      ->default_val(0.5)
+      ->check(positive_number);
+  c->add_option("--frame", args->frame, "frame index of INPUT (0-based; negative from the end)")
+      ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
   c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
   c->callback([args, provenance] { run_nve(*args, provenance); });
 }

@@ -8,15 +8,19 @@
 #include <cstdio>
 #include <fmt/format.h>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <numbers>
 
+#include "app/cli_checks.hpp"
 #include "app/commands.hpp"
+#include "app/exit_codes.hpp"
 #include "app/output.hpp"
 #include "compare/sq_checked.hpp"
 #include "compare/sq_compare.hpp"
 #include "core/binning.hpp"
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "fast/structure_factor.hpp"
 #include "reference/structure_factor.hpp"
@@ -44,7 +48,7 @@ void progress(const std::string& msg) {
 std::pair<double, double> parse_slab(const std::string& s) {
   const auto colon = s.find(':');
   if (colon == std::string::npos)
-    throw InputError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
+    throw UsageError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
   try {
     std::size_t p1, p2;
     const double z0 = std::stod(s.substr(0, colon), &p1);
@@ -54,7 +58,7 @@ std::pair<double, double> parse_slab(const std::string& s) {
       throw std::invalid_argument("");
     return {z0, z1};
   } catch (const std::logic_error&) {
-    throw InputError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
+    throw UsageError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
   }
 }
 
@@ -67,20 +71,26 @@ double parse_upsampling(const std::string& s) {
     if (used != s.size() || !(v > 1) || !std::isfinite(v)) throw std::invalid_argument("");
     return v;
   } catch (const std::logic_error&) {
-    throw InputError(fmt::format("--upsampling '{}': expected auto or a number > 1 (e.g. 2, 1.25)", s));
+    throw UsageError(fmt::format("--upsampling '{}': expected auto or a number > 1 (e.g. 2, 1.25)", s));
   }
 }
 
 void run_sq(const SqArgs& a, Provenance prov) {
+  // Everything the command line can get wrong is refused before any work (values out of range
+  // are refused by the option validators).
   const double upsampling = parse_upsampling(a.upsampling);
   if (a.method != "fast" && a.method != "reference")
-    throw InputError(fmt::format("--method '{}': expected 'fast' or 'reference'", a.method));
+    throw UsageError(fmt::format("--method '{}': expected 'fast' or 'reference'", a.method));
   if (!a.slab.empty() && !a.two_d)
-    throw InputError("--slab selects the particles of a bed for the 2D (q_z = 0) S(q); add --2d");
-  if (a.fold < 1) throw InputError(fmt::format("--fold {}: expected an integer >= 1", a.fold));
-  if (!(a.tol > 0)) throw InputError(fmt::format("--tol {}: expected a positive number", a.tol));
-  if (a.dq < 0) throw InputError(fmt::format("--dq {}: expected a positive number", a.dq));
-  if (a.q_max < 0) throw InputError(fmt::format("--qmax {}: expected a positive number", a.q_max));
+    throw UsageError("--slab selects the particles of a bed for the 2D (q_z = 0) S(q); add --2d");
+  double z0 = 0, z1 = 0;
+  if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
+  io::check_output_location(a.output, "-o");
+  if (!a.per_vector.empty()) io::check_output_location(a.per_vector, "--per-vector");
+  if (!a.plot.empty()) io::check_output_location(a.plot, "--plot");
+  if (a.per_vector == a.output || a.plot == a.output || (!a.plot.empty() && a.plot == a.per_vector))
+    throw UsageError(fmt::format("-o, --per-vector and --plot must be different files, found '{}' twice",
+                                 a.per_vector == a.output ? a.output : a.plot));
   const auto t_start = Clock::now();
 
   auto t0 = Clock::now();
@@ -94,8 +104,6 @@ void run_sq(const SqArgs& a, Provenance prov) {
   const double t_read = since(t0);
 
   const int dims = a.two_d ? 2 : 3;
-  double z0 = 0, z1 = 0;
-  if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
   const FractionalPoints pts = fractional_points(snap.box, snap.particles, dims, z0, z1);
   snap.particles = Particles{};  // only the fractional copy is used from here (N = 1e7: -0.3 GB peak)
   if (pts.size() == 0)
@@ -108,6 +116,13 @@ void run_sq(const SqArgs& a, Provenance prov) {
   const QVectorSet high =
       a.fold > 1 ? half_space_vectors(snap.box, q_max, dims, a.fold) : QVectorSet{};
   const QVectorSet set = a.fold > 1 ? concatenate(low, high) : low;
+  if (set.size() == 0)
+    throw UsageError(fmt::format(
+        "no wavevector of {}'s reciprocal lattice has 0 < |q| <= {:.6g}{}; the shortest reciprocal basis vector has |q| = "
+        "{:.6g} (raise --qmax{})",
+        a.input, q_max / a.fold, a.fold > 1 ? fmt::format(" (--qmax / --fold), nor a multiple of {} below --qmax", a.fold) : "",
+        reciprocal_basis(snap.box, dims).colwise().norm().head(dims).minCoeff(),
+        a.fold > 1 ? " or lower --fold" : ""));
   const double dq = a.dq > 0 ? a.dq : default_bin_width(snap.box, dims);
 
   prov.extra.push_back(fmt::format("structure factor: {}D, N = {}{}, q_max = {:.17g}, dq = {:.17g}, "
@@ -185,9 +200,25 @@ void run_sq(const SqArgs& a, Provenance prov) {
 
   t0 = Clock::now();
   const std::vector<SqBin> bins = bin_by_q(set, S, dq);
-  write_binned_sq(a.output, bins, prov);
-  if (!a.per_vector.empty()) write_per_vector_sq(a.per_vector, set, S, prov);
-  if (!a.plot.empty()) plot_sq(a.output, a.plot);
+  for (const double v : S)
+    if (!std::isfinite(v))
+      throw NumericalError("S(q) has a non-finite value; nothing written (please report the input)");
+  // Every output is written to its temporary and renamed into place only when all are complete:
+  // a failed plot leaves no CSV behind, and existing files are kept.
+  io::TemporaryOutput csv(a.output);
+  write_text_file(csv.temporary(), a.output, binned_sq_csv(bins, prov));
+  std::unique_ptr<io::TemporaryOutput> per_vector, png;
+  if (!a.per_vector.empty()) {
+    per_vector = std::make_unique<io::TemporaryOutput>(a.per_vector);
+    write_text_file(per_vector->temporary(), a.per_vector, per_vector_sq_csv(set, S, prov));
+  }
+  if (!a.plot.empty()) {
+    png = std::make_unique<io::TemporaryOutput>(a.plot);
+    plot_sq(csv.temporary(), png->temporary(), a.plot);
+  }
+  csv.commit();
+  if (per_vector) per_vector->commit();
+  if (png) png->commit();
   const double t_write = since(t0);
 
   struct rusage ru;
@@ -225,14 +256,18 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
       ->check(CLI::ExistingFile);
   sq->add_option("-o,--output", args->output, "binned S(q), CSV")->required();
   sq->add_option("--frame", args->frame, "frame index (0-based; negative from the end)")
-      ->default_str("-1 (last)");
+      ->default_str("-1 (last)")
+      ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
   sq->add_option("--from", args->from, "input format: dump, data, h5md, xyz (default: extension)");
   sq->add_option("--qmax", args->q_max,
                  "largest |q| (default: 3.2 pi rho^(1/3), past the primary peak and its first "
-                 "minimum, capped at Miller index 127)");
-  sq->add_option("--dq", args->dq, "bin width in |q| (default: 2 pi / longest box edge)");
+                 "minimum, capped at Miller index 127)")
+      ->check(positive_number);
+  sq->add_option("--dq", args->dq, "bin width in |q| (default: 2 pi / longest box edge)")
+      ->check(positive_number);
   sq->add_option("--tol", args->tol, "absolute error bound on each S value (fast method)")
-      ->default_val(1e-6);
+      ->default_val(1e-6)
+      ->check(positive_number);
   sq->add_option("--method", args->method, "fast (NUFFT) or reference (direct sum)")
       ->default_val("fast");
   sq->add_option("--per-vector", args->per_vector,
@@ -243,18 +278,22 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
   sq->add_option("--fold", args->fold,
                  "full-range S(q) cheaply: every vector up to qmax/M, and above it only the "
                  "sub-lattice q = M (h,k,l) b, from (M s) mod 1 on an M-times smaller grid")
-      ->default_val(1);
+      ->default_val(1)
+      ->check(integer_in(1, 1 << 20));
   sq->add_option("--upsampling", args->upsampling,
                  "fine grid / modes: auto (default: 2, or 3 where the grid is small next to the "
                  "points, so a narrower kernel is cheaper), or a number > 1, e.g. 1.25 (about 4x "
                  "less memory than 2, wider kernel, tol >= ~1e-8)")
       ->default_val("auto");
   sq->add_option("--max-memory", args->max_memory_gb,
-                 "refuse if the fast method would need more (GB; default 90% of available)");
+                 "refuse if the fast method would need more (GB; default 90% of available)")
+      ->check(positive_number);
   sq->add_option("--check", args->check,
                  "spot-check this many vectors against the direct sum (0: none)")
-      ->default_val(8);
-  sq->add_option("--threads", args->threads, "OpenMP threads (default: all)");
+      ->default_val(8)
+      ->check(integer_in(0, 1 << 20));
+  sq->add_option("--threads", args->threads, "OpenMP threads (default: all)")
+      ->check(integer_in(1, max_threads));
   sq->add_option("--plot", args->plot, "also plot S(q) to this PNG (matplotlib)");
   sq->callback([args, provenance] {
     if (args->threads > 0) omp_set_num_threads(args->threads);

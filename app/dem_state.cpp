@@ -1,6 +1,9 @@
 #include "app/dem_state.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <tuple>
+#include <vector>
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
@@ -16,6 +19,33 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
   d.snapshot = io::read_snapshot(input, ro);
   Particles& p = d.snapshot.particles;
   const std::size_t n = p.size();
+  const std::string scene_now = describe_scene(d.scene);
+  const bool has_state = !d.snapshot.contact_history.empty() || !d.snapshot.wall_history.empty() ||
+                         p.force.size() == 3 * n;
+  if (has_state && !d.snapshot.scene_parameters.empty() && d.snapshot.scene_parameters != scene_now) {
+    // The first line that differs, as "was ..., now ...".
+    const auto lines = [](const std::string& t) {
+      std::vector<std::string> out;
+      std::size_t at = 0;
+      for (std::size_t nl; (nl = t.find('\n', at)) != std::string::npos; at = nl + 1)
+        out.push_back(t.substr(at, nl - at));
+      return out;
+    };
+    const auto was = lines(d.snapshot.scene_parameters), now = lines(scene_now);
+    std::string differs = "the parameter lists differ";
+    for (std::size_t k = 0; k < std::max(was.size(), now.size()); ++k) {
+      const std::string a = k < was.size() ? was[k] : "(none)", b = k < now.size() ? now[k] : "(none)";
+      if (a != b) {
+        differs = fmt::format("it was run with '{}', {} has '{}'", a, case_file, b);
+        break;
+      }
+    }
+    throw InputError(fmt::format(
+        "{}: its springs and forces were computed under another scene ({}); continue it with the "
+        "case file it was run with, or start afresh from its positions (jampack convert it to .data)",
+        input, differs));
+  }
+  d.snapshot.scene_parameters = scene_now;
   if (!p.has_radius()) p.radius.assign(n, 0.5 * d.scene.particles.diameter);
   if (!p.has_velocity()) p.velocity.assign(3 * n, 0.0);
   if (!p.has_omega()) p.omega.assign(3 * n, 0.0);
@@ -55,6 +85,45 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
     }
   }
   return d;
+}
+
+void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::string& input) {
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  double poison = 0;  // x - x is 0 for every finite x, NaN otherwise
+  for (std::size_t k = 0; k < f.force.size(); ++k) poison += f.force[k] - f.force[k];
+  for (std::size_t k = 0; k < f.torque.size(); ++k) poison += f.torque[k] - f.torque[k];
+  if (poison == 0 && f.virial.allFinite()) return;
+  // The usual cause: two centres at the same point. Found by sorting the wrapped positions (this
+  // path only runs when something is already wrong), each candidate pair confirmed by its minimum
+  // image.
+  std::vector<Eigen::Vector3d> wrapped(n);
+  for (std::size_t i = 0; i < n; ++i)
+    wrapped[i] = s.box.wrap(Eigen::Vector3d(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]));
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  const auto key = [&](std::size_t i) { return std::tuple(wrapped[i](0), wrapped[i](1), wrapped[i](2)); };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const std::size_t i = order[k], j = order[k + 1];
+    if (key(i) != key(j)) continue;
+    const Eigen::Vector3d d(p.position[3 * i] - p.position[3 * j], p.position[3 * i + 1] - p.position[3 * j + 1],
+                            p.position[3 * i + 2] - p.position[3 * j + 2]);
+    if (s.box.minimum_image(d, s.periodic[2]).squaredNorm() != 0) continue;
+    throw InputError(fmt::format(
+        "{}: particles id {} and id {} have the same centre ({}, {}, {}, periodic images "
+        "included); their contact normal is undefined. Expected distinct centres",
+        input, std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]), p.position[3 * i],
+        p.position[3 * i + 1], p.position[3 * i + 2]));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(f.force[3 * i + c]) || (!f.torque.empty() && !std::isfinite(f.torque[3 * i + c])))
+        throw NumericalError(fmt::format(
+            "{}: the contact force or torque on particle id {} is not finite; nothing written "
+            "(check the case's parameters and the radii near it)",
+            input, p.id[i]));
+  throw NumericalError(fmt::format("{}: the pair virial is not finite; nothing written", input));
 }
 
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,

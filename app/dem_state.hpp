@@ -22,8 +22,15 @@ struct DemState {
 // Reads both files; throws InputError naming the case file's [run] dt if it exceeds the stability
 // limit of the smallest sphere in the configuration (pair and, with walls, wall modes), or naming
 // the input if a sphere's centre is not strictly between the walls. With walls the snapshot is
-// marked periodic in x and y only.
+// marked periodic in x and y only. A state that carries springs (written by `jampack nve`) must
+// have been written under the same scene (Snapshot::scene_parameters), else InputError naming the
+// first parameter that differs.
 DemState load_dem_state(const std::string& input, long frame, const std::string& case_file);
+
+// Refuses forces that are not finite before they are used or written: two centres at the same
+// point (the contact normal r_ij / |r_ij| is 0/0) are an InputError naming both ids and `input`;
+// any other non-finite force, torque or virial a NumericalError naming the particle.
+void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::string& input);
 
 // Stress of a DEM state as LAMMPS `compute pressure` with `temp/sphere`: (K + W) / V with
 // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2) and W the pair virial.

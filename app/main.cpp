@@ -2,10 +2,12 @@
 #include <cstdio>
 #include <exception>
 #include <fmt/format.h>
+#include <string>
 
 #include "app/commands.hpp"
 #include "app/exit_codes.hpp"
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
 
 int main(int argc, char** argv) {
   using namespace jampack;
@@ -27,25 +29,48 @@ int main(int argc, char** argv) {
   app::add_compare_command(app, provenance);
   app::add_forces_command(app, provenance);
   app::add_nve_command(app, provenance);
+  io::install_signal_cleanup();
+  const auto fail = [](const char* kind, const char* what, int status) {
+    std::fprintf(stderr, "jampack: %s: %s\n", kind, what);
+    return status;
+  };
+  // An unknown subcommand is named as such (CLI11 would call it an unexpected argument).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::fprintf(stderr, "jampack: usage error: unknown subcommand '%s'; expected one of %s (see jampack --help)\n",
+                   argv[1], names.c_str());
+      return app::exit_usage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version are "errors" with status 0; every real parse error is a usage error.
+    const int status = app.exit(e);
+    return status == 0 ? app::exit_ok : app::exit_usage;
+  } catch (const app::UsageError& e) {
+    return fail("usage error", e.what(), app::exit_usage);
   } catch (const InputError& e) {
-    std::fprintf(stderr, "jampack: input error: %s\n", e.what());
-    return app::exit_input_error;
+    return fail("input error", e.what(), app::exit_input_error);
   } catch (const NumericalError& e) {
-    std::fprintf(stderr, "jampack: numerical error: %s\n", e.what());
-    return app::exit_numerical_error;
+    return fail("numerical error", e.what(), app::exit_numerical_error);
   } catch (const ResourceError& e) {
-    std::fprintf(stderr, "jampack: not enough resources: %s\n", e.what());
-    return app::exit_resource_error;
-  } catch (const app::CheckFailed& e) {
-    std::fprintf(stderr, "jampack: check failed: %s\n", e.what());
-    return app::exit_check_failed;
+    return fail("not enough resources", e.what(), app::exit_resource_error);
+  } catch (const CheckFailed& e) {
+    return fail("check failed", e.what(), app::exit_check_failed);
+  } catch (const OutputError& e) {
+    return fail("output error", e.what(), app::exit_output_error);
+  } catch (const std::bad_alloc&) {
+    return fail("not enough resources", "out of memory (std::bad_alloc); please report the "
+                "command, which should have refused this before allocating", app::exit_resource_error);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "jampack: error: %s\n", e.what());
-    return app::exit_internal_error;
+    return fail("internal error", e.what(), app::exit_internal_error);
   }
-  return 0;
+  return app::exit_ok;
 }

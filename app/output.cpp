@@ -1,38 +1,37 @@
 #include "app/output.hpp"
 
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
+#include "core/io/text_writer.hpp"
 
 namespace jampack::app {
 
-void write_text_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw InputError(fmt::format("{}: cannot open for writing", tmp));
-  const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw InputError(fmt::format("{}: write failed (disk full?)", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw InputError(fmt::format("{}: cannot rename {} into place", path, tmp));
+void write_text_file(const std::string& path, const std::string& name, const std::string& text) {
+  io::TextFileWriter out(path, name, false);
+  out.write(text);
+  out.close();
 }
 
-void write_binned_sq(const std::string& path, const std::vector<SqBin>& bins,
-                     const Provenance& provenance) {
+void write_text_file_atomically(const std::string& path, const std::string& text) {
+  io::TemporaryOutput temporary(path);
+  write_text_file(temporary.temporary(), path, text);
+  temporary.commit();
+}
+
+std::string binned_sq_csv(const std::vector<SqBin>& bins, const Provenance& provenance) {
   std::string out = provenance.as_comment_lines();
   out += "q_mean,S_mean,S_sem,n_vectors\n";
   for (const auto& b : bins)
     out += fmt::format("{:.17g},{:.17g},{:.17g},{}\n", b.q_mean, b.S_mean, b.S_sem, b.n_vectors);
-  write_text_file_atomically(path, out);
+  return out;
 }
 
-void write_per_vector_sq(const std::string& path, const QVectorSet& set,
-                         const std::vector<double>& S, const Provenance& provenance) {
+std::string per_vector_sq_csv(const QVectorSet& set, const std::vector<double>& S,
+                              const Provenance& provenance) {
   std::string out = provenance.as_comment_lines();
   out += "h,k,l,qx,qy,qz,q,S\n";
   for (std::size_t i = 0; i < set.size(); ++i)
@@ -43,18 +42,22 @@ void write_per_vector_sq(const std::string& path, const QVectorSet& set,
                          sign * m[1], sign * m[2], sign * q(0) + 0.0, sign * q(1) + 0.0,
                          sign * q(2) + 0.0, set.q_norm[i], S[i]);
     }
-  write_text_file_atomically(path, out);
+  return out;
 }
 
-void plot_sq(const std::string& csv, const std::string& png) {
+void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png) {
   const std::string script = std::string(JAMPACK_TOOLS_DIR) + "/plot_sq.py";
   if (!std::filesystem::exists(script))
-    throw InputError(fmt::format("--plot: the plotting script {} is missing", script));
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' -o '{}'", script, csv, png);
+    throw OutputError(fmt::format("--plot: the plotting script {} is missing", script));
+  std::string format = std::filesystem::path(final_png).extension().string();
+  if (!format.empty()) format.erase(0, 1);
+  if (format.empty()) format = "png";
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' -o '{}' --format '{}'", script,
+                                      csv, png_path, format);
   if (std::system(cmd.c_str()) != 0)
-    throw InputError(fmt::format("--plot {}: plotting failed (needs Debian's python3-matplotlib; "
-                                 "command: {})",
-                                 png, cmd));
+    throw OutputError(fmt::format("--plot {}: plotting failed (needs Debian's python3-matplotlib "
+                                  "and an image format it knows; command: {})",
+                                  final_png, cmd));
 }
 
 }  // namespace jampack::app

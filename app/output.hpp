@@ -1,4 +1,5 @@
-// Result files of the command line: CSV tables (written to FILE.tmp, then renamed) and plots.
+// Result files of the command line: CSV tables and plots, each written to FILE.tmp and renamed
+// into place (core/io/output_files.hpp), so a failed command leaves every existing output as it was.
 #pragma once
 #include <string>
 #include <vector>
@@ -10,15 +11,19 @@
 namespace jampack::app {
 
 // Header q_mean,S_mean,S_sem,n_vectors after # provenance lines; doubles with 17 digits.
-void write_binned_sq(const std::string& path, const std::vector<SqBin>& bins,
-                     const Provenance& provenance);
+std::string binned_sq_csv(const std::vector<SqBin>& bins, const Provenance& provenance);
 // Header h,k,l,qx,qy,qz,q,S; each stored vector and its negative.
-void write_per_vector_sq(const std::string& path, const QVectorSet& set,
-                         const std::vector<double>& S, const Provenance& provenance);
-// Runs tools/plot_sq.py (Debian's /usr/bin/python3 with matplotlib) on a binned CSV.
-void plot_sq(const std::string& csv, const std::string& png);
+std::string per_vector_sq_csv(const QVectorSet& set, const std::vector<double>& S,
+                              const Provenance& provenance);
 
-// Writes `text` to path via path.tmp + rename; InputError naming the path if it cannot.
+// Runs tools/plot_sq.py (Debian's /usr/bin/python3 with matplotlib) on a binned CSV, writing the
+// image to `png_path` in the format of `final_png`'s extension (png_path may be a temporary).
+void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png);
+
+// Writes `text` to `path` (a temporary, named `name` in messages); OutputError or, for a full
+// disk, ResourceError if it cannot.
+void write_text_file(const std::string& path, const std::string& name, const std::string& text);
+// Writes `text` to path via path.tmp + rename.
 void write_text_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace jampack::app

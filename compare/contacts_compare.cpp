@@ -420,6 +420,26 @@ std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double tota
   return rows;
 }
 
+std::string ContactTolerances::failure(const ContactComparison& c, bool need_walls) const {
+  if (!c.same_contact_set) return "different contact sets at step 0";
+  if (need_walls && c.wall_contacts_reference == 0) return "no wall contacts in the sample";
+  for (auto [name, e] : {std::pair{"force", c.force_error}, std::pair{"torque", c.torque_error},
+                         std::pair{"virial", c.virial_error}})
+    if (!(e <= force)) return fmt::format("{} error {:.3g} > {:.0e}", name, e, force);
+  return {};
+}
+
+std::string ContactTolerances::failure(const TrajectoryComparison& t) const {
+  if (!t.same_contact_sets) return "different contact sets during the trajectory";
+  for (auto [name, e] : {std::pair{"position", t.position_error},
+                         std::pair{"velocity", t.velocity_error},
+                         std::pair{"angular velocity", t.omega_error},
+                         std::pair{"spring", t.history_error}})
+    if (!(e <= trajectory))
+      return fmt::format("{} error {:.3g} > {:.0e} after {} steps", name, e, trajectory, t.steps);
+  return {};
+}
+
 KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleParams& particles,
                                  double dt, std::size_t n, long steps, int threads) {
   const InteractionParams& law = scene_law.pair;
@@ -447,21 +467,14 @@ KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleP
   k.forces = compare_contact_forces(s, mass, sample_law, threads);
   k.trajectory = compare_trajectories(s, mass, sample_law, dt, steps, 0.1 * particles.diameter,
                                       threads, 0);
-  auto fail = [&](const std::string& what) {
-    throw NumericalError(fmt::format(
+  const ContactTolerances tolerances;
+  std::string what = tolerances.failure(k.forces);
+  if (what.empty()) what = tolerances.failure(k.trajectory);
+  if (!what.empty())
+    throw CheckFailed(fmt::format(
         "the fast contact kernel disagrees with the reference on a {}-particle sample of this "
         "scene: {}; not using it",
         n, what));
-  };
-  if (!k.forces.same_contact_set) fail("different contact sets at step 0");
-  if (k.forces.force_error > 1e-12) fail(fmt::format("force error {:.3g} > 1e-12", k.forces.force_error));
-  if (k.forces.torque_error > 1e-12) fail(fmt::format("torque error {:.3g} > 1e-12", k.forces.torque_error));
-  if (k.forces.virial_error > 1e-12) fail(fmt::format("virial error {:.3g} > 1e-12", k.forces.virial_error));
-  if (!k.trajectory.same_contact_sets) fail("different contact sets during the trajectory");
-  for (auto [name, e] : {std::pair{"position", k.trajectory.position_error},
-                         std::pair{"velocity", k.trajectory.velocity_error},
-                         std::pair{"angular velocity", k.trajectory.omega_error}})
-    if (!(e <= 1e-9)) fail(fmt::format("{} error {:.3g} > 1e-9 after {} steps", name, e, steps));
   return k;
 }
 

@@ -102,11 +102,26 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
                                           const sim::SceneLaw& law, double dt, long steps,
                                           double skin, int threads = 0, long resort_every = 0);
 
+// The gate's pass criteria, in one place (the reasons for the values: the top of this file). Used
+// by check_contact_kernel (so by `jampack nve`), `jampack compare contacts` and the tests.
+struct ContactTolerances {
+  double force = 1e-12;       // forces, torques, virial: relative to the largest value
+  double trajectory = 1e-9;   // positions (diameters), velocities, spins, springs: relative
+  // The first criterion an evaluation fails, in words ("" if it passes). `need_walls`: a scene
+  // with walls must also have found wall contacts.
+  std::string failure(const ContactComparison& c, bool need_walls = false) const;
+  std::string failure(const TrajectoryComparison& t) const;
+  bool passed(const ContactComparison& c, bool need_walls = false) const {
+    return failure(c, need_walls).empty();
+  }
+  bool passed(const TrajectoryComparison& t) const { return failure(t).empty(); }
+};
+
 // The check the production runs call before they use the fast kernel on a large packing: a few
 // hundred dense random spheres built from the scene's parameters, one evaluation and `steps`
 // steps compared. A scene with walls is checked on a bed between walls at the sample's z = 0 and
-// z = L (with the scene's wall law and gravity). Throws NumericalError naming the failing
-// quantity if the kernels disagree.
+// z = L (with the scene's wall law and gravity). Throws CheckFailed naming the failing quantity
+// if the kernels disagree beyond ContactTolerances.
 struct KernelCheck {
   ContactComparison forces;
   TrajectoryComparison trajectory;

@@ -124,4 +124,31 @@ std::string Box::tilt_problem() const {
   return {};
 }
 
+Box Box::reduced(Eigen::Matrix3i* change) const {
+  Eigen::Matrix3i M = Eigen::Matrix3i::Identity();
+  Box out = *this;
+  if (tilt_problem().empty()) {
+    if (change) *change = M;
+    return out;
+  }
+  double xy_ = xy(), xz_ = xz(), yz_ = yz();
+  const long m1 = std::lround(yz_ / ly());  // c -> c - m1 b
+  yz_ -= m1 * ly();
+  xz_ -= m1 * xy_;
+  const long m2 = std::lround(xz_ / lx());  // c -> c - m2 a
+  xz_ -= m2 * lx();
+  const long m3 = std::lround(xy_ / lx());  // b -> b - m3 a
+  xy_ -= m3 * lx();
+  // b = b' + m3 a; c = c' + m1 b + m2 a = c' + m1 b' + (m2 + m1 m3) a.
+  M(0, 1) = static_cast<int>(m3);
+  M(0, 2) = static_cast<int>(m2 + m1 * m3);
+  M(1, 2) = static_cast<int>(m1);
+  if (change) *change = M;
+  Eigen::Matrix3d H = H_;
+  H(0, 1) = xy_;
+  H(0, 2) = xz_;
+  H(1, 2) = yz_;
+  return from_matrix(origin_, H, "reduced box");
+}
+
 }  // namespace jampack

@@ -81,6 +81,11 @@ class Box {
   // The LAMMPS rule for a legal tilt: |xy| <= lx/2, |xz| <= lx/2, |yz| <= ly/2 (with a tiny
   // tolerance). Returns an empty string if legal, else a sentence saying which factor is out.
   std::string tilt_problem() const;
+  // The same periodic lattice with tilts within those limits: c -> c - m1 b, then c -> c - m2 a
+  // and b -> b - m3 a, each m the nearest integer (the flips of LAMMPS fix deform). `change`
+  // receives the integer matrix M with H = H_reduced M, so image flags n become M n and unwrapped
+  // positions r + H n are unchanged. A legal box is returned as it is (M = I).
+  Box reduced(Eigen::Matrix3i* change = nullptr) const;
 
   bool operator==(const Box& o) const { return origin_ == o.origin_ && H_ == o.H_; }
 

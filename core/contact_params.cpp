@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <map>
 #include <numbers>
+#include <type_traits>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -267,6 +268,58 @@ Scene read_scene(const std::string& path) {
     rt.fail("dt", fmt::format("= {} exceeds the velocity-Verlet stability limit {:.6g} of the {} "
                               "mode (2/omega); expected dt well below it",
                               s.dt, lim.dt_max, lim.mode));
+  return s;
+}
+
+}  // namespace jampack
+
+namespace jampack {
+namespace {
+
+std::string describe_interaction(const InteractionParams& p, const std::string& table) {
+  constexpr const char* damping[] = {"mass_velocity", "velocity", "viscoelastic", "coeff_restitution"};
+  constexpr const char* tangential[] = {"none", "linear_history", "linear_nohistory"};
+  constexpr const char* rolling[] = {"none", "sds"};
+  constexpr const char* twisting[] = {"none", "sds", "marshall"};
+  std::string s;
+  const auto line = [&](const char* key, const auto& value) {
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(value)>>)
+      s += fmt::format("[{}] {} = {:.17g}\n", table, key, value);
+    else
+      s += fmt::format("[{}] {} = {}\n", table, key, value);
+  };
+  line("kn", p.kn);
+  line("damping", damping[static_cast<int>(p.damping)]);
+  line("gamma_n", p.gamma_n);
+  line("restitution", p.restitution);
+  line("limit_damping", p.limit_damping);
+  line("tangential", tangential[static_cast<int>(p.tangential)]);
+  line("kt", p.kt);
+  line("xgamma_t", p.xgamma_t);
+  line("mu_s", p.mu_s);
+  line("rolling", rolling[static_cast<int>(p.rolling)]);
+  line("k_roll", p.k_roll);
+  line("gamma_roll", p.gamma_roll);
+  line("mu_roll", p.mu_roll);
+  line("twisting", twisting[static_cast<int>(p.twisting)]);
+  line("k_twist", p.k_twist);
+  line("gamma_twist", p.gamma_twist);
+  line("mu_twist", p.mu_twist);
+  return s;
+}
+
+}  // namespace
+
+std::string describe_scene(const Scene& scene) {
+  std::string s = describe_interaction(scene.interaction, "interaction");
+  s += fmt::format("[particles] diameter = {:.17g}\n[particles] density = {:.17g}\n[run] dt = {:.17g}\n",
+                   scene.particles.diameter, scene.particles.density, scene.dt);
+  if (scene.walls.lower) s += fmt::format("[walls] zlo = {:.17g}\n", scene.walls.z_lower);
+  if (scene.walls.upper) s += fmt::format("[walls] zhi = {:.17g}\n", scene.walls.z_upper);
+  if (scene.walls.any()) s += describe_interaction(scene.walls.law, "walls");
+  if (scene.has_gravity())
+    s += fmt::format("[gravity] acceleration = [{:.17g}, {:.17g}, {:.17g}]\n", scene.gravity[0],
+                     scene.gravity[1], scene.gravity[2]);
   return s;
 }
 

@@ -115,4 +115,9 @@ struct Scene {
 };
 Scene read_scene(const std::string& path);
 
+// Every parameter of a scene that enters the dynamics, one "[table] key = value" line each, values
+// with 17 significant digits: equal strings mean the same law, dt, walls and gravity. Written
+// with a DEM state's springs so that a continued run can check it runs under the same scene.
+std::string describe_scene(const Scene& scene);
+
 }  // namespace jampack

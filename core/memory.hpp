@@ -8,10 +8,21 @@
 #pragma once
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <type_traits>
 #include <vector>
 
 namespace jampack {
+
+// 90% of the memory the kernel reports available now (/proc/meminfo MemAvailable), in bytes; 8e9
+// where it cannot be read. What a request may use without pushing the machine into swap.
+double available_memory_bytes();
+
+// Throws ResourceError "WHAT would need X GB, more than the Y GB available[; SUGGESTION]" if
+// `bytes` exceed available_memory_bytes() (or are not finite). Called before an allocation whose
+// size comes from an input (a header's atom count, a dataset's shape, a q range), so that a
+// claimed size is refused with its source named instead of ending in std::bad_alloc.
+void check_memory(double bytes, const std::string& what, const std::string& suggestion = "");
 
 // Advises huge pages for the page-aligned interior of [p, p + bytes); no-op below 4 MB.
 void advise_huge_pages(void* p, std::size_t bytes);

@@ -58,6 +58,10 @@ struct Snapshot {
   // that a continued run rebuilds the same list (H5MD /jampack/neighbour_list).
   std::vector<double> list_reference_position;
   double list_skin = 0;
+  // The contact-law parameters the springs and forces above were computed with
+  // (describe_scene(), core/contact_params.hpp; H5MD /jampack@scene), so that a run is not
+  // continued under another law. Empty for plain configurations.
+  std::string scene_parameters;
 };
 
 }  // namespace jampack

@@ -23,11 +23,28 @@ Eigen::Matrix3d reciprocal_basis(const Box& box, int dims) {
   return B;
 }
 
+double half_space_vector_estimate(const Box& box, double q_max, int dims, int fold) {
+  const Eigen::Matrix3d B = reciprocal_basis(box, dims);
+  const double cell = dims == 3 ? std::abs(B.determinant())
+                                : std::abs(B(0, 0) * B(1, 1) - B(0, 1) * B(1, 0));
+  // The reciprocal cell's size, for the shell: its volume's dims-th root.
+  const double spacing = std::pow(cell, 1.0 / dims) * fold;
+  const double r = q_max + spacing;
+  const double ball = dims == 3 ? 4.0 / 3.0 * std::numbers::pi * r * r * r : std::numbers::pi * r * r;
+  return ball / (2 * cell * std::pow(fold, dims));
+}
+
 QVectorSet half_space_vectors(const Box& box, double q_max, int dims, int fold) {
   if (!(q_max > 0) || !std::isfinite(q_max))
     throw InputError(fmt::format("q_max = {} must be a positive number (inverse length)", q_max));
   if (fold < 1) throw InputError(fmt::format("fold = {} must be an integer >= 1", fold));
   if (dims != 2 && dims != 3) throw InputError(fmt::format("dims = {} must be 2 or 3", dims));
+  const double estimate = half_space_vector_estimate(box, q_max, dims, fold);
+  check_memory(estimate * bytes_per_q_vector,
+               fmt::format("q_max = {} ({} wavevectors of the half space, about {:.3g})", q_max,
+                           dims == 3 ? "3D" : "2D", estimate),
+               "lower q_max (jampack sq --qmax), or take every M-th vector above q_max / M "
+               "(--fold M)");
   const Eigen::Matrix3d B = reciprocal_basis(box, dims);
   // h = q . a_1 / 2 pi, so |h| <= q_max |a_1| / 2 pi (and likewise for k, l).
   const Eigen::Matrix3d& H = box.matrix();

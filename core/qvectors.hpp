@@ -30,8 +30,18 @@ struct QVectorSet {
 };
 
 // All half-space vectors with 0 < |q| <= q_max (times `fold`), sorted by |q| then (h,k,l).
-// Throws InputError if q_max is not positive or fold < 1.
+// Throws InputError if q_max is not positive or fold < 1, and ResourceError, before anything is
+// allocated, if the set would not fit in memory (half_space_vector_estimate).
 QVectorSet half_space_vectors(const Box& box, double q_max, int dims = 3, int fold = 1);
+
+// About how many vectors half_space_vectors returns: the reciprocal-lattice points in the
+// half ball, (4/3) pi q_max^3 / (2 |det B|) in 3D and pi q_max^2 / (2 |det B_2|) in 2D, with
+// det B the reciprocal cell's volume (area), times fold^-dims, plus a shell one cell thick for the
+// points the volume misses at small q_max. A double: infinite or huge for an absurd q_max.
+double half_space_vector_estimate(const Box& box, double q_max, int dims = 3, int fold = 1);
+// Bytes of one stored vector at the peak of half_space_vectors (indices, q, |q|, the sort's
+// copies) plus its S value.
+inline constexpr double bytes_per_q_vector = 128;
 
 // The vectors of `low` followed by those of `high` with |q| > low.q_max (a full-range set: every
 // vector at low q, a folded sub-lattice above). The result has fold 1 and full Miller indices, so

@@ -75,7 +75,7 @@ struct LawInputs {
 
 // One history spring of the linear law, sliding (k_t, gamma = eta_t, v = v_tr) or rolling
 // (k_roll, gamma_roll, v = v_roll), in select form so that the batch loop stays vectorised (the
-// branchy twin is reference/contact_law.hpp with reference/frame_correction.hpp):
+// branchy twin is reference/contact_law.hpp, whose rotate_into_tangent_plane does the same):
 //   frame correction (Luding eq. 17): xi projected into the tangent plane and rescaled to its
 //     length, where the normal part matters (u |xi.n| k > 1e-10 F_crit);
 //   increment xi += v dt_u (dt_u = u dt: 0 without update_history);

@@ -191,9 +191,17 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   std::vector<double> s(3 * n);
   std::vector<std::int32_t> m(3 * n);
   std::vector<std::uint32_t> cell(n);
-#pragma omp parallel for num_threads(threads_) schedule(static)
+  // A position that is not finite, or so far from the cell that its image count leaves int32
+  // (a trajectory that has blown up), is refused here: its cell index would be undefined.
+  long outside = -1;
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : outside)
   for (long i = 0; i < static_cast<long>(n); ++i) {
     const Vec f = Hinv * (load3(xb.data(), i) - box.origin());
+    if (!(std::abs(f(0)) < 1e9 && std::abs(f(1)) < 1e9 && std::abs(f(2)) < 1e9)) {
+      outside = std::max(outside, i);
+      cell[i] = 0;
+      continue;
+    }
     int c[3];
     for (int a = 0; a < 3; ++a) {
       if (a == 2 && !periodic_z_) {
@@ -215,6 +223,11 @@ void ContactKernel::build(const Box& box, const Particles& p) {
     }
     cell[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(c[2]) * nc[1] + c[1]) * nc[0] + c[0]);
   }
+  if (outside >= 0)
+    throw NumericalError(fmt::format(
+        "fast contact kernel: a particle has a non-finite position or lies more than 1e9 cell "
+        "lengths from the box ({} at index {}); the state has left the model's range",
+        fmt::format("({}, {}, {})", xb[3 * outside], xb[3 * outside + 1], xb[3 * outside + 2]), outside));
   // Particles by cell (stable counting sort).
   std::vector<std::size_t> cell_begin(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cell_begin[cell[i] + 1];

@@ -70,14 +70,7 @@ std::size_t grid_and_point_bytes(const GridShape& g, std::size_t n_points) {
 }
 
 double memory_limit_bytes(const SqOptions& o) {
-  if (o.memory_limit_gb > 0) return o.memory_limit_gb * 1e9;
-  std::ifstream f("/proc/meminfo");
-  std::string key;
-  long kb;
-  std::string unit;
-  while (f >> key >> kb >> unit)
-    if (key == "MemAvailable:") return 0.9 * kb * 1024.0;
-  return 8e9;
+  return o.memory_limit_gb > 0 ? o.memory_limit_gb * 1e9 : available_memory_bytes();
 }
 
 // Lanes of one kernel row: w rounded up to whole 8-double vectors. The coefficient table is stored
@@ -931,6 +924,8 @@ std::vector<double> structure_factor(const FractionalPoints& points, const QVect
     throw InputError(fmt::format("tol = {} must be a positive number", options.tol));
   if (points.dims != set.dims)
     throw InputError(fmt::format("points are {}D but the q-vector set is {}D", points.dims, set.dims));
+  if (points.size() == 0)
+    throw InputError("S(q) of no particles is not defined (|sum|^2 / N with N = 0)");
   static std::once_flag fftw_threads_once;
   std::call_once(fftw_threads_once, [] { fftw_init_threads(); });
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();

@@ -1,5 +1,7 @@
 #include "reference/structure_factor.hpp"
 
+#include "core/errors.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -33,6 +35,8 @@ std::vector<double> structure_factor(const FractionalPoints& points, const QVect
 
 std::vector<double> structure_factor(const FractionalPoints& points, const QVectorSet& set,
                                      const std::vector<std::size_t>& indices) {
+  if (points.size() == 0)
+    throw InputError("S(q) of no particles is not defined (|sum|^2 / N with N = 0)");
   std::vector<double> S(indices.size());
   const long m = static_cast<long>(indices.size());
 #pragma omp parallel for schedule(dynamic, 4)

@@ -14,25 +14,15 @@
 
 #include "compare/contacts_compare.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "tests/fixtures.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  const std::string cmd = std::string(JAMPACK_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using jampack::testing::TempDir;
+using Result = jampack::testing::CommandResult;
+Result run(const std::string& args) { return jampack::testing::run_jampack(args); }
 
 struct Table {
   std::vector<std::string> comments;
@@ -61,15 +51,6 @@ Table read_csv(const std::string& path) {
 }
 
 const std::string packing = std::string(JAMPACK_SOURCE_DIR) + "/tests/data/jam_N1000_mus0.3.data";
-
-struct TempDir {
-  fs::path path;
-  TempDir() : path(fs::temp_directory_path() / fs::path("jampack_cli_" + std::to_string(getpid()))) {
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
 
 }  // namespace
 
@@ -164,13 +145,14 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_with_one_clear_line_and_keep_existing_out
   Result r = run("sq " + (tmp / "bad.data") + " -o " + out);
   BOOST_TEST(r.status == 2);
   BOOST_TEST(r.output.find("bad.data") != std::string::npos);
+  // Command-line mistakes are usage errors (64), refused before anything is read.
   r = run("sq " + packing + " --slab 0:5 -o " + out);
-  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.status == 64);
   BOOST_TEST(r.output.find("--2d") != std::string::npos);
   r = run("sq " + packing + " --tol -1 -o " + out);
-  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.status == 64);
   r = run("sq " + packing + " --2d --slab 5 -o " + out);
-  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.status == 64);
   BOOST_TEST(r.output.find("Z0:Z1") != std::string::npos);
   r = run("sq " + packing + " --qmax 60 --max-memory 0.001 -o " + out);
   BOOST_TEST(r.status == 4);
@@ -178,10 +160,10 @@ BOOST_AUTO_TEST_CASE(bad_requests_fail_with_one_clear_line_and_keep_existing_out
   r = run("sq " + packing + " --upsampling 1.25 --tol 1e-13 -o " + out);
   BOOST_TEST(r.status == 3);
   r = run("sq " + packing + " --upsampling 1 -o " + out);
-  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.status == 64);
   BOOST_TEST(r.output.find("expected auto or a number > 1") != std::string::npos);
   r = run("sq " + packing + " --upsampling two -o " + out);
-  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.status == 64);
   std::ifstream f(out);
   std::string content;
   std::getline(f, content);
@@ -232,7 +214,7 @@ BOOST_AUTO_TEST_CASE(forces_of_a_lammps_jammed_packing_give_its_pressure_and_bal
   // coordinates of ~20 sigma, so each kernel's forces carry a rounding error ~1e-15 k_n sigma
   // whatever the summation order; a relative criterion on 1e-5 forces would be meaningless.
   BOOST_TEST(worst <= 1e-12);
-  BOOST_TEST(run("forces " + packing + " --case " + case_file + " --kernel quick -o " + (tmp / "g.csv")).status == 2);
+  BOOST_TEST(run("forces " + packing + " --case " + case_file + " --kernel quick -o " + (tmp / "g.csv")).status == 64);
   // --stress: contact numbers and per-particle virials that add up to the global ones.
   BOOST_REQUIRE(run("forces " + packing + " --case " + case_file + " --kernel fast --stress -o " + (tmp / "s.csv")).status == 0);
   const Table st = read_csv(tmp / "s.csv");
@@ -314,10 +296,11 @@ BOOST_AUTO_TEST_CASE(nve_continued_from_its_own_output_equals_the_uninterrupted_
   for (std::size_t i = 0; i < idf.size(); ++i)
     for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(xf[3 * i + c] - xr[3 * row_of.at(idf[i]) + c]));
   BOOST_TEST(worst < 1e-12);
-  // Springs would be lost in a LAMMPS data file: refused, naming the file.
+  // Springs would be lost in a LAMMPS data file: refused before the run, naming the file.
   const Result lossy = run(base + " --steps 2 --no-check -o " + (tmp / "out.data"));
-  BOOST_TEST(lossy.status == 2);
+  BOOST_TEST(lossy.status == 64);
   BOOST_TEST(lossy.output.find("only H5MD") != std::string::npos);
+  BOOST_TEST(!std::filesystem::exists(tmp / "out.data"));
 }
 
 BOOST_AUTO_TEST_CASE(nve_refuses_an_unstable_dt_and_stops_a_blow_up) {

@@ -21,47 +21,19 @@
 #include "core/errors.hpp"
 #include "core/io/lammps_box.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "tests/fixtures.hpp"
 
 using namespace jampack;
 namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh directory under /tmp, removed with everything in it at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int counter = 0;
-    path = fs::temp_directory_path() / fmt::format("jampack_test_io_{}_{}", ::getpid(), counter++);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path, ignored);
-  }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-};
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_bytes(const std::string& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-// Runs a shell command; returns its exit status and puts its stdout (and stderr) in `output`.
+using jampack::testing::contains;
+using jampack::testing::read_bytes;
+using jampack::testing::TempDir;
+using jampack::testing::write_bytes;
 int run(const std::string& command, std::string* output = nullptr, bool with_stderr = true) {
-  const std::string out =
-      fs::temp_directory_path() / fmt::format("jampack_test_io_run_{}", ::getpid());
-  const int status = std::system(
-      fmt::format("{} > '{}' {}", command, out, with_stderr ? "2>&1" : "2>/dev/null").c_str());
-  if (output) *output = read_bytes(out);
-  fs::remove(out);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return jampack::testing::run_command(command, output, with_stderr);
 }
 
 // A box as a LAMMPS dump states it: bounding bounds and large legal tilts (|xy| up to lx/2).
@@ -158,18 +130,11 @@ Provenance test_provenance() {
 // The InputError message of `f()`, failing the test if there is none.
 template <typename F>
 std::string input_error(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    BOOST_TEST_MESSAGE("InputError: " << e.what());
-    return e.what();
-  }
-  BOOST_FAIL("expected an InputError");
-  return {};
+  return jampack::testing::error_message<InputError>(f);
 }
-
-bool contains(const std::string& s, const std::string& part) {
-  return s.find(part) != std::string::npos;
+template <typename F>
+std::string output_error(F f) {
+  return jampack::testing::error_message<OutputError>(f);
 }
 
 const std::string sample_data = JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data";
@@ -745,8 +710,8 @@ BOOST_AUTO_TEST_CASE(failed_write_leaves_the_existing_file_intact) {
                       "type 0"));
   BOOST_TEST(read_bytes(path) == before);
   BOOST_TEST(!fs::exists(path + ".tmp"));
-  // An unwritable place.
-  BOOST_TEST(contains(input_error([&] {
+  // An unwritable place: an output error, not an input error.
+  BOOST_TEST(contains(output_error([&] {
                         io::write_snapshot(dir.file("no/such/dir/x.h5"), good, test_provenance());
                       }),
                       "no/such/dir/x.h5"));
@@ -944,7 +909,8 @@ BOOST_AUTO_TEST_CASE(malformed_numbers_and_headers_name_file_and_line) {
   BOOST_TEST(contains(input_error([&] { io::read_snapshot(xyz); }), xyz + ":2: expected Lattice"));
   write_bytes(xyz, "2\nLattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3\n1 0 0 0\n");
   BOOST_TEST(contains(input_error([&] { io::read_snapshot(xyz); }), xyz + ":4:"));
-  write_bytes(xyz, "1\nLattice=\"1 1 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3\n1 0 0 0\n");
+  // A general lattice is rotated into LAMMPS form (tests/test_xyz.cpp); a left-handed one is not.
+  write_bytes(xyz, "1\nLattice=\"1 1 0 0 1 0 0 0 -1\" Properties=species:S:1:pos:R:3\n1 0 0 0\n");
   BOOST_TEST(contains(input_error([&] { io::read_snapshot(xyz); }), xyz + ":2 (Lattice)"));
 }
 

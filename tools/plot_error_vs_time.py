@@ -19,6 +19,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("csv")
     ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--format", default=None,
+                    help="image format (png, pdf, svg; default: from the output's extension)")
     a = ap.parse_args()
     lines = [l for l in open(a.csv) if not l.startswith("#")]
     d = np.genfromtxt(lines, delimiter=",", names=True)
@@ -42,7 +44,7 @@ def main():
     ax1.legend(fontsize=7)
     ax2.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(a.output, dpi=150)
+    fig.savefig(a.output, dpi=150, format=a.format)
 
 
 if __name__ == "__main__":

@@ -23,6 +23,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("csv", nargs="+")
     ap.add_argument("-o", "--output", required=True)
+    ap.add_argument("--format", default=None,
+                    help="image format (png, pdf, svg; default: from the output's extension)")
     ap.add_argument("--logy", action="store_true", help="logarithmic S axis")
     ap.add_argument("--qmax", type=float, default=None)
     a = ap.parse_args()
@@ -39,7 +41,7 @@ def main():
     ax.axhline(1.0, color="0.7", lw=0.5)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(a.output, dpi=150)
+    fig.savefig(a.output, dpi=150, format=a.format)
 
 
 if __name__ == "__main__":

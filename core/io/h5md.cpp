@@ -1,5 +1,7 @@
 #include "core/io/h5md.hpp"
 
+#include "core/io/text_writer.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -34,7 +36,8 @@ class Writer {
 
   template <typename Id>
   Id check(Id id, std::string_view object) const {
-    if (id < 0) throw InputError(fmt::format("{}: {}: HDF5 could not write it", name_, object));
+    if (id < 0)
+      throw ResourceError(fmt::format("{}: {}: HDF5 could not write it (in memory)", name_, object));
     return id;
   }
 
@@ -244,6 +247,8 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
     w.string_attribute(jampack.get(), name, {*value}, true, "/jampack");
   if (!provenance.extra.empty())
     w.string_attribute(jampack.get(), "extra", provenance.extra, false, "/jampack");
+  if (!s.scene_parameters.empty())
+    w.string_attribute(jampack.get(), "scene", {s.scene_parameters}, true, "/jampack");
   if (!s.contact_history.empty()) write_contact_history(w, jampack.get(), s.contact_history);
   if (!s.wall_history.empty()) write_contact_history(w, jampack.get(), s.wall_history, true);
   if (!s.list_reference_position.empty()) {
@@ -259,6 +264,12 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
 
 // ---------------------------------------------------------------------------------------------
 // Reading
+
+std::string shape(const std::vector<hsize_t>& dims) {
+  std::string s;
+  for (hsize_t d : dims) s += fmt::format("[{}]", d);
+  return s.empty() ? "a scalar" : s;
+}
 
 class Reader {
  public:
@@ -326,6 +337,12 @@ class Reader {
                               nullptr) < 0)
         fail(object, "HDF5 could not select the sample");
     }
+    // The shape comes from the file: its size is checked against memory before anything is
+    // allocated (a dataset of 1e10 particles in a small file is a claim, not data).
+    double elements = 1;
+    for (hsize_t k : sample) elements *= static_cast<double>(k);
+    check_memory(elements * sizeof(T),
+                 fmt::format("{}: {} of shape {}", path_, object, shape(sample)));
     hsize_t total = 1;
     for (hsize_t k : sample) total *= k;
     resize_large(out, total);
@@ -441,12 +458,6 @@ class Reader {
   FileHandle file_;
 };
 
-std::string shape(const std::vector<hsize_t>& dims) {
-  std::string s;
-  for (hsize_t d : dims) s += fmt::format("[{}]", d);
-  return s.empty() ? "a scalar" : s;
-}
-
 // The particles group: `all`, or the only group in /particles.
 std::string particles_group(const Reader& r) {
   if (r.exists(particles_path)) return particles_path;
@@ -557,6 +568,12 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
   element("omega", H5T_NATIVE_DOUBLE, p.omega, 3);
   element("force", H5T_NATIVE_DOUBLE, p.force, 3);
   element("torque", H5T_NATIVE_DOUBLE, p.torque, 3);
+  if (r.exists("/jampack") &&
+      H5Aexists_by_name(r.file(), "/jampack", "scene", H5P_DEFAULT) > 0) {
+    const std::vector<std::string> scene = r.string_attribute("/jampack", "scene");
+    if (scene.size() != 1) r.fail("/jampack@scene", "expected one string");
+    s.scene_parameters = scene[0];
+  }
   if (r.exists("/jampack/neighbour_list/reference_position")) {
     const std::string object = "/jampack/neighbour_list/reference_position";
     const auto d = r.read(object, -1, H5T_NATIVE_DOUBLE, s.list_reference_position);
@@ -604,11 +621,27 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
 void write_h5md(const std::string& path, const std::string& name, const Snapshot& snapshot,
                 const Provenance& provenance) {
   silence_hdf5();
-  FileHandle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
-  if (!file.valid()) throw InputError(fmt::format("{}: cannot create HDF5 file for writing", name));
+  // The file is built in memory (HDF5's core driver, no backing store) and its image written with
+  // plain checked writes. HDF5 1.10 writing to disk directly cannot fail cleanly: when the disk
+  // fills, H5Fclose fails, the file stays in HDF5's tables, and the library's exit handler then
+  // crashes (SIGSEGV) flushing it again. The price: the file's size in memory, twice at the copy.
+  PropertyHandle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 1 << 24, 0) < 0)
+    throw std::runtime_error("HDF5 could not set up an in-memory file");
+  FileHandle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
+  if (!file.valid()) throw ResourceError(fmt::format("{}: HDF5 could not create the file in memory", name));
   write_contents(Writer(file.get(), name), snapshot, provenance);
-  if (file.close() < 0)
-    throw InputError(fmt::format("{}: writing failed while closing the HDF5 file", name));
+  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0)
+    throw ResourceError(fmt::format("{}: HDF5 could not complete the file in memory", name));
+  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+  if (size < 0) throw ResourceError(fmt::format("{}: HDF5 could not size the file image", name));
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(file.get(), image.data(), image.size()) != size)
+    throw ResourceError(fmt::format("{}: HDF5 could not copy the file image", name));
+  if (file.close() < 0) throw ResourceError(fmt::format("{}: HDF5 could not close the in-memory file", name));
+  TextFileWriter out(path, name, false);
+  out.write(std::string_view(image.data(), image.size()));
+  out.close();
 }
 
 }  // namespace jampack::io

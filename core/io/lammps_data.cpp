@@ -33,11 +33,45 @@ bool next_content_line(LineCursor& lines, std::string_view& content, std::string
   return false;
 }
 
-// Section keywords (Atoms, Velocities, Masses, Pair Coeffs, ...) start with a letter; header and
-// section lines start with a number.
+// The section keywords of LAMMPS read_data (2022-01-06). Header and section lines start with a
+// number (or a sign); a line that starts with a letter is a section keyword only if it is one of
+// these: anything else ("nan 4.4 xlo xhi", a typo such as "Velocites") is an error, as in LAMMPS,
+// not the silent end of the header or a section to skip.
+constexpr std::string_view section_keywords[] = {
+    "Atoms",           "Velocities",        "Masses",          "Ellipsoids",
+    "Lines",           "Triangles",         "Bodies",          "Bonds",
+    "Angles",          "Dihedrals",         "Impropers",       "Pair Coeffs",
+    "PairIJ Coeffs",   "Bond Coeffs",       "Angle Coeffs",    "Dihedral Coeffs",
+    "Improper Coeffs", "BondBond Coeffs",   "BondAngle Coeffs", "MiddleBondTorsion Coeffs",
+    "EndBondTorsion Coeffs", "AngleTorsion Coeffs", "AngleAngleTorsion Coeffs",
+    "BondBond13 Coeffs", "AngleAngle Coeffs"};
+
 bool is_section_keyword(std::string_view content) {
-  return !content.empty() && std::isalpha(static_cast<unsigned char>(content[0]));
+  return std::find(std::begin(section_keywords), std::end(section_keywords), content) !=
+         std::end(section_keywords);
 }
+
+// A line that starts with a letter but is no section keyword.
+bool looks_like_a_keyword(std::string_view content) {
+  return !content.empty() && std::isalpha(static_cast<unsigned char>(content[0])) &&
+         !is_section_keyword(content) && to_lower(content.substr(0, 3)) != "nan" &&
+         to_lower(content.substr(0, 3)) != "inf";
+}
+
+[[noreturn]] void fail_unknown_section(const LineCursor& lines, std::string_view content) {
+  std::string known;
+  for (const auto k : section_keywords) known += fmt::format("{}'{}'", known.empty() ? "" : ", ", k);
+  lines.fail(fmt::format("unknown section keyword '{}'; expected a header line or one of {} "
+                         "(LAMMPS read_data)",
+                         content, known));
+}
+
+// Bytes an Atoms line of atom_style sphere takes at least: 7 one-character fields, 6 blanks and
+// the end of line.
+constexpr std::size_t min_atom_line_bytes = 14;
+// Bytes jampack holds per atom while it reads a data file (the arrays of Particles, and the
+// Velocities section before it is matched to the atoms).
+constexpr double bytes_per_atom_read = 200;
 
 // The value after "key = " in a title such as LAMMPS write_data's
 // "LAMMPS data file via write_data, version 29 Sep 2021, timestep = 834000".
@@ -66,6 +100,7 @@ struct Header {
   std::array<double, 6> bounds{-0.5, 0.5, -0.5, 0.5, -0.5, 0.5};
   std::array<double, 3> tilt{0, 0, 0};
   std::string box_where;  // lines of the box, for messages
+  long atoms_line = 0;    // the line of "N atoms"
 };
 
 // One header line; false if it is not a header line LAMMPS would accept.
@@ -95,6 +130,11 @@ bool read_header_line(std::string_view content, const LineCursor& lines, Header&
   if (t.size() == 2 && t[1] == "atoms") {
     h.atoms = f.next_int64("the number of atoms (an integer)");
     if (h.atoms < 0) lines.fail(fmt::format("expected a number of atoms >= 0, found {}", h.atoms));
+    // The count is a claim: checked against memory and against what the file can hold before
+    // anything is allocated for it.
+    check_memory(static_cast<double>(h.atoms) * bytes_per_atom_read,
+                 fmt::format("{}:{}: the header's {} atoms", lines.path(), lines.line_number(), h.atoms));
+    h.atoms_line = lines.line_number();
     return true;
   }
   if (t.size() == 3 && tail_is({"atom", "types"})) {
@@ -139,6 +179,13 @@ void read_section_lines(LineCursor& lines, std::size_t n, std::string_view secti
 
 void read_atoms(LineCursor& lines, const Header& h, Particles& p) {
   const auto n = static_cast<std::size_t>(h.atoms);
+  // The header's count is a claim: what is left of the file must be able to hold it before the
+  // arrays are allocated.
+  if (static_cast<double>(n) * min_atom_line_bytes - 1 > static_cast<double>(lines.bytes_left()))
+    lines.fail(fmt::format("the header declares {} atoms (line {}), but the {} bytes left in the "
+                           "file hold at most {} Atoms lines ({} bytes or more each)",
+                           h.atoms, h.atoms_line, lines.bytes_left(),
+                           lines.bytes_left() / min_atom_line_bytes, min_atom_line_bytes));
   p.resize(n);
   resize_large(p.radius, n);
   resize_large(p.density, n);
@@ -233,6 +280,7 @@ Snapshot read_lammps_data(const std::string& path) {
   bool have_section;  // the line in `content` is a section keyword
   while ((have_section = next_content_line(lines, content, comment)) &&
          !is_section_keyword(content)) {
+    if (looks_like_a_keyword(content)) fail_unknown_section(lines, content);
     if (!read_header_line(content, lines, h))
       lines.fail(
           fmt::format("unrecognised header line '{}'; expected 'N atoms', 'N atom types', "
@@ -248,12 +296,14 @@ Snapshot read_lammps_data(const std::string& path) {
   bool have_velocities = false;
   while (have_section) {
     if (content == "Atoms") {
+      if (have_atoms) lines.fail("a second Atoms section; expected one");
       if (!comment.empty() && comment != "sphere")
         lines.fail(fmt::format("Atoms section is for atom_style '{}', expected 'Atoms # sphere'",
                                comment));
       read_atoms(lines, h, s.particles);
       have_atoms = true;
     } else if (content == "Velocities") {
+      if (have_velocities) lines.fail("a second Velocities section; expected one");
       read_velocities(lines, static_cast<std::size_t>(h.atoms), velocities);
       have_velocities = true;
     }
@@ -261,6 +311,7 @@ Snapshot read_lammps_data(const std::string& path) {
     const bool skipping = content != "Atoms" && content != "Velocities";
     while ((have_section = next_content_line(lines, content, comment)) &&
            !is_section_keyword(content)) {
+      if (looks_like_a_keyword(content)) fail_unknown_section(lines, content);
       if (!skipping)
         lines.fail(
             fmt::format("expected a section keyword after {} lines, found '{}' (more lines "

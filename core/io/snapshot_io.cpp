@@ -10,6 +10,7 @@
 #include "core/io/h5md.hpp"
 #include "core/io/lammps_data.hpp"
 #include "core/io/lammps_dump.hpp"
+#include "core/io/output_files.hpp"
 #include "core/io/text_reader.hpp"
 #include "core/io/text_writer.hpp"
 #include "core/io/xyz.hpp"
@@ -18,6 +19,49 @@ namespace jampack::io {
 namespace {
 
 bool is_gzip_path(const std::string& path) { return to_lower(path).ends_with(".gz"); }
+
+// Fractional coordinates farther than this from the cell are refused: beyond 2^20 cell lengths
+// wrapping a coordinate into the cell loses more than 20 of the 53 bits of its position, and a
+// value like 1e308 is a corrupt file, not a position.
+constexpr double max_cells_from_box = 1 << 20;
+
+// What Particles::validate cannot see without the box, and what LAMMPS refuses too: ids must be
+// unique, positions near the cell.
+void validate_against_box(const Snapshot& s, const std::string& where) {
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  if (n == 0) return;
+  // Unique ids: a bitmap when the ids lie in a range of about n (the usual 1..n), a sort otherwise.
+  const auto [lo, hi] = std::minmax_element(p.id.begin(), p.id.end());
+  const auto report = [&](std::int64_t id) {
+    throw InputError(fmt::format("{}: particle id {} appears more than once; expected unique ids "
+                                 "(LAMMPS refuses duplicate atom IDs too)",
+                                 where, id));
+  };
+  if (static_cast<double>(*hi) - static_cast<double>(*lo) < 4.0 * static_cast<double>(n)) {
+    std::vector<bool> seen(static_cast<std::size_t>(*hi - *lo) + 1, false);
+    for (const std::int64_t id : p.id) {
+      const auto k = static_cast<std::size_t>(id - *lo);
+      if (seen[k]) report(id);
+      seen[k] = true;
+    }
+  } else {
+    std::vector<std::int64_t> sorted = p.id;
+    std::sort(sorted.begin(), sorted.end());
+    const auto twice = std::adjacent_find(sorted.begin(), sorted.end());
+    if (twice != sorted.end()) report(*twice);
+  }
+  const Eigen::Matrix3d& Hi = s.box.inverse();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d r(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
+    const Eigen::Vector3d f = Hi * (r - s.box.origin());
+    if (!(f.cwiseAbs().maxCoeff() <= max_cells_from_box))
+      throw InputError(fmt::format(
+          "{}: particle id {} at ({}, {}, {}) lies {:.3g} cell lengths from the box; expected "
+          "positions within 2^20 cell lengths of it",
+          where, p.id[i], r(0), r(1), r(2), f.cwiseAbs().maxCoeff()));
+  }
+}
 
 }  // namespace
 
@@ -84,6 +128,7 @@ Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions
       break;
   }
   s.particles.validate(path);
+  validate_against_box(s, path);
   return s;
 }
 
@@ -91,40 +136,59 @@ void write_snapshot(const std::string& path, Format format, const Snapshot& snap
                     const Provenance& provenance) {
   // Everything that can be checked is checked before the file system is touched.
   snapshot.particles.validate(fmt::format("{} (snapshot to write)", path));
+  validate_against_box(snapshot, fmt::format("{} (snapshot to write)", path));
   const bool gzip = is_gzip_path(path);
   if (gzip && format == Format::h5md)
     throw InputError(fmt::format("{}: H5MD files are not gzip-compressed; drop the .gz", path));
-  const std::string temporary = path + ".tmp";
-  try {
-    if (format == Format::h5md) {
-      write_h5md(temporary, path, snapshot, provenance);
-    } else {
-      TextFileWriter out(temporary, path, gzip);
-      switch (format) {
-        case Format::lammps_dump:
-          write_lammps_dump(out, snapshot);
-          break;
-        case Format::lammps_data:
-          write_lammps_data(out, snapshot, provenance);
-          break;
-        case Format::xyz:
-          write_xyz(out, snapshot, provenance);
-          break;
-        case Format::h5md:
-          break;
+  // LAMMPS (2022) refuses a tilt beyond half the edge it leans on: such a box is written as the
+  // same lattice with reduced tilts (Box::reduced), the image flags changed to keep every
+  // unwrapped position, and the change recorded in the provenance.
+  const bool lammps = format == Format::lammps_dump || format == Format::lammps_data;
+  Snapshot reduced;
+  Provenance reduced_provenance;
+  const Snapshot* out_snapshot = &snapshot;
+  const Provenance* out_provenance = &provenance;
+  if (lammps && !snapshot.box.tilt_problem().empty()) {
+    Eigen::Matrix3i M;
+    reduced = snapshot;
+    reduced.box = snapshot.box.reduced(&M);
+    Particles& p = reduced.particles;
+    if (p.has_image())
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const Eigen::Vector3i n = M * Eigen::Vector3i(p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]);
+        for (int c = 0; c < 3; ++c) p.image[3 * i + c] = n(c);
       }
-      out.close();
+    reduced_provenance = provenance;
+    reduced_provenance.extra.push_back(fmt::format(
+        "box reduced to LAMMPS's tilt limits (|xy|, |xz| <= lx/2, |yz| <= ly/2): tilts {} {} {} "
+        "-> {} {} {}, the same lattice (H = H_reduced M, M = [[1 {} {}] [0 1 {}] [0 0 1]]); "
+        "image flags n -> M n",
+        snapshot.box.xy(), snapshot.box.xz(), snapshot.box.yz(), reduced.box.xy(),
+        reduced.box.xz(), reduced.box.yz(), M(0, 1), M(0, 2), M(1, 2)));
+    out_snapshot = &reduced;
+    out_provenance = &reduced_provenance;
+  }
+  TemporaryOutput temporary(path);
+  if (format == Format::h5md) {
+    write_h5md(temporary.temporary(), path, snapshot, provenance);
+  } else {
+    TextFileWriter out(temporary.temporary(), path, gzip);
+    switch (format) {
+      case Format::lammps_dump:
+        write_lammps_dump(out, *out_snapshot);
+        break;
+      case Format::lammps_data:
+        write_lammps_data(out, *out_snapshot, *out_provenance);
+        break;
+      case Format::xyz:
+        write_xyz(out, snapshot, provenance);
+        break;
+      case Format::h5md:
+        break;
     }
-  } catch (...) {
-    std::remove(temporary.c_str());
-    throw;
+    out.close();
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int error = errno;
-    std::remove(temporary.c_str());
-    throw InputError(fmt::format("{}: cannot move the written file {} into place ({})", path,
-                                 temporary, std::strerror(error)));
-  }
+  temporary.commit();
 }
 
 }  // namespace jampack::io

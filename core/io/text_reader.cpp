@@ -31,7 +31,8 @@ std::vector<char> inflate_gzip_file(const std::string& path, std::size_t expecte
   const auto fail_read = [&] {
     int code = 0;
     const char* message = gzerror(file.get(), &code);
-    throw InputError(fmt::format("{}: read failed ({})", path, message ? message : "zlib error"));
+    throw InputError(fmt::format("{}: read failed (corrupt gzip stream: {})", path,
+                                 message ? message : "zlib error"));
   };
   std::vector<char> text;
   resize_large(text, std::max(expected_size + 1, std::size_t{1} << 16));  // huge pages if large
@@ -43,7 +44,11 @@ std::vector<char> inflate_gzip_file(const std::string& path, std::size_t expecte
       const int got = gzread(file.get(), probe, sizeof probe);
       if (got < 0) fail_read();
       if (got == 0) break;
-      resize_large(text, std::max(2 * text.size(), size + sizeof probe));
+      // The buffer grows as inflated data arrives; a stream that inflates beyond memory (a
+      // gzip bomb, or a genuinely huge file) is refused with its name.
+      const std::size_t grown = std::max(2 * text.size(), size + sizeof probe);
+      check_memory(static_cast<double>(grown), fmt::format("{}: inflating the gzip stream", path));
+      resize_large(text, grown);
       std::memcpy(text.data() + size, probe, static_cast<std::size_t>(got));
       size += static_cast<std::size_t>(got);
       continue;
@@ -74,15 +79,19 @@ TextFile::TextFile(const std::string& path) {
   unsigned char magic[2] = {0, 0};
   const bool ok = ::fstat(fd, &info) == 0 && !S_ISDIR(info.st_mode);
   const bool gzip = ok && ::pread(fd, magic, 2, 0) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
-  // A gzip file ends with ISIZE, the inflated size modulo 2^32 (RFC 1952, section 2.3.1); a value
-  // below the file's own size has wrapped (or names only the last of several members).
+  // A gzip file ends with ISIZE, the inflated size modulo 2^32 (RFC 1952, section 2.3.1): a hint
+  // for the first allocation only, never trusted. A value below the file's own size has wrapped
+  // (or names only the last of several members); one above 1032 times it is impossible for
+  // deflate (its largest ratio) and comes from a truncated or corrupt file. The buffer grows as
+  // data arrives in every case.
   std::size_t isize = 0;
   if (gzip) {
     unsigned char tail[4] = {0, 0, 0, 0};
     if (info.st_size >= 18 && ::pread(fd, tail, 4, info.st_size - 4) == 4)
       isize = tail[0] | tail[1] << 8 | tail[2] << 16 | std::size_t{tail[3]} << 24;
-    if (isize < static_cast<std::size_t>(info.st_size))
-      isize = 4 * static_cast<std::size_t>(info.st_size);
+    const auto file_size = static_cast<std::size_t>(info.st_size);
+    if (isize < file_size) isize = 4 * file_size;
+    isize = std::min(isize, 1032 * file_size);
   }
   if (ok && !gzip && info.st_size > 0) {
     int flags = MAP_PRIVATE;

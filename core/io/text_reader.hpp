@@ -89,6 +89,7 @@ class LineCursor {
   std::size_t skip_lines(std::size_t n);
 
   long line_number() const { return line_; }
+  std::size_t bytes_left() const { return text_.size() - pos_; }
   const std::string& path() const { return path_; }
   std::string where() const;  // "FILE:LINE"
   FieldCursor fields(std::string_view line) const { return FieldCursor(line, *this); }

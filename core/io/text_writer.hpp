@@ -2,9 +2,11 @@
 // in 1 MiB blocks, through zlib's gzwrite when the output is to be gzip-compressed.
 // Doubles are formatted by fmt's "{}", the shortest string that reads back as the same double.
 #pragma once
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <unistd.h>
 #include <fmt/format.h>
 #include <string>
 #include <string_view>
@@ -17,7 +19,7 @@ namespace jampack::io {
 class TextFileWriter {
  public:
   // Creates (truncates) `path`; `name` is the file named in messages (the final path when `path`
-  // is a temporary). Throws InputError if the file cannot be created.
+  // is a temporary). Throws OutputError (ResourceError if the disk is full) if it cannot be created.
   TextFileWriter(const std::string& path, const std::string& name, bool gzip) : name_(name) {
     if (gzip) {
       gz_ = gzopen(path.c_str(), "wb");
@@ -40,37 +42,51 @@ class TextFileWriter {
     if (buffer_.size() >= (1u << 20)) flush();
   }
   void write(std::string_view text) {
+    if (text.size() >= (1u << 20)) {  // large blocks (an HDF5 image) go straight to the file
+      flush();
+      write_block(text.data(), text.size());
+      return;
+    }
     buffer_.append(text.data(), text.data() + text.size());
     if (buffer_.size() >= (1u << 20)) flush();
   }
-  // Flushes and closes; throws InputError if any write failed (disk full, quota).
+  // Flushes, syncs (plain files) and closes; throws ResourceError if the disk filled up or a
+  // quota or file-size limit was reached, OutputError for any other failed write.
   void close() {
     flush();
     int status = 0;
+    errno = 0;
     if (gz_) status = gzclose_w(gz_) == Z_OK ? 0 : -1;
-    if (file_) status = std::fclose(file_);
+    if (file_) {
+      status = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0 ? 0 : -1;
+      const int error = errno;
+      if (std::fclose(file_) != 0 && status == 0) status = -1;
+      if (error) errno = error;
+    }
     gz_ = nullptr;
     file_ = nullptr;
-    if (status != 0) throw InputError(fmt::format("{}: writing failed while closing", name_));
+    if (status != 0) throw_write_error(name_, errno, "writing (while closing)");
   }
   const std::string& name() const { return name_; }
 
  private:
   void flush() {
     if (buffer_.size() == 0) return;
-    bool ok;
-    if (gz_)
-      ok = gzwrite(gz_, buffer_.data(), static_cast<unsigned>(buffer_.size())) ==
-           static_cast<int>(buffer_.size());
-    else
-      ok = std::fwrite(buffer_.data(), 1, buffer_.size(), file_) == buffer_.size();
-    if (!ok) throw InputError(fmt::format("{}: writing failed ({})", name_, std::strerror(errno)));
+    write_block(buffer_.data(), buffer_.size());
     buffer_.clear();
   }
-  [[noreturn]] void fail_open() const {
-    throw InputError(
-        fmt::format("{}: cannot create file for writing ({})", name_, std::strerror(errno)));
+  void write_block(const char* data, std::size_t size) {
+    constexpr std::size_t piece = std::size_t{1} << 30;  // gzwrite takes an unsigned count
+    for (std::size_t done = 0; done < size;) {
+      const std::size_t n = std::min(piece, size - done);
+      errno = 0;
+      const bool ok = gz_ ? gzwrite(gz_, data + done, static_cast<unsigned>(n)) == static_cast<int>(n)
+                          : std::fwrite(data + done, 1, n, file_) == n;
+      if (!ok) throw_write_error(name_, errno, "writing");
+      done += n;
+    }
   }
+  [[noreturn]] void fail_open() const { throw_write_error(name_, errno, "creating the file"); }
 
   std::string name_;
   gzFile gz_ = nullptr;

@@ -1,7 +1,11 @@
 #include "core/io/xyz.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fmt/format.h>
+#include <limits>
+#include <map>
+#include <numbers>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -64,7 +68,19 @@ std::string quoted(std::string_view s) {
   return out + '"';
 }
 
-enum class Property { species, pos, radius, id, velo, omega, image, density };
+enum class Property {
+  species,
+  type,
+  pos,
+  radius,
+  id,
+  velo,
+  omega,
+  image,
+  density,
+  momenta,
+  masses
+};
 struct PropertySpec {
   std::string_view name;
   Property property;
@@ -72,16 +88,23 @@ struct PropertySpec {
   int count;
 };
 constexpr PropertySpec known_properties[] = {{"species", Property::species, "SI", 1},
-                                             {"type", Property::species, "SI", 1},
+                                             {"type", Property::type, "SI", 1},
                                              {"pos", Property::pos, "R", 3},
                                              {"radius", Property::radius, "R", 1},
                                              {"id", Property::id, "I", 1},
                                              {"velo", Property::velo, "R", 3},
                                              {"omega", Property::omega, "R", 3},
                                              {"image", Property::image, "I", 3},
-                                             {"density", Property::density, "R", 1}};
+                                             {"density", Property::density, "R", 1},
+                                             {"momenta", Property::momenta, "R", 3},
+                                             {"masses", Property::masses, "R", 1}};
 
-std::vector<Property> parse_properties(const KeyValue& kv, const LineCursor& lines) {
+struct Column {
+  Property property;
+  char letter;  // R, I or S as the file states it
+};
+
+std::vector<Column> parse_properties(const KeyValue& kv, const LineCursor& lines) {
   std::vector<std::string_view> parts;
   std::string_view rest = kv.value;
   for (std::size_t colon; (colon = rest.find(':')) != std::string_view::npos;
@@ -90,15 +113,19 @@ std::vector<Property> parse_properties(const KeyValue& kv, const LineCursor& lin
   parts.push_back(rest);
   if (parts.size() % 3 != 0)
     lines.fail(fmt::format("expected Properties as name:type:count triples, found '{}'", kv.value));
-  std::vector<Property> properties;
+  std::vector<Column> columns;
+  const auto has = [&](Property q) {
+    return std::any_of(columns.begin(), columns.end(),
+                       [&](const Column& c) { return c.property == q; });
+  };
   for (std::size_t k = 0; k < parts.size(); k += 3) {
     const std::string name = to_lower(parts[k]);
     const auto spec = std::find_if(std::begin(known_properties), std::end(known_properties),
                                    [&](const PropertySpec& s) { return s.name == name; });
     if (spec == std::end(known_properties))
       lines.fail(
-          fmt::format("unknown property '{}' in Properties; jampack reads species (or type), "
-                      "pos, radius, id, velo, omega, image and density",
+          fmt::format("unknown property '{}' in Properties; jampack reads species, type, pos, "
+                      "radius, id, velo, omega, image, density, momenta and masses",
                       parts[k]));
     const std::string triple = fmt::format("{}:{}:{}", parts[k], parts[k + 1], parts[k + 2]);
     if (parts[k + 1].size() != 1 || spec->types.find(parts[k + 1][0]) == std::string_view::npos ||
@@ -106,13 +133,22 @@ std::vector<Property> parse_properties(const KeyValue& kv, const LineCursor& lin
       lines.fail(fmt::format("expected property {} with type {} and {} column{}, found '{}'",
                              spec->name, spec->types, spec->count, spec->count == 1 ? "" : "s",
                              triple));
-    if (std::find(properties.begin(), properties.end(), spec->property) != properties.end())
-      lines.fail(fmt::format("property '{}' appears twice in Properties", parts[k]));
-    properties.push_back(spec->property);
+    Column column{spec->property, parts[k + 1][0]};
+    // type:S:1 is a species column under another name (jampack read it so before type:I:1).
+    if (column.property == Property::type && column.letter == 'S')
+      column.property = Property::species;
+    if (has(column.property))
+      lines.fail(fmt::format(
+          "property '{}' appears twice in Properties{}", parts[k],
+          column.property == Property::species ? " (type:S:1 is read as species)" : ""));
+    columns.push_back(column);
   }
-  if (std::find(properties.begin(), properties.end(), Property::pos) == properties.end())
-    lines.fail("expected pos:R:3 in Properties");
-  return properties;
+  if (!has(Property::pos)) lines.fail("expected pos:R:3 in Properties");
+  if (has(Property::velo) && has(Property::momenta))
+    lines.fail("expected one of velo:R:3 and momenta:R:3 in Properties, found both");
+  if (has(Property::density) && has(Property::masses))
+    lines.fail("expected one of density:R:1 and masses:R:1 in Properties, found both");
+  return columns;
 }
 
 bool parse_bool(std::string_view token, const LineCursor& lines) {
@@ -122,25 +158,71 @@ bool parse_bool(std::string_view token, const LineCursor& lines) {
   lines.fail(fmt::format("expected T or F in pbc, found '{}'", token));
 }
 
+std::string matrix_text(const Eigen::Matrix3d& m) {
+  return fmt::format("[[{} {} {}] [{} {} {}] [{} {} {}]]", m(0, 0), m(0, 1), m(0, 2), m(1, 0),
+                     m(1, 1), m(1, 2), m(2, 0), m(2, 1), m(2, 2));
+}
+
+// The box of a Lattice, rotated into LAMMPS form when it is not in it (see xyz.hpp).
+Box lattice_box(const Eigen::Vector3d& origin, const Eigen::Matrix3d& H, const std::string& lattice,
+                const LineCursor& lines, XyzReadInfo& info) {
+  const std::string where = fmt::format("{} (Lattice)", lines.where());
+  info.origin = origin;
+  info.lattice = H;
+  const bool lammps_form =
+      H(1, 0) == 0 && H(2, 0) == 0 && H(2, 1) == 0 && H(0, 0) > 0 && H(1, 1) > 0 && H(2, 2) > 0;
+  if (lammps_form || !H.allFinite()) return Box::from_matrix(origin, H, where);
+  const Eigen::Vector3d a = H.col(0), b = H.col(1), c = H.col(2);
+  const double volume = a.cross(b).dot(c);
+  const double la = a.norm();
+  const Eigen::Vector3d e1 = a / la;
+  const Eigen::Vector3d b_normal = b - b.dot(e1) * e1;
+  const double ly = b_normal.norm();
+  if (!(la > 0) || !(ly > 0) || volume == 0)
+    throw InputError(fmt::format(
+        "{}: Lattice=\"{}\" is flat (a, b, c span no volume); expected three edge vectors of a "
+        "cell",
+        where, lattice));
+  if (volume < 0)
+    throw InputError(fmt::format(
+        "{}: Lattice=\"{}\" is left-handed ((a x b) . c = {} < 0); LAMMPS form is right-handed "
+        "and no rotation turns one into the other: list the edges as b a c (the same cell, "
+        "right-handed; positions stay, image flag columns swap with the edges)",
+        where, lattice, volume));
+  const Eigen::Vector3d e2 = b_normal / ly;
+  const Eigen::Vector3d e3 = e1.cross(e2);
+  Eigen::Matrix3d R;
+  R.row(0) = e1.transpose();
+  R.row(1) = e2.transpose();
+  R.row(2) = e3.transpose();
+  Eigen::Matrix3d L;
+  L << la, b.dot(e1), c.dot(e1), 0, ly, c.dot(e2), 0, 0, c.dot(e3);
+  info.rotated = true;
+  info.rotation = R;
+  return Box::from_matrix(origin, L, where);
+}
+
 // The comment line: box, step, time, periodicity and the column layout.
-std::vector<Property> read_comment_line(std::string_view line, const LineCursor& lines,
-                                        Snapshot& s) {
+std::vector<Column> read_comment_line(std::string_view line, const LineCursor& lines, Snapshot& s,
+                                      XyzReadInfo& info) {
   bool have_lattice = false, have_properties = false;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   Eigen::Matrix3d H;
-  std::vector<Property> properties;
+  std::string lattice;
+  std::vector<Column> columns;
   for (const KeyValue& kv : parse_comment_line(line, lines)) {
     FieldCursor f(kv.value, lines, kv.column);
     if (kv.key == "lattice") {
       for (int edge = 0; edge < 3; ++edge)
         for (int k = 0; k < 3; ++k) H(k, edge) = f.next_double("9 numbers in Lattice");
       f.expect_end("the 9 numbers of Lattice");
+      lattice = kv.value;
       have_lattice = true;
     } else if (kv.key == "origin") {
       for (int k = 0; k < 3; ++k) origin(k) = f.next_double("3 numbers in Origin");
       f.expect_end("the 3 numbers of Origin");
     } else if (kv.key == "properties") {
-      properties = parse_properties(kv, lines);
+      columns = parse_properties(kv, lines);
       have_properties = true;
     } else if (kv.key == "time") {
       s.time = f.next_double("a number for Time");
@@ -158,27 +240,113 @@ std::vector<Property> read_comment_line(std::string_view line, const LineCursor&
     lines.fail("expected Lattice=\"ax ay az bx by bz cx cy cz\" on the comment line");
   if (!have_properties)
     lines.fail("expected Properties=species:S:1:pos:R:3:... on the comment line");
-  s.box = Box::from_matrix(origin, H, fmt::format("{} (Lattice)", lines.where()));
-  return properties;
+  s.box = lattice_box(origin, H, lattice, lines, info);
+  return columns;
 }
 
-void read_particles(LineCursor& lines, std::size_t n, const std::vector<Property>& properties,
-                    Particles& p) {
+// Species to types: symbols numbered in the order of first appearance, or integers as they are.
+class SpeciesTypes {
+ public:
+  SpeciesTypes(XyzReadInfo& info, bool integers_only)
+      : info_(info), integers_only_(integers_only) {}
+  // The type of a particle whose species is `token` (field cursor `f` for messages).
+  int type_of(std::string_view token, FieldCursor& f, const LineCursor& lines) {
+    note_symbol(token);
+    std::int64_t number = 0;
+    const bool integer = parse_int64(token, number);
+    if (kind_ == Kind::unknown) {
+      kind_ = integer || integers_only_ ? Kind::integer : Kind::symbol;
+      first_line_ = lines.line_number();
+    }
+    if (kind_ == Kind::integer) {
+      if (!integer || number < std::numeric_limits<int>::min() ||
+          number > std::numeric_limits<int>::max())
+        f.fail_expected(
+            integers_only_
+                ? "an integer species (Properties says species:I:1)"
+                : fmt::format("an integer species (the LAMMPS atom type), as on line {}; a file "
+                              "gives either symbols or integers",
+                              first_line_),
+            token);
+      return static_cast<int>(number);
+    }
+    if (integer)
+      f.fail_expected(fmt::format("a species symbol or name, as on line {}; a file gives either "
+                                  "symbols or integers",
+                                  first_line_),
+                      token);
+    return symbol_type(token);
+  }
+  // Records the species of a particle whose type came from the type column.
+  void record(std::string_view token, int type) {
+    note_symbol(token);
+    if (type < 1 || type > 1'000'000) return;  // no table for odd types
+    if (info_.type_symbols.size() < static_cast<std::size_t>(type))
+      info_.type_symbols.resize(static_cast<std::size_t>(type));
+    std::string& s = info_.type_symbols[static_cast<std::size_t>(type) - 1];
+    if (s.empty()) s = token;
+  }
+  // Species were read and every one is X (ASE's dummy element, whose mass ASE takes as 1).
+  bool all_x() const { return seen_ && all_x_; }
+
+ private:
+  enum class Kind { unknown, integer, symbol };
+  void note_symbol(std::string_view token) {
+    seen_ = true;
+    all_x_ = all_x_ && token == "X";
+  }
+  int symbol_type(std::string_view token) {
+    if (token == last_symbol_) return last_type_;
+    auto it = symbols_.find(token);
+    if (it == symbols_.end()) {
+      it = symbols_.emplace(std::string(token), static_cast<int>(symbols_.size()) + 1).first;
+      info_.type_symbols.emplace_back(token);
+    }
+    last_symbol_ = it->first;
+    last_type_ = it->second;
+    return last_type_;
+  }
+  XyzReadInfo& info_;
+  bool integers_only_;
+  Kind kind_ = Kind::unknown;
+  long first_line_ = 0;
+  std::map<std::string, int, std::less<>> symbols_;
+  std::string_view last_symbol_;  // points into symbols_ (stable node storage)
+  int last_type_ = 0;
+  bool seen_ = false, all_x_ = true;
+};
+
+void read_particles(LineCursor& lines, std::size_t n, const std::vector<Column>& columns,
+                    Particles& p, XyzReadInfo& info) {
   p.resize(n);
   const auto has = [&](Property q) {
-    return std::find(properties.begin(), properties.end(), q) != properties.end();
+    return std::any_of(columns.begin(), columns.end(),
+                       [&](const Column& c) { return c.property == q; });
   };
+  const bool species_integers = std::any_of(columns.begin(), columns.end(), [](const Column& c) {
+    return c.property == Property::species && c.letter == 'I';
+  });
+  const bool type_column = has(Property::type);
   if (has(Property::radius)) resize_large(p.radius, n);
-  if (has(Property::velo)) resize_large(p.velocity, 3 * n);
+  if (has(Property::velo) || has(Property::momenta)) resize_large(p.velocity, 3 * n);
   if (has(Property::omega)) resize_large(p.omega, 3 * n);
   if (has(Property::image)) resize_large(p.image, 3 * n);
   if (has(Property::density)) resize_large(p.density, n);
+  std::vector<double> masses;
+  if (has(Property::masses)) resize_large(masses, n);
+  SpeciesTypes species(info, species_integers);
   for (std::size_t i = 0; i < n; ++i) {
     FieldCursor f = lines.fields(lines.next_line("a particle line"));
-    for (Property q : properties) {
-      switch (q) {
-        case Property::species:
-          p.type[i] = f.next_int("an integer species (the LAMMPS atom type)");
+    std::string_view species_token;
+    for (const Column& c : columns) {
+      switch (c.property) {
+        case Property::species: {
+          species_token = f.next_token("a species (a chemical symbol, a type name or an integer)");
+          if (!type_column) p.type[i] = species.type_of(species_token, f, lines);
+          break;
+        }
+        case Property::type:
+          p.type[i] = f.next_int("an integer type (the LAMMPS atom type)");
           break;
         case Property::pos:
           f.next_doubles(&p.position[3 * i], 3, "a coordinate of pos");
@@ -192,6 +360,9 @@ void read_particles(LineCursor& lines, std::size_t n, const std::vector<Property
         case Property::velo:
           f.next_doubles(&p.velocity[3 * i], 3, "a component of velo");
           break;
+        case Property::momenta:
+          f.next_doubles(&p.velocity[3 * i], 3, "a component of momenta");
+          break;
         case Property::omega:
           f.next_doubles(&p.omega[3 * i], 3, "a component of omega");
           break;
@@ -201,9 +372,52 @@ void read_particles(LineCursor& lines, std::size_t n, const std::vector<Property
         case Property::density:
           p.density[i] = f.next_double("a density");
           break;
+        case Property::masses:
+          masses[i] = f.next_double("a mass");
+          if (!(masses[i] > 0))
+            lines.fail(fmt::format("expected a positive mass, found {}", masses[i]));
+          break;
       }
     }
     f.expect_end("the columns named in Properties");
+    if (type_column && !species_token.empty()) species.record(species_token, p.type[i]);
+  }
+  if (has(Property::momenta)) {
+    if (masses.empty() && !species.all_x())
+      throw InputError(fmt::format(
+          "{}: momenta:R:3 without masses:R:1: the velocities are momenta / mass, and jampack "
+          "knows ASE's default mass only for species X (1); write the masses (atoms.set_masses() "
+          "before ase.io.write) or the velocities as velo:R:3",
+          lines.path()));
+    if (!masses.empty())
+      for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) p.velocity[3 * i + k] /= masses[i];
+  }
+  if (!masses.empty() && p.has_radius()) {
+    resize_large(p.density, n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = p.radius[i];
+      p.density[i] = masses[i] / (4.0 / 3.0 * std::numbers::pi * r * r * r);
+    }
+  }
+}
+
+// Turns positions, velocities and angular velocities as the Lattice was turned.
+void rotate_particles(const XyzReadInfo& info, Particles& p) {
+  const Eigen::Matrix3d& R = info.rotation;
+  const Eigen::Vector3d& o = info.origin;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Eigen::Map<Eigen::Vector3d> r(&p.position[3 * i]);
+    const Eigen::Vector3d turned = o + R * (Eigen::Vector3d(r) - o);
+    r = turned;
+    if (p.has_velocity()) {
+      Eigen::Map<Eigen::Vector3d> v(&p.velocity[3 * i]);
+      v = R * Eigen::Vector3d(v);
+    }
+    if (p.has_omega()) {
+      Eigen::Map<Eigen::Vector3d> w(&p.omega[3 * i]);
+      w = R * Eigen::Vector3d(w);
+    }
   }
 }
 
@@ -222,7 +436,28 @@ bool read_count_line(LineCursor& lines, std::int64_t& n) {
 
 }  // namespace
 
-Snapshot read_xyz(const std::string& path, const ReadOptions& options) {
+std::vector<std::string> XyzReadInfo::notes() const {
+  std::vector<std::string> lines;
+  if (rotated) {
+    lines.push_back(fmt::format("xyz_lattice = {}", matrix_text(lattice)));
+    lines.push_back(fmt::format(
+        "xyz_rotation = {} (the Lattice turned into LAMMPS form: r' = origin + R (r - origin), "
+        "origin {} {} {})",
+        matrix_text(rotation), origin(0), origin(1), origin(2)));
+  }
+  // jampack's own files name every type X: nothing to tell.
+  if (std::all_of(type_symbols.begin(), type_symbols.end(),
+                  [](const std::string& s) { return s.empty() || s == "X"; }))
+    return lines;
+  std::string types;
+  for (std::size_t t = 0; t < type_symbols.size(); ++t)
+    if (!type_symbols[t].empty())
+      types += fmt::format("{}{} = {}", types.empty() ? "" : ", ", t + 1, type_symbols[t]);
+  if (!types.empty()) lines.push_back(fmt::format("xyz_species_types = {}", types));
+  return lines;
+}
+
+Snapshot read_xyz(const std::string& path, const ReadOptions& options, XyzReadInfo* info_out) {
   const TextFile file(path);
   LineCursor lines(file.text(), path);
   const auto frames = frame_starts(lines, options.frame, [](LineCursor& l, std::size_t) {
@@ -244,9 +479,12 @@ Snapshot read_xyz(const std::string& path, const ReadOptions& options) {
   std::int64_t n = 0;
   read_count_line(lines, n);
   Snapshot s;
-  const std::vector<Property> properties =
-      read_comment_line(lines.next_line("the comment line"), lines, s);
-  read_particles(lines, static_cast<std::size_t>(n), properties, s.particles);
+  XyzReadInfo info;
+  const std::vector<Column> columns =
+      read_comment_line(lines.next_line("the comment line"), lines, s, info);
+  read_particles(lines, static_cast<std::size_t>(n), columns, s.particles, info);
+  if (info.rotated) rotate_particles(info, s.particles);
+  if (info_out) *info_out = std::move(info);
   return s;
 }
 
@@ -256,7 +494,7 @@ void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& 
   const Eigen::Vector3d& o = snapshot.box.origin();
   std::string properties = "species:S:1:pos:R:3";
   if (p.has_radius()) properties += ":radius:R:1";
-  properties += ":id:I:1";
+  properties += ":id:I:1:type:I:1";
   if (p.has_velocity()) properties += ":velo:R:3";
   if (p.has_omega()) properties += ":omega:R:3";
   if (p.has_image()) properties += ":image:I:3";
@@ -275,10 +513,10 @@ void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& 
               quoted(provenance.input_checksum));
   out.write("\n");
   for (std::size_t i = 0; i < p.size(); ++i) {
-    out.print("{} {} {} {}", p.type[i], p.position[3 * i], p.position[3 * i + 1],
-              p.position[3 * i + 2]);
+    // X: ASE's dummy element (ASE takes species as chemical symbols); the type is its own column.
+    out.print("X {} {} {}", p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
     if (p.has_radius()) out.print(" {}", p.radius[i]);
-    out.print(" {}", p.id[i]);
+    out.print(" {} {}", p.id[i], p.type[i]);
     if (p.has_velocity())
       out.print(" {} {} {}", p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
     if (p.has_omega())

@@ -1,0 +1,53 @@
+// Validators for command-line values (CLI11), so that a value outside its range is refused with
+// its option named instead of being saturated or replaced by a default:
+//   ->check(integer_in(1, 1 << 20))   the whole string an integer within [lo, hi]
+//   ->check(positive_number)          a finite number > 0
+//   ->check(non_negative_number)      a finite number >= 0
+// An option that is not given keeps its default; a given value must pass.
+#pragma once
+#include <CLI/CLI.hpp>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <fmt/format.h>
+#include <limits>
+#include <string>
+
+namespace jampack::app {
+
+inline CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        std::int64_t v = 0;
+        const char* first = s.data() + (s.size() > 1 && s[0] == '+' ? 1 : 0);
+        const auto [ptr, ec] = std::from_chars(first, s.data() + s.size(), v);
+        if (ec == std::errc::result_out_of_range || (ec == std::errc() && ptr == s.data() + s.size() && (v < lo || v > hi)))
+          return fmt::format("value {} is out of range; expected an integer in [{}, {}]", s, lo, hi);
+        if (ec != std::errc() || ptr != s.data() + s.size())
+          return fmt::format("value '{}' is not an integer; expected an integer in [{}, {}]", s, lo, hi);
+        return {};
+      },
+      fmt::format("INT in [{}, {}]", lo, hi));
+}
+
+namespace detail {
+inline std::string number_check(const std::string& s, bool allow_zero) {
+  double v = 0;
+  const char* first = s.data() + (s.size() > 1 && s[0] == '+' ? 1 : 0);
+  const auto [ptr, ec] = std::from_chars(first, s.data() + s.size(), v);
+  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) ||
+      !(allow_zero ? v >= 0 : v > 0))
+    return fmt::format("value '{}': expected a finite number {} 0", s, allow_zero ? ">=" : ">");
+  return {};
+}
+}  // namespace detail
+
+inline const CLI::Validator positive_number(
+    [](std::string& s) { return detail::number_check(s, false); }, "NUMBER > 0");
+inline const CLI::Validator non_negative_number(
+    [](std::string& s) { return detail::number_check(s, true); }, "NUMBER >= 0");
+
+// Most threads a command accepts (a larger count is a typo, not a machine).
+inline constexpr std::int64_t max_threads = 4096;
+
+}  // namespace jampack::app

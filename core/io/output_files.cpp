@@ -1,0 +1,111 @@
+#include "core/io/output_files.hpp"
+
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+
+namespace jampack {
+
+void throw_write_error(const std::string& name, int error, const std::string& what) {
+  const std::string message =
+      fmt::format("{}: {} failed ({})", name, what, error ? std::strerror(error) : "unknown error");
+  if (error == ENOSPC || error == EDQUOT || error == EFBIG)
+    throw ResourceError(message + "; the previous file, if any, is left as it was");
+  throw OutputError(message);
+}
+
+namespace io {
+namespace {
+
+// The temporaries being written, for the signal handlers: fixed storage, written before the slot
+// is published, so a handler reads either a complete path or an empty slot (async-signal-safe:
+// it only reads this table and calls unlink).
+constexpr int max_temporaries = 32;
+constexpr std::size_t max_path = 4096;
+char temporary_paths[max_temporaries][max_path];
+std::atomic<bool> slot_used[max_temporaries];
+
+int register_temporary(const std::string& path) {
+  if (path.size() >= max_path) return -1;
+  for (int k = 0; k < max_temporaries; ++k) {
+    bool expected = false;
+    if (slot_used[k].load() || !slot_used[k].compare_exchange_strong(expected, true)) continue;
+    std::memcpy(temporary_paths[k], path.c_str(), path.size() + 1);
+    std::atomic_signal_fence(std::memory_order_seq_cst);
+    return k;
+  }
+  return -1;  // table full: the temporary is still removed on exceptions, not on signals
+}
+
+void release_temporary(int slot) {
+  if (slot < 0) return;
+  temporary_paths[slot][0] = '\0';
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  slot_used[slot].store(false);
+}
+
+extern "C" void remove_temporaries_and_reraise(int sig) {
+  for (int k = 0; k < max_temporaries; ++k)
+    if (temporary_paths[k][0] != '\0') ::unlink(temporary_paths[k]);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+}  // namespace
+
+void check_output_location(const std::string& path, const std::string& option) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw OutputError(fmt::format("{}: expected an output path, found ''", option));
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw OutputError(fmt::format("{} {}: is a directory, expected a file path", option, path));
+  const fs::path parent = fs::path(path).parent_path();
+  const std::string dir = parent.empty() ? "." : parent.string();
+  if (!fs::exists(dir, ec))
+    throw OutputError(fmt::format("{} {}: the directory {} does not exist", option, path, dir));
+  if (!fs::is_directory(dir, ec))
+    throw OutputError(fmt::format("{} {}: {} is not a directory", option, path, dir));
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw OutputError(fmt::format("{} {}: the directory {} is not writable ({})", option, path,
+                                  dir, std::strerror(errno)));
+}
+
+TemporaryOutput::TemporaryOutput(std::string path)
+    : path_(std::move(path)), temporary_(path_ + ".tmp") {
+  slot_ = register_temporary(temporary_);
+}
+
+TemporaryOutput::~TemporaryOutput() {
+  if (!committed_) std::remove(temporary_.c_str());
+  release_temporary(slot_);
+}
+
+void TemporaryOutput::commit() {
+  if (std::rename(temporary_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    throw OutputError(fmt::format("{}: cannot move the written file {} into place ({})", path_,
+                                  temporary_, std::strerror(error)));
+  }
+  committed_ = true;
+}
+
+void install_signal_cleanup() {
+  struct sigaction action {};
+  action.sa_handler = remove_temporaries_and_reraise;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &action, nullptr);
+  ::signal(SIGXFSZ, SIG_IGN);
+}
+
+}  // namespace io
+}  // namespace jampack

@@ -1,0 +1,44 @@
+// Outputs that are complete or absent. Every file jampack writes goes first to PATH.tmp, which is
+// renamed onto PATH only when the whole file is written and closed, so a crash, a full disk or a
+// signal never leaves a half-written PATH, and an existing PATH survives a failed write.
+//
+// * check_output_location(): before any work, a command checks that each output can be created
+//   (its directory exists and is writable, the path is not a directory), so that a failed command
+//   writes nothing and a long run does not fail at its end.
+// * TemporaryOutput: the PATH.tmp of one file; removed when it goes out of scope uncommitted (an
+//   exception), and by the signal handlers of install_signal_cleanup() on SIGINT/SIGTERM/SIGHUP.
+//   commit() renames it into place.
+#pragma once
+#include <string>
+
+namespace jampack::io {
+
+// Throws OutputError naming `option` (e.g. "-o", "--plot") and `path` if `path` cannot be
+// created: empty, its directory missing or not writable, or `path` an existing directory.
+void check_output_location(const std::string& path, const std::string& option);
+
+class TemporaryOutput {
+ public:
+  // The temporary for the final path `path` (path + ".tmp"); registered for removal on a signal.
+  explicit TemporaryOutput(std::string path);
+  ~TemporaryOutput();  // removes the temporary unless committed
+  TemporaryOutput(const TemporaryOutput&) = delete;
+  TemporaryOutput& operator=(const TemporaryOutput&) = delete;
+
+  const std::string& temporary() const { return temporary_; }
+  const std::string& final_path() const { return path_; }
+  // Renames the temporary onto the final path (atomic on one file system); OutputError if not.
+  void commit();
+
+ private:
+  std::string path_, temporary_;
+  int slot_ = -1;  // in the signal handler's table
+  bool committed_ = false;
+};
+
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every registered temporary and then
+// end the process by the same signal (exit status 128 + signal number in a shell), and ignores
+// SIGXFSZ so that a file-size limit (ulimit -f) is a failed write (EFBIG) reported as such.
+void install_signal_cleanup();
+
+}  // namespace jampack::io

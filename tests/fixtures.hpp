@@ -1,0 +1,109 @@
+// What the test suites share: a scratch directory, whole-file reads and writes, and running the
+// jampack binary or a shell command with its exit status and output.
+#pragma once
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <boost/test/unit_test.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace jampack::testing {
+
+namespace fs = std::filesystem;
+
+// A fresh directory under the system's temporary directory, removed with everything in it at the
+// end of the test.
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& prefix = "jampack_test") {
+    static int counter = 0;
+    path = fs::temp_directory_path() / fmt::format("{}_{}_{}", prefix, ::getpid(), counter++);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string file(const std::string& name) const { return (path / name).string(); }
+  std::string operator/(const std::string& name) const { return file(name); }
+};
+
+inline std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_bytes(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+struct CommandResult {
+  int status = -1;     // exit status; -1 if the process did not exit normally
+  int signal = 0;      // the signal that ended it, if one did
+  std::string output;  // stdout and stderr together
+};
+
+// Runs a shell command line, stdout and stderr captured together.
+inline CommandResult run_shell(const std::string& command) {
+  CommandResult r;
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int st = pclose(p);
+  if (WIFEXITED(st)) r.status = WEXITSTATUS(st);
+  if (WIFSIGNALED(st)) r.signal = WTERMSIG(st);
+  // A shell reports a child killed by a signal as 128 + its number.
+  if (r.status > 128 && r.status < 160) r.signal = r.status - 128;
+  return r;
+}
+
+// Runs a shell command; returns its exit status (-1 if it did not exit normally) and puts its
+// stdout (and, with `with_stderr`, its stderr) in `output`.
+inline int run_command(const std::string& command, std::string* output = nullptr,
+                       bool with_stderr = true) {
+  const fs::path out = fs::temp_directory_path() / fmt::format("jampack_test_run_{}", ::getpid());
+  const int status = std::system(
+      fmt::format("{} > '{}' {}", command, out.string(), with_stderr ? "2>&1" : "2>/dev/null").c_str());
+  if (output) *output = read_bytes(out.string());
+  std::error_code ignored;
+  fs::remove(out, ignored);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// The message of the `Error` that `f()` throws, failing the test if it throws none (another
+// exception type escapes and fails the test case).
+template <typename Error, typename F>
+std::string error_message(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    BOOST_TEST_MESSAGE("expected error: " << e.what());
+    return e.what();
+  }
+  BOOST_FAIL("expected an exception, none was thrown");
+  return {};
+}
+
+#ifdef JAMPACK_BINARY
+// Runs `jampack ARGS` (the binary this build made).
+inline CommandResult run_jampack(const std::string& args) {
+  return run_shell(std::string(JAMPACK_BINARY) + " " + args);
+}
+#endif
+
+}  // namespace jampack::testing
