@@ -214,7 +214,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
   }
   if (!a.plot.empty()) {
     png = std::make_unique<io::TemporaryOutput>(a.plot);
-    plot_sq(csv.temporary(), png->temporary(), a.plot);
+    plot_sq(csv.temporary(), png->temporary(), a.plot, a.output);
   }
   csv.commit();
   if (per_vector) per_vector->commit();

@@ -45,15 +45,16 @@ std::string per_vector_sq_csv(const QVectorSet& set, const std::vector<double>& 
   return out;
 }
 
-void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png) {
+void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png,
+             const std::string& label) {
   const std::string script = std::string(JAMPACK_TOOLS_DIR) + "/plot_sq.py";
   if (!std::filesystem::exists(script))
     throw OutputError(fmt::format("--plot: the plotting script {} is missing", script));
   std::string format = std::filesystem::path(final_png).extension().string();
   if (!format.empty()) format.erase(0, 1);
   if (format.empty()) format = "png";
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' -o '{}' --format '{}'", script,
-                                      csv, png_path, format);
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' -o '{}' --format '{}' --label '{}'",
+                                      script, csv, png_path, format, label);
   if (std::system(cmd.c_str()) != 0)
     throw OutputError(fmt::format("--plot {}: plotting failed (needs Debian's python3-matplotlib "
                                   "and an image format it knows; command: {})",

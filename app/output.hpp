@@ -17,8 +17,10 @@ std::string per_vector_sq_csv(const QVectorSet& set, const std::vector<double>& 
                               const Provenance& provenance);
 
 // Runs tools/plot_sq.py (Debian's /usr/bin/python3 with matplotlib) on a binned CSV, writing the
-// image to `png_path` in the format of `final_png`'s extension (png_path may be a temporary).
-void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png);
+// image to `png_path` in the format of `final_png`'s extension (png_path may be a temporary), with
+// `label` as the legend entry.
+void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png,
+             const std::string& label);
 
 // Writes `text` to `path` (a temporary, named `name` in messages); OutputError or, for a full
 // disk, ResourceError if it cannot.

@@ -25,13 +25,16 @@ def main():
     ap.add_argument("-o", "--output", required=True)
     ap.add_argument("--format", default=None,
                     help="image format (png, pdf, svg; default: from the output's extension)")
+    ap.add_argument("--label", action="append", default=None,
+                    help="legend entry of each CSV, in order (default: the file names)")
     ap.add_argument("--logy", action="store_true", help="logarithmic S axis")
     ap.add_argument("--qmax", type=float, default=None)
     a = ap.parse_args()
     fig, ax = plt.subplots(figsize=(6, 4))
-    for path in a.csv:
+    labels = a.label if a.label else a.csv
+    for path, label in zip(a.csv, labels):
         q, s, e = read(path)
-        ax.errorbar(q, s, yerr=e, marker="o", ms=2.5, lw=0.8, capsize=0, label=path)
+        ax.errorbar(q, s, yerr=e, marker="o", ms=2.5, lw=0.8, capsize=0, label=label)
     ax.set_xlabel("q (inverse input length)")
     ax.set_ylabel("S(q)")
     if a.logy:
