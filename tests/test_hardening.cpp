@@ -490,4 +490,30 @@ BOOST_AUTO_TEST_CASE(contact_kernels_on_zero_one_touching_and_nan) {
   BOOST_CHECK_THROW(evaluate("fast", spheres({2, 3, 3, 1e300, 3, 3}), f), NumericalError);
 }
 
+// ---- Fuzzing's findings (RELIABILITY.md): every reproducer is now refused with exit status 2 ---
+
+BOOST_AUTO_TEST_CASE(fuzzing_reproducers_are_refused_cleanly) {
+  // tests/data/fuzz_regressions/<reader>-<name>: the harness's flag byte, then the file.
+  TempDir tmp("jampack_hardening");
+  const fs::path dir = fs::path(JAMPACK_SOURCE_DIR) / "tests/data/fuzz_regressions";
+  int replayed = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const std::string reader = name.substr(0, name.find('-'));
+    const std::string bytes = read_bytes(e.path().string()).substr(1);
+    const std::string extension = reader == "h5md" ? ".h5" : reader == "case" ? ".toml" : "." + reader;
+    const std::string input = tmp / ("input" + extension);
+    write_bytes(input, bytes);
+    const CommandResult r =
+        reader == "case" ? run_jampack(fmt::format("forces {} --case {} -o {}", packing, input, tmp / "f.csv"))
+                         : run_jampack(fmt::format("convert {} {}", input, tmp / "out.xyz"));
+    BOOST_TEST_MESSAGE(name << ": " << r.output);
+    BOOST_TEST(r.signal == 0, name);
+    BOOST_TEST(r.status == exit_input, name);
+    BOOST_TEST(contains(r.output, input), name);
+    ++replayed;
+  }
+  BOOST_TEST(replayed >= 10);
+}
+
 BOOST_AUTO_TEST_SUITE_END()

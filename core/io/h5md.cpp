@@ -316,6 +316,39 @@ class Reader {
     return dims;
   }
 
+  // What HDF5 1.10 would read without checking (fuzzing, RELIABILITY.md F3-F8): the file's element
+  // type must be a number of 1-8 bytes, and a compact or contiguous dataset must store at least its
+  // shape's bytes, within the file. A damaged file otherwise reads past HDF5's buffers or through a
+  // null one (SIGSEGV) instead of being refused.
+  void check_storage(hid_t dataset, const std::string& object, const std::vector<hsize_t>& dims) const {
+    TypeHandle type(H5Dget_type(dataset));
+    const H5T_class_t kind = type.valid() ? H5Tget_class(type.get()) : H5T_NO_CLASS;
+    const std::size_t size = type.valid() ? H5Tget_size(type.get()) : 0;
+    if ((kind != H5T_INTEGER && kind != H5T_FLOAT) || size < 1 || size > 8)
+      fail(object, "expected a dataset of integers or floating-point numbers of 1 to 8 bytes");
+    double bytes = static_cast<double>(size);
+    for (hsize_t k : dims) bytes *= static_cast<double>(k);
+    PropertyHandle dcpl(H5Dget_create_plist(dataset));
+    const H5D_layout_t layout = dcpl.valid() ? H5Pget_layout(dcpl.get()) : H5D_LAYOUT_ERROR;
+    if (layout == H5D_LAYOUT_ERROR) fail(object, "HDF5 could not read the dataset's layout");
+    if (layout != H5D_COMPACT && layout != H5D_CONTIGUOUS) return;  // chunked: HDF5 checks each chunk
+    const auto stored = static_cast<double>(H5Dget_storage_size(dataset));
+    if (layout == H5D_CONTIGUOUS && stored == 0) return;  // not written: HDF5 reads the fill value
+    if (stored < bytes)
+      fail(object, fmt::format("stores {} bytes, but its shape {} of {}-byte numbers needs {}; the "
+                               "file is damaged",
+                               stored, shape(dims), size, bytes));
+    if (layout == H5D_CONTIGUOUS) {
+      const haddr_t offset = H5Dget_offset(dataset);
+      hsize_t file_size = 0;
+      if (offset == HADDR_UNDEF || H5Fget_filesize(file_.get(), &file_size) < 0 ||
+          static_cast<double>(offset) + bytes > static_cast<double>(file_size))
+        fail(object, fmt::format("its data ({} bytes at offset {}) lie outside the file ({} "
+                                 "bytes); the file is damaged",
+                                 bytes, offset, file_size));
+    }
+  }
+
   // Row `row` of the first axis of a dataset (or the whole dataset if `row` < 0), converted to the
   // memory type; returns the dimensions of what was read.
   template <typename T>
@@ -343,6 +376,7 @@ class Reader {
     for (hsize_t k : sample) elements *= static_cast<double>(k);
     check_memory(elements * sizeof(T),
                  fmt::format("{}: {} of shape {}", path_, object, shape(sample)));
+    check_storage(d.get(), object, dims);
     hsize_t total = 1;
     for (hsize_t k : sample) total *= k;
     resize_large(out, total);
