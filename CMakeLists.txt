@@ -47,8 +47,9 @@ target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sinc
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
-add_library(jampack_fast STATIC fast/structure_factor.cpp fast/es_kernel.cpp fast/direct_sum.cpp fast/contacts.cpp
-  fast/walls.cpp)
+add_library(jampack_fast STATIC fast/structure_factor.cpp fast/nufft_plan.cpp fast/nufft_sort.cpp
+  fast/nufft_spread.cpp fast/nufft_fft.cpp fast/nufft_deconvolve.cpp fast/es_kernel.cpp
+  fast/direct_sum.cpp fast/contacts.cpp fast/walls.cpp)
 target_compile_options(jampack_fast PRIVATE -fno-math-errno  # lets sqrt vectorise; IEEE results unchanged
   -Wno-psabi)  # Vec8 (64-byte vectors) returned by internal functions: no ABI crosses a library edge
 # The spreader's rows are w doubles (w = 9 at tol 1e-6): GCC's default 256-bit preference on AVX-512
@@ -56,7 +57,9 @@ target_compile_options(jampack_fast PRIVATE -fno-math-errno  # lets sqrt vectori
 # measured on a 2-core Xeon VM); the spot check's direct sum (fast/direct_sum.cpp) 0.25 -> 0.17 s.
 # A preference only: CPUs without AVX-512 keep 256-bit code.
 if(JAMPACK_NATIVE)
-  set_source_files_properties(fast/structure_factor.cpp fast/direct_sum.cpp PROPERTIES COMPILE_OPTIONS
+  set_source_files_properties(fast/structure_factor.cpp fast/nufft_plan.cpp fast/nufft_sort.cpp
+    fast/nufft_spread.cpp fast/nufft_fft.cpp fast/nufft_deconvolve.cpp fast/direct_sum.cpp
+    PROPERTIES COMPILE_OPTIONS
     "$<$<CONFIG:Release>:-mprefer-vector-width=512>")
 endif()
 # The pair law runs as one `omp simd` loop of selects (fast/contact_law.hpp): GCC vectorises it only

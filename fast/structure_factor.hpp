@@ -4,7 +4,7 @@
 // Fourier series in the fractional coordinates: a triclinic box needs nothing special. The plan
 //   1. spreads each point (unit strength, so the fine grid is real) with the ES kernel
 //      (fast/es_kernel.hpp) onto a fine grid of n_i >= sigma (2 M_i + 1) cells per axis
-//      (sigma = 2, or 3 where that plan is cheaper: kernel_for_pass in structure_factor.cpp),
+//      (sigma = 2, or 3 where that plan is cheaper: kernel_for_pass in nufft_plan.cpp),
 //   2. takes a real-to-complex FFT (FFTW, threads),
 //   3. divides mode (h,k,l) by phi_hat(h/n1) phi_hat(k/n2) phi_hat(l/n3) (deconvolution),
 //   4. returns S = |F|^2 / N for every vector of the set.
