@@ -53,9 +53,8 @@ add_library(jampack_fast STATIC fast/structure_factor.cpp fast/nufft_plan.cpp fa
 target_compile_options(jampack_fast PRIVATE -fno-math-errno  # lets sqrt vectorise; IEEE results unchanged
   -Wno-psabi)  # Vec8 (64-byte vectors) returned by internal functions: no ABI crosses a library edge
 # The spreader's rows are w doubles (w = 9 at tol 1e-6): GCC's default 256-bit preference on AVX-512
-# CPUs splits them 4+4+1; 512-bit vectors take them as 8+1 (1.3x the w = 7, 9, 12 spreading rate,
-# measured on a 2-core Xeon VM); the spot check's direct sum (fast/direct_sum.cpp) 0.25 -> 0.17 s.
-# A preference only: CPUs without AVX-512 keep 256-bit code.
+# CPUs splits them 4+4+1; 512-bit vectors take them as 8+1 (faster spreading and spot-check direct
+# sums: BENCHMARKS.md). A preference only: CPUs without AVX-512 keep 256-bit code.
 if(JAMPACK_NATIVE)
   set_source_files_properties(fast/structure_factor.cpp fast/nufft_plan.cpp fast/nufft_sort.cpp
     fast/nufft_spread.cpp fast/nufft_fft.cpp fast/nufft_deconvolve.cpp fast/direct_sum.cpp
@@ -67,9 +66,8 @@ endif()
 # to trap. Values are unchanged (IEEE results; only the floating-point exception flags, which
 # jampack never reads, may differ).
 set(JAMPACK_CONTACT_LAW_FLAGS -fno-trapping-math)
-# Hardware gathers cost ~4x four scalar loads on the Xeon VM of BENCHMARKS.md (13.5 against 3.2 ns
-# per 4 doubles); with GCC's emulated gathers (scalar loads and inserts) the sliding law on a hot
-# batch took 29-40 ns per contact there instead of 57-65 (a stand-alone loop, noisy VM).
+# Hardware gathers were slower than GCC's emulated ones (scalar loads and inserts) for the sliding
+# law where measured (BENCHMARKS.md), so GCC is told not to use them.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather" JAMPACK_HAVE_NO_GATHER)
 if(JAMPACK_HAVE_NO_GATHER)

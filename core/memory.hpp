@@ -2,7 +2,7 @@
 //
 // A 1e7-particle run touches ~1 GB of fresh memory (positions, fractional coordinates, sorted
 // copies, the fine grid). With 4 KB pages that is ~250 000 page faults, which on a virtual machine
-// cost more than the whole NUFFT (measured: ~40% of `jampack sq` at N = 1e7). madvise(MADV_HUGEPAGE)
+// can cost more than the whole NUFFT (BENCHMARKS.md). madvise(MADV_HUGEPAGE)
 // on the untouched allocation lets the kernel back it with 2 MB pages where THP is in "madvise"
 // mode (Debian's default). A hint only: without THP nothing changes but speed.
 #pragma once

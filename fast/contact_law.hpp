@@ -2,7 +2,7 @@
 // vectoriser: one `#pragma omp simd` loop, every branch of the law a select, so that the
 // compiler evaluates 4 or 8 contacts per instruction (AVX2 / AVX-512) and the square roots and
 // divisions of different contacts overlap instead of forming one long dependent chain per
-// contact (which is where the scalar law spent its time: perf, session 3).
+// contact (where a scalar law spends its time).
 //
 // The law is that of reference/contact_law.hpp (LAMMPS pair_style granular 2022-01-06,
 // dem-model.md §1), term by term; units as there (forces in force units, springs xi in length,
@@ -18,11 +18,9 @@
 // the same sqrt(r^2), so the overlap delta = R_i + R_j - r (which cancels) is bit for bit the
 // reference's.
 //
-// Measured (Xeon VM, BENCHMARKS.md): GCC 12 vectorises this loop only with -fno-trapping-math
-// (CMakeLists.txt), and hardware gathers were slower there than scalar loads, so the loop is built
-// with GCC's emulated gathers: a sliding contact took 29-40 ns on that core (57-65 with hardware
-// gathers) in a stand-alone loop over a hot batch. The
-// loop is bound by its ~25 gathered values and its roots and divisions, not by branches.
+// GCC 12 vectorises this loop only with -fno-trapping-math (CMakeLists.txt), and it is built with
+// GCC's emulated gathers, which were faster than hardware gathers where measured (BENCHMARKS.md).
+// The loop is bound by its ~25 gathered values and its roots and divisions, not by branches.
 #pragma once
 #include <cmath>
 #include <cstddef>

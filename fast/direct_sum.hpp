@@ -7,7 +7,7 @@
 // over the points per block of 8 vectors, the points in fixed chunks (partial sums added in chunk
 // order, so the result does not depend on the thread count), and sin/cos of the phase by the
 // branch-free polynomial of fast/sincos_turns.hpp, so that the loop over points vectorises
-// (8 vectors of a 1e7 packing: 0.17 s against 2.5 s for the reference, Xeon VM, 2 threads).
+// (timings against the reference: BENCHMARKS.md).
 //
 // Agreement with the reference: each term differs by a few 1e-16 (the phase is formed the same
 // way; sin/cos are both within ~2 ulp of exact), and the two sums round differently, so F agrees

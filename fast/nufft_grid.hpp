@@ -81,13 +81,11 @@ inline long wrap_index(long i, long n) {
 // covers the bin plus the kernel's reach (so every update hits L1/L2 and every row is contiguous:
 // no wrapping inside the hot loop), and the buffer is then added to the fine grid once, with
 // periodic wrapping. Bins are 16^3 cells in 3D (16^2 in 2D): the buffer holds (16 + 8) x
-// (16 + W - 1)^2 cells (110 kB at W = 9, in L2 like the 43 kB of the 16 x 8 x 8 bins before), so
-// each grid cell is read and written ~3.4 times by the add-back at W = 9 (16 x 8 x 8: 6 times,
-// 16 x 4 x 4: 13.5, when the add-back took a fifth of the spreading at N = 1e7 on 270^3: memory
-// bound, the grid is far larger than the caches). 16^3 against 16 x 8 x 8, one thread,
-// alternating pairs: spread 0.90 / 0.91 at N = 1e7 q2 (w 9), 0.98 at 1e6 q1 (w 8, sigma 3);
-// 32 x 16 x 16 0.99 at 1e7. Slabs (sort_points) are whole layers of bins: grids under 64 cells
-// along z get fewer than 4 slabs, so 2 threads share their spreading less evenly.
+// (16 + W - 1)^2 cells (110 kB at W = 9, in L2), and each grid cell is read and written
+// ((16 + W - 1) / 16)^3 ~ 3.4 times by the add-back at W = 9, which is memory bound (the grid is far
+// larger than the caches); the bin sizes compared: BENCHMARKS.md. Slabs (sort_points) are whole
+// layers of bins: grids under 64 cells along z get fewer than 4 slabs, so 2 threads share their
+// spreading less evenly.
 struct BinShape {
   long b[3];      // cells per bin along x, y, z (b[2] = 1 in 2D), powers of two
   int log2_b[3];  // b = 2^log2_b: the per-point bin of sort_points is a shift, not a division
@@ -113,8 +111,8 @@ inline BinShape bin_shape(const GridShape& g) {
 // per batch of points, every point of the batch adds (k_z[a] k_y[b]) k_x to them (its x row
 // shifted to its offset and exactly 0 outside its W cells), and they are stored once. The loop is
 // then bound by the V FMAs per point and row, not by one unaligned load and store per point and
-// row as when each point was spread on its own (those split two cache lines 7 times in 8 and ran
-// at ~3.5 cycles per row on the Xeon VM of BENCHMARKS.md). G trades FMAs against points per
+// row as when each point was spread on its own (those split two cache lines 7 times in 8;
+// BENCHMARKS.md). G trades FMAs against points per
 // group: G = 8 (aligned vectors) up to W = 9, where V = 2 is the least any W > 8 needs; for wider
 // kernels the largest G that keeps V = 2 (W = 10..13: G = 4, 1.5x fewer FMAs than V = 3 at G = 8;
 // W = 14, 15: G = 2; W = 16: G = 1), with unaligned row loads and stores (once per batch, so their

@@ -78,14 +78,10 @@ static EsKernel kernel_for(double tol, double s_bound, double upsampling, double
 // vector operations of a point's kernels (dims Horner chains of LV = ceil(W / 8) vectors and
 // degree D, and P = W planes (1 in 2D) of z-y products), groups = the expected number of non-empty
 // point groups (each loads and stores its R row vectors once per batch: cells / G (1 - exp(-G N /
-// cells)) for uniform points), B = buffer cells per bin (zeroed, added to the grid). Fitted
-// (non-negative least squares) to 24 configurations x 2 one-thread runs of compare/bench
-// bench_spread on the Xeon VM of BENCHMARKS.md (N = 1e6 random, q_max 0.7, 1, 1.5, 2, tol 1e-3 /
-// 1e-6 / 1e-9, upsampling 2 and 3: grids 48^3-180^3, w 6-12): rms relative residual 17% (the
-// session-9 model without K: 23%, which missed that the 2-vector kernels of W > 8 cost twice those
-// of W <= 8, and so chose sigma 2, w 9 at N = 1e6, q_max 1, tol 1e-6 where sigma 3, w 8 spreads
-// 1.5x faster). It orders sigma 2 against 3 as measured in 10 of the 12 pairs; the two others differ
-// by less than 15%. FFT ~1.1 ns per cell and log2(cells). Only the ratio between two plans matters.
+// cells)) for uniform points), B = buffer cells per bin (zeroed, added to the grid); FFT 1.1 per
+// cell and log2(cells). The coefficients are a non-negative least-squares fit to bench_spread runs
+// (N = 1e6 random, q_max 0.7-2, tol 1e-3 / 1e-6 / 1e-9, upsampling 2 and 3: the fit and its
+// residuals are in BENCHMARKS.md). Only the ratio between two plans matters.
 double plan_cost(const QVectorSet& set, std::size_t n_points, const EsKernel& kernel) {
   const GridShape g = grid_shape(set, kernel);
   const int w = kernel.width;

@@ -382,8 +382,8 @@ class Reader {
     resize_large(out, total);
     if (total == 0) return sample;
     // The memory space has the selection's own shape (1 x N x 3 for a sample): with a flat memory
-    // space of the same size HDF5 1.10 falls back to element-wise iteration (H5S_select_iterate):
-    // 1e7 positions took 5.8-6.7 s that way, 0.67 s now (2-core Xeon VM).
+    // space of the same size HDF5 1.10 falls back to element-wise iteration (H5S_select_iterate),
+    // about 10 times slower (BENCHMARKS.md).
     std::vector<hsize_t> memory_dims = dims;
     if (row >= 0) memory_dims[0] = 1;
     SpaceHandle memory(memory_dims.empty()
