@@ -331,8 +331,16 @@ class Reader {
     PropertyHandle dcpl(H5Dget_create_plist(dataset));
     const H5D_layout_t layout = dcpl.valid() ? H5Pget_layout(dcpl.get()) : H5D_LAYOUT_ERROR;
     if (layout == H5D_LAYOUT_ERROR) fail(object, "HDF5 could not read the dataset's layout");
-    if (layout != H5D_COMPACT && layout != H5D_CONTIGUOUS) return;  // chunked: HDF5 checks each chunk
     const auto stored = static_cast<double>(H5Dget_storage_size(dataset));
+    // A shape is a claim: what the file stores must be able to hold it. Chunks may be compressed
+    // (deflate reaches ~1000:1 on constant data) or not written at all (fill values), so a chunked
+    // dataset may claim up to 1100 times its stored bytes plus 64 MB, no more: a damaged or forged
+    // file otherwise makes HDF5 and jampack fill gigabytes of fill values.
+    if (bytes > 1100 * stored + 64e6)
+      fail(object, fmt::format("claims {} of {}-byte numbers ({:.3g} bytes) but the file stores "
+                               "{:.3g} bytes of it; the file is damaged or incomplete",
+                               shape(dims), size, bytes, stored));
+    if (layout != H5D_COMPACT && layout != H5D_CONTIGUOUS) return;  // chunked: HDF5 checks each chunk
     if (layout == H5D_CONTIGUOUS && stored == 0) return;  // not written: HDF5 reads the fill value
     if (stored < bytes)
       fail(object, fmt::format("stores {} bytes, but its shape {} of {}-byte numbers needs {}; the "
