@@ -13,6 +13,8 @@
 #include <limits>
 #include <string>
 
+#include "core/io/text_reader.hpp"
+
 namespace jampack::app {
 
 inline CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
@@ -33,10 +35,7 @@ inline CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
 namespace detail {
 inline std::string number_check(const std::string& s, bool allow_zero) {
   double v = 0;
-  const char* first = s.data() + (s.size() > 1 && s[0] == '+' ? 1 : 0);
-  const auto [ptr, ec] = std::from_chars(first, s.data() + s.size(), v);
-  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v) ||
-      !(allow_zero ? v >= 0 : v > 0))
+  if (!io::parse_double(s, v) || !std::isfinite(v) || !(allow_zero ? v >= 0 : v > 0))
     return fmt::format("value '{}': expected a finite number {} 0", s, allow_zero ? ">=" : ">");
   return {};
 }

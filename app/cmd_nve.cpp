@@ -69,14 +69,8 @@ void run_nve(const NveArgs& a, Provenance prov) {
   const io::Format out_format = io::format_from_path(a.output);
   io::check_output_location(a.output, "-o");
   DemState d = load_dem_state(a.input, a.frame, a.case_file);
-  // Springs (tangential history, rolling and twisting springs) survive only in H5MD: a scene that
-  // has them is refused a text output before the run, not after it.
-  const auto stateful = [](const InteractionParams& law) {
-    const Features f = features_of(law);
-    return f.tangential_history || f.rolling || f.twisting;
-  };
-  if (out_format != io::Format::h5md &&
-      (stateful(d.scene.interaction) || (d.scene.walls.any() && stateful(d.scene.walls.law))))
+  // Springs survive only in H5MD: a scene that has them is refused a text output before the run.
+  if (out_format != io::Format::h5md && sim::SceneLaw(d.scene).has_springs())
     throw UsageError(fmt::format(
         "-o {}: the scene of {} has contact springs, which only H5MD (.h5) keeps; use an .h5 "
         "output (jampack convert can make any other format from it)",

@@ -49,6 +49,9 @@ struct Features {
   bool tangential = false, tangential_history = false, rolling = false, twisting = false;
   bool operator==(const Features&) const = default;
   bool torque() const { return tangential || rolling || twisting; }  // any slot exerts a torque
+  // Any slot keeps a spring between steps (tangential linear_history, rolling sds, twisting sds
+  // or marshall): a state of such a scene is complete only with its springs.
+  bool springs() const { return tangential_history || rolling || twisting; }
 };
 Features features_of(const InteractionParams& p);
 

@@ -226,8 +226,8 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   if (outside >= 0)
     throw NumericalError(fmt::format(
         "fast contact kernel: a particle has a non-finite position or lies more than 1e9 cell "
-        "lengths from the box ({} at index {}); the state has left the model's range",
-        fmt::format("({}, {}, {})", xb[3 * outside], xb[3 * outside + 1], xb[3 * outside + 2]), outside));
+        "lengths from the box (({}, {}, {}) at index {}); the state has left the model's range",
+        xb[3 * outside], xb[3 * outside + 1], xb[3 * outside + 2], outside));
   // Particles by cell (stable counting sort).
   std::vector<std::size_t> cell_begin(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cell_begin[cell[i] + 1];

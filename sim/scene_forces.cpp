@@ -18,6 +18,10 @@ bool SceneLaw::has_torque() const {
   return features_of(pair).torque() || (walls.any() && features_of(walls.law).torque());
 }
 
+bool SceneLaw::has_springs() const {
+  return features_of(pair).springs() || (walls.any() && features_of(walls.law).springs());
+}
+
 namespace {
 
 // F_i += m_i g (LAMMPS fix gravity). Element-wise: the same bits for any thread count.

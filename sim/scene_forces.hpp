@@ -35,6 +35,9 @@ struct SceneLaw {
   // Whether any term can exert a torque: tangential, rolling or twisting in the pair law, or in
   // the walls' law when there are walls. Without, the integrator may leave the spins alone.
   bool has_torque() const;
+  // Whether any term keeps springs between steps (Features::springs), in the pair law or, with
+  // walls, in the walls' law: then only H5MD keeps a complete state.
+  bool has_springs() const;
 };
 
 class SceneForces {

@@ -73,7 +73,7 @@ BOOST_AUTO_TEST_CASE(a_full_disk_is_a_clear_resource_error_and_keeps_the_previou
     const CommandResult r =
         run_shell(fmt::format("ulimit -f 16; {} convert {} {}", JAMPACK_BINARY, packing, out));
     BOOST_TEST_MESSAGE(name << ": " << r.output);
-    BOOST_TEST(r.signal == 0);  // was SIGSEGV (139) in HDF5's close at exit for .h5
+    BOOST_TEST(r.signal == 0);  // no crash in HDF5's exit handler after a failed write
     BOOST_TEST(r.status == exit_resource);
     BOOST_TEST(contains(r.output, "File too large"));
     BOOST_TEST(read_bytes(out) == "precious\n");
@@ -207,12 +207,12 @@ BOOST_AUTO_TEST_CASE(absurd_q_ranges_are_refused_at_once) {
     BOOST_TEST_MESSAGE(r.output);
     BOOST_TEST(r.status == exit_resource);
     BOOST_TEST(contains(r.output, "--fold"));
-    BOOST_TEST(seconds < 10);  // was 45 s of growth, then std::bad_alloc
+    BOOST_TEST(seconds < 10);  // refused from the estimate, before any vector is made
   }
   for (const std::string args : {"--qmax 0.1", "--fold 1000"}) {
     const CommandResult r = run_jampack(fmt::format("sq {} {} -o {}", packing, args, tmp / "s.csv"));
     BOOST_TEST_MESSAGE(r.output);
-    BOOST_TEST(r.status == exit_usage);  // was exit 0 with no vectors
+    BOOST_TEST(r.status == exit_usage);  // an empty vector set is an error, not an empty result
     BOOST_TEST(contains(r.output, "no wavevector"));
     BOOST_TEST(!fs::exists(tmp / "s.csv"));
   }

@@ -38,7 +38,7 @@ int register_temporary(const std::string& path) {
   if (path.size() >= max_path) return -1;
   for (int k = 0; k < max_temporaries; ++k) {
     bool expected = false;
-    if (slot_used[k].load() || !slot_used[k].compare_exchange_strong(expected, true)) continue;
+    if (!slot_used[k].compare_exchange_strong(expected, true)) continue;
     std::memcpy(temporary_paths[k], path.c_str(), path.size() + 1);
     std::atomic_signal_fence(std::memory_order_seq_cst);
     return k;
