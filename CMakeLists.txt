@@ -31,9 +31,9 @@ find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp REQUIRED)
 # ---- core: box, particles, q-vector sets, binning, file formats ----
 add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
-  core/memory.cpp core/contact_params.cpp sim/spatial_sort.cpp
+  core/memory.cpp core/contact_params.cpp core/protocol.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
-  core/io/h5md.cpp core/io/snapshot_io.cpp core/io/output_files.cpp)
+  core/io/h5md.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES}
@@ -78,7 +78,8 @@ target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_
   GSL::gsl OpenMP::OpenMP_CXX)
 
 # ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
-add_library(jampack_sim STATIC sim/scene_forces.cpp)
+add_library(jampack_sim STATIC sim/scene_forces.cpp sim/kinetic.cpp sim/run.cpp sim/nose_hoover.cpp
+  sim/random_start.cpp sim/stages.cpp)
 target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----
@@ -88,7 +89,7 @@ target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 

@@ -17,8 +17,7 @@
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "sim/spatial_sort.hpp"
-#include "sim/verlet.hpp"
+#include "sim/run.hpp"
 
 namespace jampack::app {
 namespace {
@@ -31,40 +30,6 @@ struct NveArgs {
   bool no_check = false;
 };
 
-// A state that has left the model's range: non-finite numbers, or an overlap beyond the given
-// fraction of the smaller radius (dt too large for the stiffness, or a scene far from its
-// design). Stops the run with what and where.
-void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap, long step,
-                   double dt) {
-  const Particles& p = s.particles;
-  const long n = static_cast<long>(p.size());
-  // x - x is +0 for every finite x and NaN for an infinity or a NaN, so the sum is 0 exactly when
-  // every value is finite: one vectorised pass (an && chain of isfinite does not vectorise; it
-  // took 5% of a step).
-  const double *x = p.position.data(), *v = p.velocity.data(), *w = p.omega.data(),
-               *F = p.force.data();
-  double poison = 0;
-#pragma omp parallel for simd reduction(+ : poison) schedule(static)
-  for (long k = 0; k < 3 * n; ++k) poison += ((x[k] - x[k]) + (v[k] - v[k])) + ((w[k] - w[k]) + (F[k] - F[k]));
-  if (!(poison == 0))  // find the first culprit for the message
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double x = p.position[3 * i + c], v = p.velocity[3 * i + c], w = p.omega[3 * i + c],
-                   F = p.force[3 * i + c];
-      if (!std::isfinite(x) || !std::isfinite(v) || !std::isfinite(w) || !std::isfinite(F))
-        throw NumericalError(fmt::format(
-            "blow-up at step {}: particle id {} has a non-finite position, velocity, spin or "
-            "force; reduce dt (now {}) or check the contact parameters",
-            step, p.id[i], dt));
-    }
-  if (f.max_overlap_ratio > max_overlap)
-    throw NumericalError(fmt::format(
-        "blow-up at step {}: an overlap reached {:.3g} of the smaller radius (limit --max-overlap "
-        "{}); reduce dt (now {}) or raise the stiffness, or raise --max-overlap if the scene "
-        "starts that overlapped",
-        step, f.max_overlap_ratio, max_overlap, dt));
-}
-
 void run_nve(const NveArgs& a, Provenance prov) {
   const io::Format out_format = io::format_from_path(a.output);
   io::check_output_location(a.output, "-o");
@@ -76,9 +41,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
         "output (jampack convert can make any other format from it)",
         a.output, a.case_file));
   prov.set_input(a.input);
-  Snapshot& s = d.snapshot;
-  Particles& p = s.particles;
-  const std::size_t n = p.size();
+  const std::size_t n = d.snapshot.particles.size();
   const double dt = d.scene.dt;
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
@@ -92,57 +55,35 @@ void run_nve(const NveArgs& a, Provenance prov) {
                "|dF| <= {:.2g}, |dx| <= {:.2g} diameters\n",
                k.forces.force_error, k.trajectory.position_error);
   }
-  auto engine = sim::make_scene_forces(a.kernel, sim::SceneLaw(d.scene), skin, threads);
-  const bool restart = !s.contact_history.empty() || !s.wall_history.empty();
-  if (restart) {
-    engine->set_history(s.contact_history);
-    engine->set_wall_history(s.wall_history);
-  }
-  // The list of the run this state came from, if it was written with the same skin: then the
-  // continued run rebuilds exactly that list (and re-sorts at exactly the same steps).
-  if (restart && !s.list_reference_position.empty() && s.list_skin == skin)
-    engine->set_list_reference(s.list_reference_position);
-  double r_max = 0;
-  for (double r : p.radius) r_max = std::max(r_max, r);
-  ContactForces f;
-  auto forces = [&](Particles& q, bool update) {
-    // Before every list build from current positions: re-order the particles by cell (cache
-    // locality; the springs follow by id). A function of the state only, so deterministic.
-    if (engine->will_rebuild_from_current(s.box, q)) sim::permute(q, d.mass, sim::cell_order(s.box, q, 2 * r_max + skin));
-    engine->compute(s.box, q, d.mass, dt, update, f);
-    std::swap(q.force, f.force);
-    std::swap(q.torque, f.torque);
-  };
+  const bool restart = !d.snapshot.contact_history.empty() || !d.snapshot.wall_history.empty();
+  sim::RunState state{std::move(d.snapshot), std::move(d.mass), {}};
+  sim::Run run(sim::SceneLaw(d.scene), dt, a.kernel, skin, threads, state);
   // LAMMPS's setup: forces of the current state, springs not advanced. A state written by jampack
   // nve carries its forces and springs: then the setup is skipped so that a continued run equals
   // an uninterrupted one bit for bit.
-  const bool have_forces = restart && p.force.size() == 3 * n;
-  if (!have_forces) forces(p, false);
-  check_forces_finite(s, f, a.input);
-  // A scene without torques (frictionless pairs and walls) leaves the spins as they are.
-  const sim::Rotation rotation = sim::SceneLaw(d.scene).has_torque() ? sim::Rotation::on : sim::Rotation::off;
+  const bool have_forces = restart && state.snapshot.particles.force.size() == 3 * n;
+  if (!have_forces) run.setup();
+  check_forces_finite(state.snapshot, state.forces, a.input);
   const auto t0 = std::chrono::steady_clock::now();
   for (long step = 1; step <= a.steps; ++step) {
-    sim::velocity_verlet_step(p, d.mass, dt, [&](Particles& q) { forces(q, true); }, rotation);
-    check_blow_up(s, f, a.max_overlap, step, dt);
+    run.step();
+    sim::check_blow_up(state.snapshot, state.forces, a.max_overlap, step, dt, "--max-overlap");
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  s.step += a.steps;
-  s.time += a.steps * dt;
-  s.contact_history = engine->history();
-  s.wall_history = engine->wall_history();
-  s.list_reference_position = engine->list_reference();
+  state.snapshot.time += a.steps * dt;
+  run.store_springs();
   // The kernel's list is not needed for writing: free it first (the write is the peak otherwise).
-  const std::string engine_description = engine->description();
-  engine.reset();
-  s.list_skin = s.list_reference_position.empty() ? 0.0 : skin;
-  if ((!s.contact_history.empty() || !s.wall_history.empty()) && out_format != io::Format::h5md)
+  const std::string engine_description = run.kernel_description();
+  run.release_kernel();
+  Snapshot& out = state.snapshot;
+  const ContactForces& f = state.forces;
+  if ((!out.contact_history.empty() || !out.wall_history.empty()) && out_format != io::Format::h5md)
     throw std::logic_error(fmt::format("{}: springs of a scene without springs", a.output));
-  const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
+  const Eigen::Matrix3d P = pressure_tensor(out, state.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
-                                   s.step - a.steps, engine_description));
-  io::write_snapshot(a.output, out_format, s, prov);
+                                   out.step - a.steps, engine_description));
+  io::write_snapshot(a.output, out_format, out, prov);
   const double rate = seconds > 0 ? static_cast<double>(n) * a.steps / seconds : 0.0;
   std::string walls;
   if (d.scene.walls.any())

@@ -12,5 +12,7 @@ void add_convert_command(CLI::App& app, const Provenance& provenance);
 void add_compare_command(CLI::App& app, const Provenance& provenance);
 void add_forces_command(CLI::App& app, const Provenance& provenance);
 void add_nve_command(CLI::App& app, const Provenance& provenance);
+void add_run_command(CLI::App& app, const Provenance& provenance);
+void add_export_command(CLI::App& app, const Provenance& provenance);
 
 }  // namespace jampack::app

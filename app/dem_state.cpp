@@ -8,6 +8,8 @@
 
 #include "core/errors.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/random_start.hpp"
 
 namespace jampack::app {
 
@@ -126,16 +128,34 @@ void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::s
   throw NumericalError(fmt::format("{}: the pair virial is not finite; nothing written", input));
 }
 
+sim::RunState make_initial_state(const Protocol& protocol, const std::string& case_file,
+                                 std::string& description, std::string& input) {
+  sim::RunState state;
+  const Scene& scene = protocol.scene;
+  input.clear();
+  if (protocol.initial.kind == InitialSpec::Kind::random) {
+    state.snapshot = sim::random_start(protocol.initial.n, protocol.initial.phi0, scene.particles,
+                                       protocol.seed);
+    state.mass = sphere_masses(state.snapshot.particles, scene.particles.density);
+    description = fmt::format("random: n = {}, phi0 = {}, seed = {}, polydispersity = {}",
+                              protocol.initial.n, protocol.initial.phi0, protocol.seed,
+                              scene.particles.polydispersity);
+  } else {
+    DemState d = load_dem_state(protocol.initial.file, protocol.initial.frame, case_file);
+    state.snapshot = std::move(d.snapshot);
+    state.mass = std::move(d.mass);
+    input = protocol.initial.file;
+    description = fmt::format("file: {} (frame {})", protocol.initial.file, protocol.initial.frame);
+  }
+  for (const StageSpec& s : protocol.stages)
+    if (s.kind == StageKind::compress && s.couple == Couple::tri) state.snapshot.triclinic_box = true;
+  state.snapshot.scene_parameters = describe_scene(scene);
+  return state;
+}
+
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,
                                 const Eigen::Matrix3d& virial) {
-  const Particles& p = s.particles;
-  Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
-    const Eigen::Vector3d w(p.omega[3 * i], p.omega[3 * i + 1], p.omega[3 * i + 2]);
-    K += mass[i] * v * v.transpose() + 0.4 * mass[i] * p.radius[i] * p.radius[i] * w * w.transpose();
-  }
-  return (K + virial) / s.box.volume();
+  return sim::stress_tensor(s.box, sim::kinetic_sums(s.particles, mass, true).tensor, virial);
 }
 
 }  // namespace jampack::app

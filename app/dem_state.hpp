@@ -9,6 +9,8 @@
 #include "core/contact_forces.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
+#include "core/protocol.hpp"
+#include "sim/run.hpp"
 #include "sim/scene_forces.hpp"
 
 namespace jampack::app {
@@ -31,6 +33,13 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
 // point (the contact normal r_ij / |r_ij| is 0/0) are an InputError naming both ids and `input`;
 // any other non-finite force, torque or virial a NumericalError naming the particle.
 void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::string& input);
+
+// The first state of a `jampack run` protocol: the random start ([initial] kind = "random") or
+// the configuration file (read as load_dem_state does), with masses; marked triclinic when a
+// stage uses a tri barostat, and with the scene's parameters. `description` receives one line for
+// run.log; `input` the configuration file read (empty for a random start).
+sim::RunState make_initial_state(const Protocol& protocol, const std::string& case_file,
+                                 std::string& description, std::string& input);
 
 // Stress of a DEM state as LAMMPS `compute pressure` with `temp/sphere`: (K + W) / V with
 // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2) and W the pair virial.

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   app::add_compare_command(app, provenance);
   app::add_forces_command(app, provenance);
   app::add_nve_command(app, provenance);
+  app::add_run_command(app, provenance);
+  app::add_export_command(app, provenance);
   io::install_signal_cleanup();
   const auto fail = [](const char* kind, const char* what, int status) {
     std::fprintf(stderr, "jampack: %s: %s\n", kind, what);

@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/case_table.hpp"
 #include "core/errors.hpp"
 
 namespace jampack {
@@ -80,75 +81,8 @@ StabilityLimit wall_stability_limit(const InteractionParams& p, double mass, dou
 
 namespace {
 
-// One table of a case file: typed getters that name file, table and key in every error, and a
-// final check that no unknown key was given (a typo must not silently fall back to a default).
-class Table {
- public:
-  Table(const toml::table* t, std::string file, std::string name)
-      : t_(t), file_(std::move(file)), name_(std::move(name)) {}
-
-  double number(const std::string& key, double fallback, bool required, double lo, double hi,
-                const char* expected) {
-    seen_.push_back(key);
-    const toml::node* n = t_ ? t_->get(key) : nullptr;
-    if (!n) {
-      if (required) fail(key, fmt::format("missing; expected {}", expected));
-      return fallback;
-    }
-    const auto v = n->value<double>();
-    if (!v) fail(key, fmt::format("is not a number; expected {}", expected));
-    if (!std::isfinite(*v) || *v < lo || *v > hi)
-      fail(key, fmt::format("= {} is out of range; expected {}", *v, expected));
-    return *v;
-  }
-
-  bool boolean(const std::string& key, bool fallback) {
-    seen_.push_back(key);
-    const toml::node* n = t_ ? t_->get(key) : nullptr;
-    if (!n) return fallback;
-    const auto v = n->value<bool>();
-    if (!v) fail(key, "is not true/false");
-    return *v;
-  }
-
-  template <class E>
-  E choice(const std::string& key, E fallback, const std::map<std::string, E>& names) {
-    seen_.push_back(key);
-    const toml::node* n = t_ ? t_->get(key) : nullptr;
-    if (!n) return fallback;
-    const auto v = n->value<std::string>();
-    std::string allowed;
-    for (const auto& [name, e] : names) allowed += (allowed.empty() ? "\"" : ", \"") + name + "\"";
-    if (!v || !names.count(*v))
-      fail(key, fmt::format("= {}; expected one of {}", n->is_string() ? "\"" + *v + "\"" : "a non-string", allowed));
-    return names.at(*v);
-  }
-
-  void mark_read(const std::string& key) { seen_.push_back(key); }
-  void no_unknown_keys() const { no_unknown_keys_in(t_); }
-  // Every key of `t` was read (or is in `also`): for a table whose keys were merged into this one.
-  void no_unknown_keys_in(const toml::table* t, const std::vector<std::string>& also = {}) const {
-    if (!t) return;
-    for (const auto& [k, v] : *t) {
-      const std::string key(k.str());
-      if (std::find(seen_.begin(), seen_.end(), key) == seen_.end() &&
-          std::find(also.begin(), also.end(), key) == also.end())
-        fail(key, "is not a known key of this table");
-    }
-  }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw InputError(fmt::format("{}: [{}] {} {}", file_, name_, key, what));
-  }
-
- private:
-  const toml::table* t_;
-  std::string file_, name_;
-  std::vector<std::string> seen_;
-};
-
 // The [interaction] keys (also the wall law's, from a table merged over [interaction]).
-InteractionParams read_interaction(Table& it) {
+InteractionParams read_interaction(CaseTable& it) {
   constexpr double inf = INFINITY;
   InteractionParams p;
   p.kn = it.number("kn", 1.0, true, 1e-300, inf, "a positive stiffness (force/length)");
@@ -206,20 +140,24 @@ Scene read_scene(const std::string& path) {
                                  e.source().begin.column, e.description()));
   }
   for (const auto& [k, v] : doc)
-    if (k != "interaction" && k != "particles" && k != "run" && k != "walls" && k != "gravity")
+    if (k != "interaction" && k != "particles" && k != "run" && k != "walls" && k != "gravity" &&
+        k != "initial" && k != "stage" && k != "output")
       throw InputError(fmt::format("{}: unknown table [{}]; expected [interaction], [particles], "
-                                   "[run], [walls], [gravity]",
+                                   "[run], [walls], [gravity], or for `jampack run` [initial], "
+                                   "[[stage]], [output]",
                                    path, k.str()));
   Scene s;
   constexpr double inf = INFINITY;
-  Table it(doc["interaction"].as_table(), path, "interaction");
+  CaseTable it(doc["interaction"].as_table(), path, "interaction");
   s.interaction = read_interaction(it);
   it.no_unknown_keys();
 
-  Table pt(doc["particles"].as_table(), path, "particles");
+  CaseTable pt(doc["particles"].as_table(), path, "particles");
   s.particles.diameter = pt.number("diameter", 1.0, false, 1e-300, inf, "a positive length");
   s.particles.density =
       pt.number("density", s.particles.density, false, 1e-300, inf, "a positive mass density");
+  s.particles.polydispersity = pt.number("polydispersity", 0.0, false, 0.0, 0.9,
+                                         "a fraction p in [0, 0.9]: diameters uniform in [d(1-p), d(1+p)]");
   pt.no_unknown_keys();
 
   if (const toml::table* wt = doc["walls"].as_table()) {
@@ -227,10 +165,10 @@ Scene read_scene(const std::string& path) {
     toml::table merged = doc["interaction"].as_table() ? *doc["interaction"].as_table() : toml::table{};
     for (const auto& [k, v] : *wt)
       if (k != "zlo" && k != "zhi") merged.insert_or_assign(k, v);
-    Table wl(&merged, path, "walls");
+    CaseTable wl(&merged, path, "walls");
     s.walls.law = read_interaction(wl);
     wl.no_unknown_keys_in(wt, {"zlo", "zhi"});
-    Table wz(wt, path, "walls");
+    CaseTable wz(wt, path, "walls");
     s.walls.lower = wt->contains("zlo");
     s.walls.upper = wt->contains("zhi");
     if (s.walls.lower) s.walls.z_lower = wz.number("zlo", 0, true, -inf, inf, "the z of a floor");
@@ -241,7 +179,7 @@ Scene read_scene(const std::string& path) {
       wz.fail("zhi", fmt::format("= {} is not above zlo = {}", s.walls.z_upper, s.walls.z_lower));
   }
   if (const toml::table* gt = doc["gravity"].as_table()) {
-    Table gg(gt, path, "gravity");
+    CaseTable gg(gt, path, "gravity");
     const toml::array* g = gt->get_as<toml::array>("acceleration");
     if (!g || g->size() != 3)
       gg.fail("acceleration", "missing or not a list; expected [gx, gy, gz] in length/time^2");
@@ -255,13 +193,17 @@ Scene read_scene(const std::string& path) {
     gg.no_unknown_keys();
   }
 
-  Table rt(doc["run"].as_table(), path, "run");
+  CaseTable rt(doc["run"].as_table(), path, "run");
   s.dt = rt.number("dt", 0, true, 1e-300, inf, "a positive time step");
+  rt.mark_read("seed");  // the random start's seed: read_protocol (core/protocol.hpp)
   rt.no_unknown_keys();
-  StabilityLimit lim = stability_limit(s.interaction, s.particles.mass(), 0.5 * s.particles.diameter);
+  // The smallest sphere a polydisperse random start can make has the highest frequencies.
+  ParticleParams smallest = s.particles;
+  smallest.diameter *= 1 - s.particles.polydispersity;
+  StabilityLimit lim = stability_limit(s.interaction, smallest.mass(), 0.5 * smallest.diameter);
   if (s.walls.any()) {
-    const StabilityLimit wall = wall_stability_limit(s.walls.law, s.particles.mass(),
-                                                     0.5 * s.particles.diameter);
+    const StabilityLimit wall = wall_stability_limit(s.walls.law, smallest.mass(),
+                                                     0.5 * smallest.diameter);
     if (wall.dt_max < lim.dt_max) lim = wall;
   }
   if (s.dt > lim.dt_max)

@@ -41,6 +41,9 @@ struct InteractionParams {
 struct ParticleParams {
   double diameter = 1.0;  // sigma; per-particle radii from the input file override it
   double density = 6.0 / 3.14159265358979323846;  // unit mass for sigma = 1
+  // Random starts only (jampack run, [initial] kind = "random"): diameters uniform in
+  // [d(1-p), d(1+p)]; 0 = monodisperse. The [run] dt is checked against the smallest sphere.
+  double polydispersity = 0.0;
   double mass() const;    // pi/6 d^3 rho
 };
 

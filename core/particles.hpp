@@ -58,6 +58,9 @@ struct Snapshot {
   // that a continued run rebuilds the same list (H5MD /jampack/neighbour_list).
   std::vector<double> list_reference_position;
   double list_skin = 0;
+  // Write a LAMMPS data file's tilt line even when the tilts are zero: a box that a `tri`
+  // barostat will shear must be triclinic for LAMMPS. Set by the data reader when the file had one.
+  bool triclinic_box = false;
   // The contact-law parameters the springs and forces above were computed with
   // (describe_scene(), core/contact_params.hpp; H5MD /jampack@scene), so that a run is not
   // continued under another law. Empty for plain configurations.

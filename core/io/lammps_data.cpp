@@ -99,6 +99,7 @@ struct Header {
   int types = -1;
   std::array<double, 6> bounds{-0.5, 0.5, -0.5, 0.5, -0.5, 0.5};
   std::array<double, 3> tilt{0, 0, 0};
+  bool tilt_line = false;  // the file declared a triclinic box (even with zero tilts)
   std::string box_where;  // lines of the box, for messages
   long atoms_line = 0;    // the line of "N atoms"
 };
@@ -124,6 +125,7 @@ bool read_header_line(std::string_view content, const LineCursor& lines, Header&
   }
   if (t.size() == 6 && tail_is({"xy", "xz", "yz"})) {
     for (double& tilt : h.tilt) tilt = f.next_double("a tilt factor xy, xz or yz (a number)");
+    h.tilt_line = true;
     h.box_where += fmt::format("{}{}", h.box_where.empty() ? "lines " : ", ", lines.line_number());
     return true;
   }
@@ -291,6 +293,7 @@ Snapshot read_lammps_data(const std::string& path) {
       h.bounds[0], h.bounds[1], h.bounds[2], h.bounds[3], h.bounds[4], h.bounds[5], h.tilt[0],
       h.tilt[1], h.tilt[2],
       fmt::format("{}: {} (box header)", path, h.box_where.empty() ? "default box" : h.box_where));
+  s.triclinic_box = h.tilt_line;
   bool have_atoms = false;
   Velocities velocities;
   bool have_velocities = false;
@@ -342,7 +345,7 @@ void write_lammps_data(TextFileWriter& out, const Snapshot& snapshot,
   out.print("\n{} atoms\n{} atom types\n\n", p.size(), types);
   const std::array<double, 6> b = lammps_bounds(snapshot.box);
   out.print("{} {} xlo xhi\n{} {} ylo yhi\n{} {} zlo zhi\n", b[0], b[1], b[2], b[3], b[4], b[5]);
-  if (!snapshot.box.is_orthogonal())
+  if (!snapshot.box.is_orthogonal() || snapshot.triclinic_box)
     out.print("{} {} {} xy xz yz\n", snapshot.box.xy(), snapshot.box.xz(), snapshot.box.yz());
   out.write("\nAtoms # sphere\n\n");
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -1,0 +1,79 @@
+// jampack export lammps CASE.toml DIR: DIR/in.lammps and DIR/initial.data, a LAMMPS deck that
+// runs the protocol of the case file (core/io/lammps_deck.hpp) from the same initial state that
+// `jampack run CASE.toml` starts from (the same random centres for the same seed).
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <memory>
+
+#include "app/cli_checks.hpp"
+#include "app/commands.hpp"
+#include "app/dem_state.hpp"
+#include "core/errors.hpp"
+#include "core/io/lammps_deck.hpp"
+#include "core/io/output_files.hpp"
+#include "core/io/snapshot_io.hpp"
+
+namespace jampack::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ExportArgs {
+  std::string engine, case_file, output_dir;
+  double skin = 0;
+};
+
+void run_export(const ExportArgs& a, Provenance prov) {
+  const Protocol protocol = read_protocol(a.case_file);
+  const fs::path dir(a.output_dir);
+  if (!fs::exists(dir)) {
+    std::error_code ec;
+    fs::create_directory(dir, ec);
+    if (ec) throw OutputError(fmt::format("{}: cannot create the directory ({})", a.output_dir, ec.message()));
+  }
+  const std::string deck_path = (dir / "in.lammps").string(), data_path = (dir / "initial.data").string();
+  io::check_output_location(deck_path, "DIR");
+  io::check_output_location(data_path, "DIR");
+  io::DeckOptions options;
+  options.skin = a.skin > 0 ? a.skin : 0.1 * protocol.scene.particles.diameter;
+  const std::string deck = io::lammps_deck(protocol, a.case_file, options, prov.version);
+  std::string description, input;
+  sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+  if (!input.empty()) prov.set_input(input);
+  prov.extra.push_back("initial state: " + description);
+  io::write_snapshot(data_path, io::Format::lammps_data, state.snapshot, prov);
+  io::TemporaryOutput t(deck_path);
+  {
+    std::ofstream out(t.temporary());
+    out << deck;
+    out.close();
+    if (!out) throw OutputError(fmt::format("{}: writing failed", deck_path));
+  }
+  t.commit();
+  fmt::print("jampack export lammps: {} stages, N = {} -> {} and {}\n", protocol.stages.size(),
+             state.snapshot.particles.size(), deck_path, data_path);
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<ExportArgs>();
+  CLI::App* c = app.add_subcommand(
+      "export",
+      "Writes a LAMMPS deck (DIR/in.lammps) and its initial data file (DIR/initial.data) that run\n"
+      "the protocol of a case file with lmp, from the state `jampack run` starts from: the\n"
+      "distributed engine for packings beyond one machine.");
+  c->add_option("engine", args->engine, "the engine to export for: lammps")
+      ->required()
+      ->check(CLI::IsMember({"lammps"}));
+  c->add_option("case", args->case_file, "case file (TOML) with [initial] and [[stage]] tables")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("dir", args->output_dir, "output directory (created if missing)")->required();
+  c->add_option("--skin", args->skin, "neighbor skin of the deck (length; default 0.1 diameter)")
+      ->check(positive_number);
+  c->callback([args, provenance] { run_export(*args, provenance); });
+}
+
+}  // namespace jampack::app

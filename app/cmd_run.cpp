@@ -1,0 +1,245 @@
+// jampack run CASE.toml -o DIR: the protocol of a case file (core/protocol.hpp) from its initial
+// state through its stages (sim/stages.hpp), with the outputs of DIR:
+//   thermo.csv   one row every [output] thermo_every steps and at the end of every stage
+//                (appended as the run goes, so a long run can be followed; # provenance first)
+//   final.h5     the final state with its springs (H5MD; `jampack nve` continues it)
+//   final.data   the same as a LAMMPS data file (triclinic header when a stage used tri)
+//   snapshot_s<stage>_<step>.h5  one file per [output] snapshots step of a compress stage
+//   run.log      the case file, version, host, threads, the gate, why each stage stopped, wall time
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <memory>
+#include <numeric>
+#include <omp.h>
+#include <sstream>
+
+#include "app/cli_checks.hpp"
+#include "app/commands.hpp"
+#include "app/dem_state.hpp"
+#include "app/exit_codes.hpp"
+#include "compare/contacts_compare.hpp"
+#include "core/errors.hpp"
+#include "core/io/output_files.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "core/protocol.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/spatial_sort.hpp"
+#include "sim/stages.hpp"
+
+namespace jampack::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunArgs {
+  std::string case_file, output_dir, kernel = "fast";
+  double skin = 0, max_overlap = 0.5;
+  int threads = 0;
+  bool no_check = false;
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string host_name() {
+  char buf[256] = {0};
+  return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
+}
+
+// Writes thermo.csv as the run goes and run.log's stage lines; progress on stderr at a terminal.
+class FileObserver : public sim::RunObserver {
+ public:
+  FileObserver(const std::string& dir, const Provenance& prov, const Protocol& protocol,
+               std::vector<std::string>& log)
+      : dir_(dir), prov_(prov), protocol_(protocol), log_(log), tty_(isatty(STDERR_FILENO)),
+        start_(std::chrono::steady_clock::now()) {
+    thermo_path_ = (fs::path(dir) / "thermo.csv").string();
+    thermo_ = std::fopen(thermo_path_.c_str(), "w");
+    if (!thermo_) throw OutputError(fmt::format("{}: cannot be created", thermo_path_));
+    put(prov.as_comment_lines() + sim::thermo_header() + "\n");
+  }
+  ~FileObserver() override {
+    if (thermo_) std::fclose(thermo_);
+  }
+  void close() {
+    if (std::fflush(thermo_) != 0 || fsync(fileno(thermo_)) != 0 || std::fclose(thermo_) != 0) {
+      thermo_ = nullptr;
+      throw_write_error(thermo_path_, errno, "closing");
+    }
+    thermo_ = nullptr;
+  }
+  void thermo(const sim::ThermoRow& r) override {
+    put(sim::thermo_line(r) + "\n");
+    if (std::fflush(thermo_) != 0) throw_write_error(thermo_path_, errno, "writing");
+    progress(r);
+  }
+  void snapshot(const sim::RunState& s, const sim::ThermoRow& r) override {
+    const std::string path =
+        (fs::path(dir_) / fmt::format("snapshot_s{}_{:09d}.h5", r.stage, r.step)).string();
+    Provenance p = prov_;
+    p.extra.push_back(fmt::format("snapshot: stage {}, step {} of the stage, time {}", r.stage,
+                                  r.step, r.time));
+    io::write_snapshot(path, io::Format::h5md, s.snapshot, p);
+  }
+  void stage_done(const StageSpec& spec, const sim::ThermoRow& r, const std::string& why) override {
+    log_.push_back(fmt::format("{}: {}; phi = {:.6f}, Z = {:.4f}, P = {:.6g}", spec.label, why,
+                               r.phi, r.z_mean, (r.stress[0] + r.stress[1] + r.stress[2]) / 3));
+    if (tty_) fmt::print(stderr, "\n");
+    fmt::print(stderr, "{}\n", log_.back());
+  }
+
+ private:
+  void put(const std::string& text) {
+    if (std::fwrite(text.data(), 1, text.size(), thermo_) != text.size())
+      throw_write_error(thermo_path_, errno, "writing");
+  }
+  void progress(const sim::ThermoRow& r) {
+    if (!tty_) return;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const StageSpec& spec = protocol_.stages[r.stage - 1];
+    const double p = (r.stress[0] + r.stress[1] + r.stress[2]) / 3;
+    std::string target = spec.kind == StageKind::compress ? fmt::format(", P/P_target {:.4g}", p / spec.pressure) : "";
+    fmt::print(stderr, "\r[{}] step {} phi {:.5f}{}, KE/N {:.3e}, {:.0f} s   ", spec.label, r.step,
+               r.phi, target, r.ke_trans, seconds);
+  }
+  std::string dir_, thermo_path_;
+  Provenance prov_;
+  const Protocol& protocol_;
+  std::vector<std::string>& log_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_;
+  std::FILE* thermo_ = nullptr;
+};
+
+void run_protocol_command(const RunArgs& a, Provenance prov) {
+  const Protocol protocol = read_protocol(a.case_file);
+  const fs::path dir(a.output_dir);
+  if (!fs::exists(dir)) {
+    std::error_code ec;
+    fs::create_directory(dir, ec);
+    if (ec) throw OutputError(fmt::format("-o {}: cannot create the directory ({})", a.output_dir, ec.message()));
+  }
+  for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log"})
+    io::check_output_location((dir / name).string(), "-o");
+  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const Scene& scene = protocol.scene;
+  const double skin = a.skin > 0 ? a.skin : 0.1 * scene.particles.diameter;
+  std::string initial_text, input;
+  sim::RunState state = make_initial_state(protocol, a.case_file, initial_text, input);
+  if (!input.empty()) prov.set_input(input);
+
+  std::vector<std::string> log;
+  log.push_back(fmt::format("jampack {} run, host {}, {} threads, kernel {}", prov.version,
+                            host_name(), threads, a.kernel));
+  log.push_back("command: " + prov.command_line);
+  log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
+  log.push_back("initial state: " + initial_text);
+  const sim::SceneLaw law(scene);
+  if (a.kernel == "fast" && !a.no_check) {
+    // The gate, on a sample of this scene, before the fast kernel touches the real packing.
+    try {
+      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads);
+      log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps): passed; "
+                                "same contacts, |dF| <= {:.2g}, |dx| <= {:.2g} diameters",
+                                k.forces.force_error, k.trajectory.position_error));
+    } catch (const CheckFailed& e) {
+      log.push_back(fmt::format("contact-kernel check FAILED: {}", e.what()));
+      io::TemporaryOutput t((dir / "run.log").string());
+      std::ofstream(t.temporary()) << fmt::format("{}\n", fmt::join(log, "\n"));
+      t.commit();
+      throw;
+    }
+    fmt::print(stderr, "{}\n", log.back());
+  } else {
+    log.push_back(a.kernel == "fast" ? "contact-kernel check skipped (--no-check)"
+                                     : "reference kernel: no check needed");
+  }
+  prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
+  const auto t0 = std::chrono::steady_clock::now();
+  FileObserver observer(dir.string(), prov, protocol, log);
+  sim::Run run(law, scene.dt, a.kernel, skin, threads, state);
+  sim::ProtocolPosition position;
+  const sim::ProtocolResult result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
+  observer.close();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.store_springs();
+  const std::string kernel = run.kernel_description();
+  run.release_kernel();
+  const sim::ThermoRow last = sim::thermo_row(state, static_cast<int>(protocol.stages.size()),
+                                              position.stage_step, protocol.output.rattler_min_contacts);
+  // The final files in id order (the run re-orders particles by cell; springs are keyed by id).
+  Particles& p = state.snapshot.particles;
+  std::vector<std::size_t> by_id(p.size());
+  std::iota(by_id.begin(), by_id.end(), std::size_t{0});
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t i, std::size_t j) { return p.id[i] < p.id[j]; });
+  sim::permute(p, state.mass, by_id);
+  prov.extra.push_back(fmt::format("run: {} steps, {} stages, kernel {}", result.steps,
+                                   protocol.stages.size(), kernel));
+  io::write_snapshot((dir / "final.h5").string(), io::Format::h5md, state.snapshot, prov);
+  Snapshot plain = state.snapshot;  // a data file keeps no springs
+  plain.contact_history.clear();
+  plain.wall_history.clear();
+  plain.list_reference_position.clear();
+  io::write_snapshot((dir / "final.data").string(), io::Format::lammps_data, plain, prov);
+  const double P = (last.stress[0] + last.stress[1] + last.stress[2]) / 3;
+  log.push_back(fmt::format("final: N = {}, phi = {:.6f}, Z = {:.4f}, Z non-rattler = {:.4f}, "
+                            "rattlers {:.4f}, P = {:.6g}, KE_trans/N = {:.3e}",
+                            p.size(), last.phi, last.z_mean, last.z_nonrattler,
+                            last.rattler_fraction, P, last.ke_trans));
+  log.push_back(fmt::format("wall time {:.3f} s, {} steps, {:.4g} particle-steps/s", seconds,
+                            result.steps, seconds > 0 ? p.size() * static_cast<double>(result.steps) / seconds : 0.0));
+  log.push_back("---- case file ----");
+  log.push_back(read_text(a.case_file));
+  {
+    io::TemporaryOutput t((dir / "run.log").string());
+    std::ofstream out(t.temporary());
+    out << fmt::format("{}\n", fmt::join(log, "\n"));
+    out.close();
+    if (!out) throw OutputError(fmt::format("{}: writing failed", t.final_path()));
+    t.commit();
+  }
+  fmt::print("jampack run: N={} stages={} steps={} phi={:.6f} Z={:.4f} P={:.6g} wall={:.2f} s\n",
+             p.size(), protocol.stages.size(), result.steps, last.phi, last.z_mean, P, seconds);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* c = app.add_subcommand(
+      "run",
+      "Makes a packing: the initial state and the stages of a case file (relax: viscous overlap\n"
+      "removal at constant volume; compress: LAMMPS fix nph/sphere or press/berendsen to a\n"
+      "target pressure until the kinetic energy and the stress deviation are below tolerance).\n"
+      "Writes DIR/thermo.csv, final.h5, final.data, run.log. Before the fast kernel is used it\n"
+      "is checked against the reference on 300 spheres of the same scene (skip with --no-check).");
+  c->add_option("case", args->case_file, "case file (TOML) with [initial] and [[stage]] tables")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c->add_option("-o,--output", args->output_dir, "output directory (created if missing)")->required();
+  c->add_option("--kernel", args->kernel, "fast (cell + Verlet list) or reference (all pairs)")
+      ->default_val("fast")
+      ->check(CLI::IsMember({"fast", "reference"}));
+  c->add_option("--threads", args->threads, "OpenMP threads (default: all)")
+      ->check(integer_in(1, max_threads));
+  c->add_option("--skin", args->skin, "neighbour-list skin (length; default 0.1 diameter)")
+      ->check(positive_number);
+  c->add_option("--max-overlap", args->max_overlap,
+                "stop a compress stage if an overlap exceeds this fraction of the smaller radius")
+      ->default_val(0.5)
+      ->check(positive_number);
+  c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
+  c->callback([args, provenance] { run_protocol_command(*args, provenance); });
+}
+
+}  // namespace jampack::app

@@ -1,0 +1,30 @@
+// A LAMMPS input deck that runs a `jampack run` protocol (core/protocol.hpp) with the Debian
+// `lmp` (2022-01-06) or any later LAMMPS, for runs at cluster scale: the same contact law
+// (pair_style granular), the same stages (fix nve/sphere + fix viscous; fix nph/sphere or fix
+// press/berendsen), the same stop rule (fix halt on translational KE per particle and the
+// Frobenius stress deviation from compute pressure with temp/sphere), the same step counters
+// (reset_timestep 0 at every stage) and write_data of the final state. The initial state is read
+// from a data file written beside it (jampack export lammps writes both).
+#pragma once
+#include <string>
+
+#include "core/protocol.hpp"
+
+namespace jampack::io {
+
+// The `pair_coeff * *` arguments of the granular law, e.g. "hooke 1 0.5 tangential linear_history
+// 0.2857142857142857 0.5 0.3 damping mass_velocity". Numbers in their shortest exact form.
+// Throws InputError for a law the 2022 pair_style granular cannot express.
+std::string granular_pair_coeff(const InteractionParams& law);
+
+struct DeckOptions {
+  std::string data_file = "initial.data";   // read_data argument
+  std::string final_data = "final.data";    // write_data argument
+  double skin = 0.1;                        // neighbor skin (length)
+};
+
+// The whole deck as text; its header comment names the case file and jampack's version.
+std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
+                        const DeckOptions& options, const std::string& version);
+
+}  // namespace jampack::io

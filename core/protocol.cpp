@@ -1,0 +1,163 @@
+#include "core/protocol.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <limits>
+
+#include "core/case_table.hpp"
+#include "core/errors.hpp"
+
+namespace jampack {
+
+const char* name_of(StageKind k) { return k == StageKind::relax ? "relax" : "compress"; }
+const char* name_of(Barostat b) { return b == Barostat::nose_hoover ? "nose_hoover" : "berendsen"; }
+const char* name_of(Couple c) {
+  return c == Couple::iso ? "iso" : c == Couple::aniso ? "aniso" : "tri";
+}
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr std::int64_t big = std::numeric_limits<std::int64_t>::max() / 4;
+
+InitialSpec read_initial(const toml::table* t, const std::string& path) {
+  CaseTable it(t, path, "initial");
+  if (!t) it.fail("kind", "missing: the case file has no [initial] table; expected kind = "
+                          "\"random\" with n and phi0, or file = \"start.data\"");
+  InitialSpec s;
+  if (it.has("file")) {
+    s.kind = InitialSpec::Kind::file;
+    it.mark_read("kind");
+    if (it.has("kind") && it.string("kind", "", false, "\"file\"") != "file")
+      it.fail("kind", "is given with file; expected either kind = \"random\" or file = \"...\"");
+    const std::string f = it.string("file", "", true, "a path to a configuration");
+    const std::filesystem::path p(f);
+    s.file = p.is_absolute() ? f : (std::filesystem::path(path).parent_path() / p).string();
+    if (!std::filesystem::exists(s.file))
+      it.fail("file", fmt::format("= \"{}\": {} does not exist (relative paths are relative to "
+                                  "the case file's folder)", f, s.file));
+    s.frame = it.integer("frame", -1, false, -big, big, "a frame index (negative from the end)");
+  } else {
+    const std::string kind = it.string("kind", "", true, "\"random\" (or give file = \"...\")");
+    if (kind != "random")
+      it.fail("kind", fmt::format("= \"{}\"; expected \"random\" (or give file = \"...\")", kind));
+    s.kind = InitialSpec::Kind::random;
+    s.n = it.integer("n", 0, true, 1, 10'000'000'000, "a number of spheres in [1, 1e10]");
+    s.phi0 = it.number("phi0", 0, true, 1e-12, 0.6, "a packing fraction in (0, 0.6]");
+  }
+  it.no_unknown_keys();
+  return s;
+}
+
+StageSpec read_stage(const toml::table* t, int index, const std::string& path, double dt) {
+  StageSpec s;
+  const auto kind_node = t->get("kind");
+  const std::string kind = kind_node && kind_node->is_string() ? *kind_node->value<std::string>() : "";
+  s.label = fmt::format("stage {} ({})", index, kind.empty() ? "?" : kind);
+  CaseTable st(t, path, s.label);
+  st.string("kind", "", true, "\"relax\" or \"compress\"");
+  if (kind == "relax") {
+    s.kind = StageKind::relax;
+    s.gamma = st.number("gamma", 0, true, 0, inf, "a viscous coefficient >= 0 (mass/time)");
+    if (s.gamma * dt >= 1)
+      st.fail("gamma", fmt::format("= {} with dt = {}: gamma dt >= 1 over-damps a step; expected "
+                                   "gamma < 1/dt = {:.6g}", s.gamma, dt, 1 / dt));
+    s.steps = st.integer("steps", 0, true, 0, big, "a number of steps >= 0");
+    s.zero_velocities = st.boolean("zero_velocities", false);
+  } else if (kind == "compress") {
+    s.kind = StageKind::compress;
+    s.barostat = st.choice<Barostat>("barostat", Barostat::nose_hoover,
+                                     {{"nose_hoover", Barostat::nose_hoover},
+                                      {"berendsen", Barostat::berendsen}});
+    s.pressure = st.number("pressure", 0, true, 1e-300, inf, "a target pressure > 0");
+    s.pdamp = st.number("pdamp", 0, true, 1e-300, inf, "a barostat time > 0 (LAMMPS: ~1000 dt)");
+    if (s.barostat == Barostat::nose_hoover) {
+      s.couple = st.choice<Couple>("couple", Couple::tri,
+                                   {{"iso", Couple::iso}, {"aniso", Couple::aniso}, {"tri", Couple::tri}});
+      s.ptemp = st.number("ptemp", 0, true, 1e-300, inf,
+                          "a temperature > 0 (it sets the barostat mass (N+1) ptemp pdamp^2; an "
+                          "athermal start has none of its own)");
+      s.pchain = static_cast<int>(st.integer("pchain", 0, false, 0, 16, "a chain length in [0, 16]"));
+      s.ploop = static_cast<int>(st.integer("ploop", 1, false, 1, 64, "a sub-cycle count in [1, 64]"));
+      s.drag = st.number("drag", 0, false, 0, inf, "a drag factor >= 0");
+      if (dt * s.drag / (s.pdamp * s.ploop) >= 1)
+        st.fail("drag", fmt::format("= {}: the drag factor 1 - dt drag / (pdamp ploop) = {:.6g} is "
+                                    "not positive; expected drag < pdamp ploop / dt = {:.6g}",
+                                    s.drag, 1 - dt * s.drag / (s.pdamp * s.ploop),
+                                    s.pdamp * s.ploop / dt));
+      s.mtk = st.boolean("mtk", true);
+    } else {
+      s.couple = st.choice<Couple>("couple", Couple::iso, {{"iso", Couple::iso}, {"aniso", Couple::aniso}});
+      s.modulus = st.number("modulus", 10, false, 1e-300, inf, "a bulk modulus > 0 (stress units)");
+    }
+    if (s.pdamp < dt)
+      st.fail("pdamp", fmt::format("= {} is shorter than the time step dt = {}; expected pdamp of "
+                                   "order 1000 dt", s.pdamp, dt));
+    s.ke_tol = st.number("ke_tol", 0, true, 1e-300, inf, "a kinetic energy per particle > 0");
+    s.p_tol = st.number("p_tol", 0, true, 1e-300, inf, "a relative stress deviation > 0");
+    s.check_every = st.integer("check_every", 1000, false, 1, big, "a number of steps >= 1");
+    s.max_steps = st.integer("max_steps", 0, true, 1, big, "a number of steps >= 1");
+  } else {
+    st.fail("kind", fmt::format("= \"{}\"; expected \"relax\" or \"compress\"", kind));
+  }
+  st.no_unknown_keys();
+  return s;
+}
+
+OutputSpec read_output(const toml::table* t, const std::string& path, const Scene& scene) {
+  CaseTable ot(t, path, "output");
+  OutputSpec o;
+  o.thermo_every = ot.integer("thermo_every", 10000, false, 1, big, "a number of steps >= 1");
+  if (const toml::node* n = t ? t->get("snapshots") : nullptr) {
+    const toml::array* a = n->as_array();
+    if (!a) ot.fail("snapshots", "is not a list; expected steps, e.g. [100000, 200000]");
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      const auto v = (*a)[k].value_exact<std::int64_t>();
+      if (!v || *v < 0 || (!o.snapshots.empty() && *v <= o.snapshots.back()))
+        ot.fail("snapshots", fmt::format("entry {} is not a step >= 0 above the one before it", k + 1));
+      o.snapshots.push_back(*v);
+    }
+  }
+  ot.mark_read("snapshots");
+  o.checkpoint_every_steps =
+      ot.integer("checkpoint_every_steps", 0, false, 0, big, "a number of steps >= 0 (0: none)");
+  o.checkpoint_every_minutes =
+      ot.number("checkpoint_every_minutes", 30, false, 0, inf, "minutes >= 0 (0: none)");
+  const bool rolling = scene.interaction.rolling != Rolling::none;
+  o.rattler_min_contacts = static_cast<int>(
+      ot.integer("rattler_min_contacts", rolling ? 2 : 4, false, 0, 12, "a contact number in [0, 12]"));
+  ot.no_unknown_keys();
+  return o;
+}
+
+}  // namespace
+
+Protocol read_protocol(const std::string& path) {
+  Protocol p;
+  p.scene = read_scene(path);  // also parses the file and refuses unknown tables
+  const toml::table doc = toml::parse_file(path);
+  CaseTable rt(doc["run"].as_table(), path, "run");
+  p.seed = static_cast<std::uint64_t>(
+      rt.integer("seed", 12345, false, 0, std::numeric_limits<std::int64_t>::max(), "an integer >= 0"));
+  if (p.scene.walls.any() || p.scene.has_gravity())
+    throw InputError(fmt::format("{}: [walls] / [gravity]: `jampack run` makes periodic isotropic "
+                                 "packings; pouring onto a wall is not a run stage yet",
+                                 path));
+  p.initial = read_initial(doc["initial"].as_table(), path);
+  const toml::node* stages = doc.get("stage");
+  if (!stages)
+    throw InputError(fmt::format("{}: no [[stage]] table; expected at least one, e.g. [[stage]] "
+                                 "kind = \"relax\"", path));
+  const toml::array* list = stages->as_array();
+  if (!list || !list->is_array_of_tables())
+    throw InputError(fmt::format("{}: 'stage' must be an array of tables ([[stage]]), not [stage]", path));
+  int index = 1;
+  for (const toml::node& n : *list) p.stages.push_back(read_stage(n.as_table(), index++, path, p.scene.dt));
+  p.output = read_output(doc["output"].as_table(), path, p.scene);
+  return p;
+}
+
+}  // namespace jampack

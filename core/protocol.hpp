@@ -1,0 +1,93 @@
+// The protocol of a `jampack run` case file: how the first state is made ([initial]), the stages
+// run on it in order ([[stage]]) and what is written ([output]), next to the scene
+// (core/contact_params.hpp: [interaction], [particles], [run], [walls], [gravity]).
+//
+//   [run]      seed = integer >= 0 (the random start's generator; default 12345)
+//   [initial]  kind = "random": n centres uniform in a periodic cube at packing fraction phi0
+//              (overlaps allowed, as LAMMPS create_atoms random), zero velocities and spins;
+//              or file = "start.data" (any readable format, relative to the case file's folder),
+//              frame = K (default: the last).
+//   [[stage]]  kind = "relax": constant volume, fix viscous F -= gamma v (gamma, steps,
+//                zero_velocities: then v = omega = 0 at the end, as the paper's deck does);
+//              kind = "compress", barostat = "nose_hoover": LAMMPS fix nph/sphere (couple
+//                "iso" | "aniso" | "tri", pressure, pdamp, ptemp, pchain, ploop, drag, mtk);
+//                barostat = "berendsen": fix press/berendsen (couple "iso" | "aniso", pdamp,
+//                modulus); both stop when the translational KE per particle < ke_tol and
+//                ||sigma - P I||_F / P < p_tol, tested every check_every steps, or at max_steps.
+//   [output]   thermo_every, snapshots = [steps within compress stages], checkpoint_every_steps,
+//              checkpoint_every_minutes, rattler_min_contacts.
+// Every error names the file, the table (for a stage "[stage 2 (compress)]"), the key and the
+// allowed range. Units: the scene's (sigma = m = k_n = 1 in the paper's cases).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/contact_params.hpp"
+
+namespace jampack {
+
+struct InitialSpec {
+  enum class Kind { random, file } kind = Kind::random;
+  std::int64_t n = 0;     // random: number of spheres
+  double phi0 = 0;        // random: packing fraction of the cube
+  std::string file;       // file: path (already resolved against the case file's folder)
+  long frame = -1;        // file: frame index (negative from the end)
+};
+
+enum class StageKind { relax, compress };
+enum class Barostat { nose_hoover, berendsen };
+// Which box degrees of freedom a barostat moves (LAMMPS fix nh / press/berendsen keywords):
+// iso = one dilation from the mean diagonal pressure; aniso = the three lengths each from its own
+// diagonal component; tri = aniso plus the three tilts driven to zero shear stress.
+enum class Couple { iso, aniso, tri };
+
+struct StageSpec {
+  StageKind kind = StageKind::relax;
+  std::string label;  // "stage 2 (compress)", as errors and run.log name it
+  // relax
+  double gamma = 0;             // viscous coefficient, force / velocity (mass / time)
+  std::int64_t steps = 0;
+  bool zero_velocities = false;
+  // compress
+  Barostat barostat = Barostat::nose_hoover;
+  Couple couple = Couple::tri;
+  double pressure = 0;          // target P (stress units, k/sigma)
+  double pdamp = 0;             // barostat period (time); Berendsen: relaxation time
+  double ptemp = 0;             // nose_hoover: temperature that sets the barostat mass
+  int pchain = 0;               // nose_hoover: length of the barostat's thermostat chain
+  int ploop = 1;                // nose_hoover: sub-cycles of that chain (divides the drag)
+  double drag = 0;              // nose_hoover: LAMMPS drag factor
+  bool mtk = true;              // nose_hoover: Martyna-Tobias-Klein correction terms
+  double modulus = 10;          // berendsen: bulk modulus B (stress units)
+  double ke_tol = 0, p_tol = 0; // stop: KE_trans / N < ke_tol and ||sigma - P I||_F / P < p_tol
+  std::int64_t check_every = 1000;
+  std::int64_t max_steps = 0;
+};
+
+struct OutputSpec {
+  std::int64_t thermo_every = 10000;
+  std::vector<std::int64_t> snapshots;  // steps within compress stages (ascending)
+  std::int64_t checkpoint_every_steps = 0;   // 0: only at the end and on a signal
+  double checkpoint_every_minutes = 30;      // 0: no wall-clock checkpoints
+  // A particle with fewer contacts is a rattler (one pass). Default: 4 (the deck's rule) without
+  // rolling resistance; 2 with it (isostatic Z is 2 there, and "fewer than 4" would flag most).
+  int rattler_min_contacts = 4;
+};
+
+struct Protocol {
+  Scene scene;
+  std::uint64_t seed = 12345;
+  InitialSpec initial;
+  std::vector<StageSpec> stages;
+  OutputSpec output;
+};
+
+// Reads the whole case file (read_scene plus the tables above); InputError on any problem.
+Protocol read_protocol(const std::string& path);
+
+const char* name_of(StageKind k);
+const char* name_of(Barostat b);
+const char* name_of(Couple c);
+
+}  // namespace jampack

@@ -1,0 +1,42 @@
+// Kinetic energy and stress of a DEM state, as LAMMPS measures them for spheres:
+//   K_ab = sum_i m_i v_a v_b + I_i w_a w_b,  I_i = 2/5 m_i R_i^2   (compute temp/sphere, vector)
+//   sigma_ab = (K_ab + W_ab) / V                                    (compute pressure)
+// with W_ab = sum over pairs of (r_ij)_a (F_ij)_b (ContactForces::virial; LAMMPS's xy, xz, yz
+// components are W(0,1), W(0,2), W(1,2)). Energies: KE_trans = 1/2 sum m v^2,
+// KE_rot = 1/2 sum I w^2. Units: the scene's (energy k sigma^2, stress k / sigma).
+//
+// Every sum is an ordered reduction: partial sums over fixed blocks of particles, added in block
+// order, so the bits do not depend on the thread count (the barostat feeds them back into the
+// box, so a thread-dependent rounding would make runs differ).
+#pragma once
+#include <Eigen/Dense>
+#include <vector>
+
+#include "core/box.hpp"
+#include "core/particles.hpp"
+
+namespace jampack::sim {
+
+struct KineticSums {
+  Eigen::Matrix3d tensor = Eigen::Matrix3d::Zero();  // K_ab, translation + rotation
+  double translational = 0;                          // 1/2 sum m v^2
+  double rotational = 0;                             // 1/2 sum I w^2
+};
+
+// Needs velocities; spins and radii when rotation is true (else the spins are taken as zero).
+KineticSums kinetic_sums(const Particles& p, const std::vector<double>& mass, bool rotation = true);
+
+// sigma = (K + W) / V.
+inline Eigen::Matrix3d stress_tensor(const Box& box, const Eigen::Matrix3d& kinetic,
+                                     const Eigen::Matrix3d& virial) {
+  return (kinetic + virial) / box.volume();
+}
+
+// ||sigma - P I||_F / P with the off-diagonal part taken from the upper triangle, as the
+// paper's deck measures it: sqrt(sum_a (s_aa - P)^2 + 2 (s_xy^2 + s_xz^2 + s_yz^2)) / P.
+double relative_stress_deviation(const Eigen::Matrix3d& sigma, double target_pressure);
+
+// Total sphere volume over the box volume (4/3 pi R^3 summed in particle order).
+double packing_fraction(const Particles& p, const Box& box);
+
+}  // namespace jampack::sim

@@ -1,0 +1,255 @@
+#include "sim/nose_hoover.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.hpp"
+#include <fmt/format.h>
+
+namespace jampack::sim {
+
+// Voigt slots: 0 xx, 1 yy, 2 zz, 3 yz, 4 xz, 5 xy (LAMMPS h[] and omega_dot[] order).
+NoseHooverBarostat::NoseHooverBarostat(const StageSpec& stage, double dt) : stage_(stage), dt_(dt) {
+  for (int a = 0; a < 6; ++a) flag_[a] = a < 3 || stage.couple == Couple::tri;
+  pdim_ = 3;
+  // Every moved component has the period pdamp: p_freq = 1 / pdamp for all of them.
+  p_freq_max_ = 1 / stage.pdamp;
+  pdrag_factor_ = 1 - dt * p_freq_max_ * stage.drag / stage.ploop;
+}
+
+void NoseHooverBarostat::setup(NoseHooverState& s, const Box& box, std::size_t n) const {
+  if (s.started) return;
+  s = NoseHooverState{};
+  s.started = true;
+  const double kt = stage_.ptemp;  // k_B = 1 in reduced units
+  const double nkt = (static_cast<double>(n) + 1) * kt;
+  const double p_freq = 1 / stage_.pdamp;
+  for (int a = 0; a < 6; ++a)
+    if (flag_[a]) s.omega_mass[a] = nkt / (p_freq * p_freq);
+  for (int a = 0; a < 3; ++a) s.fixed_point[a] = box.origin()(a) + 0.5 * box.matrix()(a, a);
+  // Tilts of a box that only dilates (iso, aniso) scale with their lengths, as LAMMPS's
+  // scalexy/xz/yz defaults (on where the tilt is nonzero).
+  s.scale_tilt = {false, false, false};
+  if (stage_.couple != Couple::tri) s.scale_tilt = {box.yz() != 0, box.xz() != 0, box.xy() != 0};
+  const int m = stage_.pchain;
+  if (m > 0) {
+    s.etap.assign(m, 0.0);
+    s.etap_dot.assign(m + 1, 0.0);
+    s.etap_dotdot.assign(m, 0.0);
+    s.etap_mass.assign(m, kt / (p_freq_max_ * p_freq_max_));
+    for (int ich = 1; ich < m; ++ich)
+      s.etap_dotdot[ich] =
+          (s.etap_mass[ich - 1] * s.etap_dot[ich - 1] * s.etap_dot[ich - 1] - kt) / s.etap_mass[ich];
+  }
+}
+
+// f_omega = (sigma_aa - P) V / W_a + K_mtk / W_a for the lengths, sigma_t V / W_t for the tilts
+// (target 0); each rate then multiplied by the drag factor. k_trace = K_xx + K_yy + K_zz.
+void NoseHooverBarostat::omega_dot_update(NoseHooverState& s, const Box& box,
+                                          const Eigen::Matrix3d& sigma, double k_trace,
+                                          std::size_t n) const {
+  const double volume = box.volume();
+  double p_current[6];
+  if (stage_.couple == Couple::iso) {
+    p_current[0] = p_current[1] = p_current[2] = sigma.trace() / 3;
+  } else {
+    for (int a = 0; a < 3; ++a) p_current[a] = sigma(a, a);
+  }
+  p_current[3] = sigma(1, 2);
+  p_current[4] = sigma(0, 2);
+  p_current[5] = sigma(0, 1);
+  for (int a = 0; a < 6; ++a)
+    if (flag_[a] && !std::isfinite(p_current[a]))
+      throw NumericalError("non-finite stress in the barostat: the run has blown up (reduce dt)");
+  const double p_hydro = stage_.pressure;
+  const double N = static_cast<double>(n);
+  const double mtk_term1 = stage_.mtk ? k_trace / (pdim_ * N) : 0.0;
+  const double dthalf = 0.5 * dt_;
+  for (int a = 0; a < 3; ++a) {
+    const double f = (p_current[a] - p_hydro) * volume / s.omega_mass[a] + mtk_term1 / s.omega_mass[a];
+    s.omega_dot[a] += f * dthalf;
+    s.omega_dot[a] *= pdrag_factor_;
+  }
+  s.mtk_term2 = 0;
+  if (stage_.mtk) s.mtk_term2 = (s.omega_dot[0] + s.omega_dot[1] + s.omega_dot[2]) / (pdim_ * N);
+  for (int a = 3; a < 6; ++a)
+    if (flag_[a]) {
+      const double f = p_current[a] * volume / s.omega_mass[a];
+      s.omega_dot[a] += f * dthalf;
+      s.omega_dot[a] *= pdrag_factor_;
+    }
+}
+
+void NoseHooverBarostat::scale_velocities(const NoseHooverState& s, Particles& p) const {
+  const double dt4 = 0.25 * dt_, dthalf = 0.5 * dt_;
+  const double f0 = std::exp(-dt4 * (s.omega_dot[0] + s.mtk_term2));
+  const double f1 = std::exp(-dt4 * (s.omega_dot[1] + s.mtk_term2));
+  const double f2 = std::exp(-dt4 * (s.omega_dot[2] + s.mtk_term2));
+  const bool tri = stage_.couple == Couple::tri;
+  const double od3 = s.omega_dot[3], od4 = s.omega_dot[4], od5 = s.omega_dot[5];
+  const long n = static_cast<long>(p.size());
+  double* v = p.velocity.data();
+#pragma omp parallel for schedule(static) if (n > 20000)
+  for (long i = 0; i < n; ++i) {
+    double* vi = v + 3 * i;
+    vi[0] *= f0;
+    vi[1] *= f1;
+    vi[2] *= f2;
+    if (tri) {
+      vi[0] += -dthalf * (vi[1] * od5 + vi[2] * od4);
+      vi[1] += -dthalf * vi[2] * od3;
+    }
+    vi[0] *= f0;
+    vi[1] *= f1;
+    vi[2] *= f2;
+  }
+}
+
+// The barostat's thermostat chain (FixNH::nhc_press_integrate), ploop sub-cycles.
+void NoseHooverBarostat::chain_update(NoseHooverState& s) const {
+  const int m = stage_.pchain;
+  if (m == 0) return;
+  const double kt = stage_.ptemp, dt4 = 0.25 * dt_, dt8 = 0.125 * dt_, dthalf = 0.5 * dt_;
+  const bool iso = stage_.couple == Couple::iso;
+  auto ke_box = [&] {
+    double ke = 0;
+    for (int a = 0; a < 6; ++a)
+      if (flag_[a]) ke += s.omega_mass[a] * s.omega_dot[a] * s.omega_dot[a];
+    return ke;
+  };
+  const int pdof = stage_.couple == Couple::tri ? 6 : 3;
+  const double lkt_press = iso ? kt : pdof * kt;
+  s.etap_dotdot[0] = (ke_box() - lkt_press) / s.etap_mass[0];
+  const double ncfac = 1.0 / stage_.ploop;
+  for (int loop = 0; loop < stage_.ploop; ++loop) {
+    for (int ich = m - 1; ich > 0; --ich) {
+      const double e = std::exp(-ncfac * dt8 * s.etap_dot[ich + 1]);
+      s.etap_dot[ich] *= e;
+      s.etap_dot[ich] += s.etap_dotdot[ich] * ncfac * dt4;
+      s.etap_dot[ich] *= pdrag_factor_;
+      s.etap_dot[ich] *= e;
+    }
+    double e = std::exp(-ncfac * dt8 * s.etap_dot[1]);
+    s.etap_dot[0] *= e;
+    s.etap_dot[0] += s.etap_dotdot[0] * ncfac * dt4;
+    s.etap_dot[0] *= pdrag_factor_;
+    s.etap_dot[0] *= e;
+    for (int ich = 0; ich < m; ++ich) s.etap[ich] += ncfac * dthalf * s.etap_dot[ich];
+    const double factor = std::exp(-ncfac * dthalf * s.etap_dot[0]);
+    for (int a = 0; a < 6; ++a)
+      if (flag_[a]) s.omega_dot[a] *= factor;
+    s.etap_dotdot[0] = (ke_box() - lkt_press) / s.etap_mass[0];
+    s.etap_dot[0] *= e;
+    s.etap_dot[0] += s.etap_dotdot[0] * ncfac * dt4;
+    s.etap_dot[0] *= e;
+    for (int ich = 1; ich < m; ++ich) {
+      e = std::exp(-ncfac * dt8 * s.etap_dot[ich + 1]);
+      s.etap_dot[ich] *= e;
+      s.etap_dotdot[ich] =
+          (s.etap_mass[ich - 1] * s.etap_dot[ich - 1] * s.etap_dot[ich - 1] - kt) / s.etap_mass[ich];
+      s.etap_dot[ich] += s.etap_dotdot[ich] * ncfac * dt4;
+      s.etap_dot[ich] *= e;
+    }
+  }
+}
+
+void NoseHooverBarostat::first_half(NoseHooverState& s, const Box& box, Particles& p,
+                                    const Eigen::Matrix3d& kinetic,
+                                    const Eigen::Matrix3d& virial) const {
+  chain_update(s);
+  omega_dot_update(s, box, (kinetic + virial) / box.volume(), kinetic.trace(), p.size());
+  scale_velocities(s, p);
+}
+
+void NoseHooverBarostat::second_half(NoseHooverState& s, const Box& box, Particles& p,
+                                     const std::vector<double>& mass,
+                                     const Eigen::Matrix3d& virial) const {
+  scale_velocities(s, p);
+  const KineticSums k = kinetic_sums(p, mass, true);
+  omega_dot_update(s, box, (k.tensor + virial) / box.volume(), k.tensor.trace(), p.size());
+  chain_update(s);
+}
+
+void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) const {
+  const double dto = 0.5 * dt_;
+  for (int a = 0; a < 6; ++a) s.omega[a] += dto * s.omega_dot[a];
+  const double* od = s.omega_dot.data();
+  // h = [lx, ly, lz, yz, xz, xy]; the lengths stay at their old values until the end (LAMMPS
+  // recomputes h[0..2] from the bounds only in set_global_box, after both tilt passes).
+  double h[6] = {box.lx(), box.ly(), box.lz(), box.yz(), box.xz(), box.xy()};
+  const double dto2 = dto / 2, dto4 = dto / 4, dto8 = dto / 8;
+  const bool tri = stage_.couple == Couple::tri;
+  auto tilt_pass = [&] {
+    double e = std::exp(dto8 * od[0]);
+    h[4] *= e;
+    h[4] += dto4 * (od[5] * h[3] + od[4] * h[2]);
+    h[4] *= e;
+    e = std::exp(dto4 * od[1]);
+    h[3] *= e;
+    h[3] += dto2 * (od[3] * h[2]);
+    h[3] *= e;
+    e = std::exp(dto4 * od[0]);
+    h[5] *= e;
+    h[5] += dto2 * (od[5] * h[1]);
+    h[5] *= e;
+    e = std::exp(dto8 * od[0]);
+    h[4] *= e;
+    h[4] += dto4 * (od[5] * h[3] + od[4] * h[2]);
+    h[4] *= e;
+  };
+  if (tri) tilt_pass();
+  double lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double e = std::exp(dto * od[a]);
+    lo[a] = (box.origin()(a) - s.fixed_point[a]) * e + s.fixed_point[a];
+    hi[a] = (box.origin()(a) + box.matrix()(a, a) - s.fixed_point[a]) * e + s.fixed_point[a];
+    if (a == 1 && s.scale_tilt[2]) h[5] *= e;
+    if (a == 2 && s.scale_tilt[1]) h[4] *= e;
+    if (a == 2 && s.scale_tilt[0]) h[3] *= e;
+  }
+  if (tri) tilt_pass();
+  const Box next = Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], h[5], h[4], h[3],
+                                    "the barostat's box");
+  // x' = o' + H' H^-1 (x - o): the same fractional coordinates in the new box.
+  const Eigen::Matrix3d M = next.matrix() * box.inverse();
+  const Eigen::Vector3d o = box.origin(), o2 = next.origin();
+  const long n = static_cast<long>(p.size());
+  double* x = p.position.data();
+#pragma omp parallel for schedule(static) if (n > 20000)
+  for (long i = 0; i < n; ++i) {
+    const Eigen::Vector3d d(x[3 * i] - o(0), x[3 * i + 1] - o(1), x[3 * i + 2] - o(2));
+    const Eigen::Vector3d y = o2 + M * d;
+    for (int c = 0; c < 3; ++c) x[3 * i + c] = y(c);
+  }
+  box = next;
+}
+
+void flip_box_if_needed(Box& box, Particles& p) {
+  // LAMMPS FixNH::pre_exchange: a tilt beyond (1/2 + 0.1) of its length is reduced by one
+  // lattice vector (yz first, which also moves xz by xy). The lattice is the same; image flags
+  // change with it so that unwrapped positions stay where they are.
+  double xy = box.xy(), xz = box.xz(), yz = box.yz();
+  const double xmax = 0.6 * box.lx(), ymax = 0.6 * box.ly();
+  int flip_yz = 0, flip_xz = 0, flip_xy = 0;
+  if (yz < -ymax) { yz += box.ly(); xz += xy; flip_yz = 1; }
+  else if (yz >= ymax) { yz -= box.ly(); xz -= xy; flip_yz = -1; }
+  if (xz < -xmax) { xz += box.lx(); flip_xz = 1; }
+  else if (xz >= xmax) { xz -= box.lx(); flip_xz = -1; }
+  if (xy < -xmax) { xy += box.lx(); flip_xy = 1; }
+  else if (xy >= xmax) { xy -= box.lx(); flip_xy = -1; }
+  if (!flip_yz && !flip_xz && !flip_xy) return;
+  const Box next = Box::from_lammps(box.xlo(), box.xhi(), box.ylo(), box.yhi(), box.zlo(),
+                                    box.zhi(), xy, xz, yz, "the flipped box");
+  if (p.has_image()) {
+    // old H n = new H n'  =>  n' = H_new^-1 H_old n, an integer matrix.
+    const Eigen::Matrix3d M = (next.inverse() * box.matrix()).array().round().matrix();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Eigen::Vector3d n(p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]);
+      const Eigen::Vector3d m = M * n;
+      for (int c = 0; c < 3; ++c) p.image[3 * i + c] = static_cast<int>(m(c));
+    }
+  }
+  box = next;
+}
+
+}  // namespace jampack::sim

@@ -1,0 +1,122 @@
+#include "sim/run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+#include "sim/spatial_sort.hpp"
+
+namespace jampack::sim {
+
+Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin, int threads,
+         RunState& state)
+    : law_(law), dt_(dt), skin_(skin), state_(state),
+      engine_(make_scene_forces(kernel, law, skin, threads)), rotation_(law.has_torque()) {
+  Snapshot& s = state_.snapshot;
+  if (!s.contact_history.empty() || !s.wall_history.empty()) {
+    engine_->set_history(s.contact_history);
+    engine_->set_wall_history(s.wall_history);
+  }
+  // The list of the run this state came from, if written with the same skin: the continued run
+  // then rebuilds exactly that list (and re-sorts at exactly the same steps).
+  if (!s.list_reference_position.empty() && s.list_skin == skin)
+    engine_->set_list_reference(s.list_reference_position);
+  for (double r : s.particles.radius) r_max_ = std::max(r_max_, r);
+}
+
+void Run::compute_forces(bool update) {
+  Snapshot& s = state_.snapshot;
+  Particles& p = s.particles;
+  // Before every list build from current positions: re-order the particles by cell (cache
+  // locality; the springs follow by id). A function of the state only, so deterministic.
+  if (engine_->will_rebuild_from_current(s.box, p))
+    permute(p, state_.mass, cell_order(s.box, p, 2 * r_max_ + skin_));
+  ContactForces& f = state_.forces;
+  engine_->compute(s.box, p, state_.mass, dt_, update, f);
+  std::swap(p.force, f.force);
+  std::swap(p.torque, f.torque);
+}
+
+void Run::setup(StepHooks* hooks) {
+  compute_forces(false);
+  if (hooks) hooks->post_force(state_);
+}
+
+void Run::step(StepHooks* hooks) {
+  Particles& p = state_.snapshot.particles;
+  const std::vector<double>& mass = state_.mass;
+  const long n = static_cast<long>(p.size());
+  const double dt = dt_;
+  auto half_kick = [&] {
+    if (!rotation_) {
+      // A scene without torques leaves every spin as it is (w += dt/2 * 0 / I).
+#pragma omp parallel for schedule(static) if (n > 20000)
+      for (long i = 0; i < n; ++i) {
+        const double inv_m = 1.0 / mass[i];
+        for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
+      }
+      return;
+    }
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (long i = 0; i < n; ++i) {
+      const double inv_m = 1.0 / mass[i];
+      const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
+      for (int c = 0; c < 3; ++c) {
+        p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
+        p.omega[3 * i + c] += 0.5 * dt * p.torque[3 * i + c] * inv_I;
+      }
+    }
+  };
+  if (hooks) hooks->before_first_kick(state_);
+  half_kick();
+  if (hooks) hooks->before_drift(state_);
+#pragma omp parallel for schedule(static) if (n > 20000)
+  for (long k = 0; k < 3 * n; ++k) p.position[k] += dt * p.velocity[k];
+  if (hooks) hooks->after_drift(state_);
+  compute_forces(true);
+  if (hooks) hooks->post_force(state_);
+  half_kick();
+  if (hooks) hooks->end_of_step(state_);
+  state_.snapshot.step += 1;  // the caller keeps the time (t0 + steps dt, not a running sum)
+}
+
+void Run::store_springs() {
+  Snapshot& s = state_.snapshot;
+  s.contact_history = engine_->history();
+  s.wall_history = engine_->wall_history();
+  s.list_reference_position = engine_->list_reference();
+  s.list_skin = s.list_reference_position.empty() ? 0.0 : skin_;
+}
+
+void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap, long step,
+                   double dt, const std::string& overlap_option) {
+  const Particles& p = s.particles;
+  const long n = static_cast<long>(p.size());
+  // x - x is +0 for every finite x and NaN for an infinity or a NaN, so the sum is 0 exactly when
+  // every value is finite: one vectorised pass.
+  const double *x = p.position.data(), *v = p.velocity.data(), *w = p.omega.data(),
+               *F = p.force.data();
+  double poison = 0;
+#pragma omp parallel for simd reduction(+ : poison) schedule(static)
+  for (long k = 0; k < 3 * n; ++k) poison += ((x[k] - x[k]) + (v[k] - v[k])) + ((w[k] - w[k]) + (F[k] - F[k]));
+  if (!(poison == 0))  // find the first culprit for the message
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int c = 0; c < 3; ++c) {
+        const double xi = p.position[3 * i + c], vi = p.velocity[3 * i + c],
+                     wi = p.omega[3 * i + c], Fi = p.force[3 * i + c];
+        if (!std::isfinite(xi) || !std::isfinite(vi) || !std::isfinite(wi) || !std::isfinite(Fi))
+          throw NumericalError(fmt::format(
+              "blow-up at step {}: particle id {} has a non-finite position, velocity, spin or "
+              "force; reduce dt (now {}) or check the contact parameters",
+              step, p.id[i], dt));
+      }
+  if (max_overlap > 0 && f.max_overlap_ratio > max_overlap)
+    throw NumericalError(fmt::format(
+        "blow-up at step {}: an overlap reached {:.3g} of the smaller radius (limit {} {}); "
+        "reduce dt (now {}) or raise the stiffness, or raise {} if the scene starts that "
+        "overlapped",
+        step, f.max_overlap_ratio, overlap_option, max_overlap, dt, overlap_option));
+}
+
+}  // namespace jampack::sim

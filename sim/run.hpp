@@ -1,0 +1,81 @@
+// The state of a DEM run and one velocity-Verlet step of it (LAMMPS run / fix nve/sphere, with the
+// places where fix nh, fix viscous and fix press/berendsen act). Used by `jampack nve` (no hooks)
+// and by the protocol stages of `jampack run` (sim/stages.hpp).
+//
+// One step, with the hooks where LAMMPS calls its fixes:
+//   before_first_kick   (fix nh: chain, eps_dot half-step, velocity scaling)
+//   v += dt/2 F/m, w += dt/2 tau/I
+//   before_drift        (fix nh: half-step box remap)
+//   x += dt v
+//   after_drift         (fix nh: second half-step remap)
+//   forces of the new state (springs advance by dt); re-sort the particles by cell when the
+//   neighbour list is rebuilt from the current positions (springs follow by id)
+//   post_force          (fix viscous: F -= gamma v)
+//   v += dt/2 F/m, w += dt/2 tau/I
+//   end_of_step         (fix nh: velocity scaling, eps_dot half-step, chain; press/berendsen)
+// Every particle loop is element-wise and every sum an ordered reduction, so any thread count
+// gives the same bits.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/contact_forces.hpp"
+#include "core/contact_params.hpp"
+#include "core/particles.hpp"
+#include "sim/scene_forces.hpp"
+
+namespace jampack::sim {
+
+struct RunState {
+  Snapshot snapshot;          // box, particles, step, time, springs, list reference
+  std::vector<double> mass;   // per particle, in the particles' current order
+  ContactForces forces;       // of the last force call: virial, contact numbers, overlaps
+};
+
+class StepHooks {
+ public:
+  virtual ~StepHooks() = default;
+  virtual void before_first_kick(RunState&) {}
+  virtual void before_drift(RunState&) {}
+  virtual void after_drift(RunState&) {}
+  virtual void post_force(RunState&) {}
+  virtual void end_of_step(RunState&) {}
+};
+
+class Run {
+ public:
+  // The kernel ("fast" | "reference"), its skin (length) and threads; the springs and neighbour
+  // list reference recorded in state.snapshot are taken over (a continued run).
+  Run(const SceneLaw& law, double dt, const std::string& kernel, double skin, int threads,
+      RunState& state);
+  // LAMMPS's setup at the start of a run command: the forces of the current state with the
+  // springs not advanced, then post_force. Skipped by a continued `nve` whose state carries its
+  // forces (then a continued run equals an uninterrupted one bit for bit).
+  void setup(StepHooks* hooks = nullptr);
+  void step(StepHooks* hooks = nullptr);
+  // Writes the springs and the list reference into state.snapshot (before it is saved).
+  void store_springs();
+  RunState& state() { return state_; }
+  double dt() const { return dt_; }
+  const SceneLaw& law() const { return law_; }
+  std::string kernel_description() const { return engine_->description(); }
+  // Frees the kernel's lists (before a large write); the Run cannot step afterwards.
+  void release_kernel() { engine_.reset(); }
+
+ private:
+  void compute_forces(bool update);
+  SceneLaw law_;
+  double dt_, skin_, r_max_ = 0;
+  RunState& state_;
+  std::unique_ptr<SceneForces> engine_;
+  bool rotation_;
+};
+
+// A state that has left the model's range: non-finite positions, velocities, spins or forces, or
+// an overlap beyond max_overlap of the smaller radius (max_overlap <= 0: not checked). Throws
+// NumericalError naming the step, the particle and `remedy`.
+void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap, long step,
+                   double dt, const std::string& overlap_option);
+
+}  // namespace jampack::sim

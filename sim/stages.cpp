@@ -1,0 +1,227 @@
+#include "sim/stages.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+#include "sim/kinetic.hpp"
+
+namespace jampack::sim {
+
+namespace {
+
+// fix viscous: F_i -= gamma v_i (post_force; translation only, spins undamped).
+class ViscousHooks : public StepHooks {
+ public:
+  explicit ViscousHooks(double gamma) : gamma_(gamma) {}
+  void post_force(RunState& s) override {
+    if (gamma_ == 0) return;
+    Particles& p = s.snapshot.particles;
+    const long n3 = static_cast<long>(3 * p.size());
+#pragma omp parallel for schedule(static) if (n3 > 60000)
+    for (long k = 0; k < n3; ++k) p.force[k] -= gamma_ * p.velocity[k];
+  }
+
+ private:
+  double gamma_;
+};
+
+class NoseHooverHooks : public StepHooks {
+ public:
+  NoseHooverHooks(const StageSpec& stage, double dt, NoseHooverState& state)
+      : barostat_(stage, dt), state_(state) {}
+  void setup(const RunState& s) { barostat_.setup(state_, s.snapshot.box, s.snapshot.particles.size()); }
+  void before_first_kick(RunState& s) override {
+    const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, true);
+    barostat_.first_half(state_, s.snapshot.box, s.snapshot.particles, k.tensor, s.forces.virial);
+  }
+  void before_drift(RunState& s) override { barostat_.remap_half(state_, s.snapshot.box, s.snapshot.particles); }
+  void after_drift(RunState& s) override { barostat_.remap_half(state_, s.snapshot.box, s.snapshot.particles); }
+  void end_of_step(RunState& s) override {
+    barostat_.second_half(state_, s.snapshot.box, s.snapshot.particles, s.mass, s.forces.virial);
+    flip_box_if_needed(s.snapshot.box, s.snapshot.particles);
+  }
+
+ private:
+  NoseHooverBarostat barostat_;
+  NoseHooverState& state_;
+};
+
+// fix press/berendsen (end_of_step): each moved length scaled about the box centre by
+//   lambda_a = [1 - dt/pdamp (P - sigma_aa) / B]^(1/3)
+// with sigma from LAMMPS's default `temp` (translational KE) + the virial of this step; iso uses
+// the mean diagonal stress for all three. Tilts are not changed; particles map affinely.
+class BerendsenHooks : public StepHooks {
+ public:
+  BerendsenHooks(const StageSpec& stage, double dt) : stage_(stage), dt_(dt) {}
+  void end_of_step(RunState& s) override {
+    Box& box = s.snapshot.box;
+    Particles& p = s.snapshot.particles;
+    const KineticSums k = kinetic_sums(p, s.mass, false);
+    const Eigen::Matrix3d sigma = (k.tensor + s.forces.virial) / box.volume();
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      const double current = stage_.couple == Couple::iso ? sigma.trace() / 3 : sigma(a, a);
+      const double arg = 1.0 - dt_ / stage_.pdamp * (stage_.pressure - current) / stage_.modulus;
+      if (!(arg > 0))
+        throw NumericalError(fmt::format(
+            "blow-up at step {}: the Berendsen scaling 1 - dt/pdamp (P - sigma)/B = {:.6g} is not "
+            "positive (sigma_{} = {:.6g}); raise pdamp or modulus",
+            s.snapshot.step, arg, "xyz"[a], current));
+      const double dilation = std::pow(arg, 1.0 / 3.0);
+      const double old_lo = box.origin()(a), old_hi = old_lo + box.matrix()(a, a);
+      const double ctr = 0.5 * (old_lo + old_hi);
+      lo[a] = (old_lo - ctr) * dilation + ctr;
+      hi[a] = (old_hi - ctr) * dilation + ctr;
+    }
+    const Box next = Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], box.xy(),
+                                      box.xz(), box.yz(), "the Berendsen barostat's box");
+    const Eigen::Matrix3d M = next.matrix() * box.inverse();
+    const Eigen::Vector3d o = box.origin(), o2 = next.origin();
+    const long n = static_cast<long>(p.size());
+    double* x = p.position.data();
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (long i = 0; i < n; ++i) {
+      const Eigen::Vector3d d(x[3 * i] - o(0), x[3 * i + 1] - o(1), x[3 * i + 2] - o(2));
+      const Eigen::Vector3d y = o2 + M * d;
+      for (int c = 0; c < 3; ++c) x[3 * i + c] = y(c);
+    }
+    box = next;
+  }
+
+ private:
+  StageSpec stage_;
+  double dt_;
+};
+
+}  // namespace
+
+ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattler_min_contacts) {
+  ThermoRow r;
+  const Particles& p = s.snapshot.particles;
+  const double n = static_cast<double>(p.size());
+  r.stage = stage;
+  r.step = step;
+  r.time = s.snapshot.time;
+  const KineticSums k = kinetic_sums(p, s.mass, true);
+  r.ke_trans = k.translational / n;
+  r.ke_rot = k.rotational / n;
+  const Eigen::Matrix3d sigma = stress_tensor(s.snapshot.box, k.tensor, s.forces.virial);
+  r.stress = {sigma(0, 0), sigma(1, 1), sigma(2, 2), sigma(0, 1), sigma(0, 2), sigma(1, 2)};
+  const Box& b = s.snapshot.box;
+  r.volume = b.volume();
+  r.phi = packing_fraction(p, b);
+  // Contact numbers of the last force call; a rattler has fewer than rattler_min_contacts (one
+  // pass: its contacts still count for its neighbours).
+  double z_sum = 0, z_kept = 0, kept = 0;
+  for (int c : s.forces.contacts) {
+    z_sum += c;
+    if (c >= rattler_min_contacts) {
+      z_kept += c;
+      kept += 1;
+    }
+  }
+  if (!s.forces.contacts.empty()) {
+    r.z_mean = z_sum / n;
+    r.z_nonrattler = kept > 0 ? z_kept / kept : 0.0;
+    r.rattler_fraction = 1 - kept / n;
+  }
+  r.box = {b.lx(), b.ly(), b.lz(), b.xy(), b.xz(), b.yz()};
+  return r;
+}
+
+std::string thermo_header() {
+  return "stage,step,time,ke_trans,ke_rot,pxx,pyy,pzz,pxy,pxz,pyz,volume,phi,z_mean,z_nonrattler,"
+         "rattler_fraction,lx,ly,lz,xy,xz,yz";
+}
+
+std::string thermo_line(const ThermoRow& r) {
+  std::string s = fmt::format("{},{},{:.17g},{:.17g},{:.17g}", r.stage, r.step, r.time, r.ke_trans, r.ke_rot);
+  for (double v : r.stress) s += fmt::format(",{:.17g}", v);
+  s += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", r.volume, r.phi, r.z_mean,
+                   r.z_nonrattler, r.rattler_fraction);
+  for (double v : r.box) s += fmt::format(",{:.17g}", v);
+  return s;
+}
+
+ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition& pos,
+                            RunObserver& observer, double max_overlap) {
+  ProtocolResult result;
+  RunState& s = run.state();
+  const double dt = run.dt();
+  const OutputSpec& out = protocol.output;
+  for (; pos.stage < static_cast<int>(protocol.stages.size()); ++pos.stage) {
+    const StageSpec& spec = protocol.stages[pos.stage];
+    const int label = pos.stage + 1;
+    const bool compress = spec.kind == StageKind::compress;
+    ViscousHooks viscous(spec.kind == StageKind::relax ? spec.gamma : 0.0);
+    NoseHooverHooks nose_hoover(spec, dt, pos.nose_hoover);
+    BerendsenHooks berendsen(spec, dt);
+    StepHooks* hooks = &viscous;
+    if (compress) hooks = spec.barostat == Barostat::nose_hoover ? static_cast<StepHooks*>(&nose_hoover) : &berendsen;
+    if (!pos.stage_started) {
+      pos.stage_step = 0;
+      pos.stage_start_time = s.snapshot.time;
+      pos.nose_hoover = NoseHooverState{};
+      run.setup(hooks);
+      pos.stage_started = true;
+      observer.thermo(thermo_row(s, label, 0, out.rattler_min_contacts));
+    }
+    if (compress && spec.barostat == Barostat::nose_hoover) nose_hoover.setup(s);
+    const std::int64_t last = compress ? spec.max_steps : spec.steps;
+    std::string why = compress ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
+                               : fmt::format("steps done ({})", last);
+    bool row_written = pos.stage_step == 0;
+    std::size_t next_snapshot = 0;
+    while (next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] <= pos.stage_step) ++next_snapshot;
+    bool converged = false;
+    while (pos.stage_step < last && !converged) {
+      run.step(hooks);
+      ++pos.stage_step;
+      ++result.steps;
+      s.snapshot.time = pos.stage_start_time + static_cast<double>(pos.stage_step) * dt;
+      check_blow_up(s.snapshot, s.forces, compress ? max_overlap : 0.0, s.snapshot.step, dt,
+                    "--max-overlap");
+      row_written = false;
+      if (compress && pos.stage_step % spec.check_every == 0) {
+        const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, true);
+        const double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+        const double dev = relative_stress_deviation(
+            stress_tensor(s.snapshot.box, k.tensor, s.forces.virial), spec.pressure);
+        if (ke < spec.ke_tol && dev < spec.p_tol) {
+          converged = true;
+          why = fmt::format("converged at step {}: KE_trans/N = {:.3e} < {:.3e}, "
+                            "||sigma - P I||/P = {:.3e} < {:.3e}",
+                            pos.stage_step, ke, spec.ke_tol, dev, spec.p_tol);
+        }
+      }
+      if (pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last) {
+        const ThermoRow row = thermo_row(s, label, pos.stage_step, out.rattler_min_contacts);
+        observer.thermo(row);
+        row_written = true;
+        if (compress && next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] == pos.stage_step) {
+          observer.snapshot(s, row);
+          ++next_snapshot;
+        }
+      } else if (compress && next_snapshot < out.snapshots.size() &&
+                 out.snapshots[next_snapshot] == pos.stage_step) {
+        observer.snapshot(s, thermo_row(s, label, pos.stage_step, out.rattler_min_contacts));
+        ++next_snapshot;
+      }
+      if (!observer.keep_going(s, pos)) return result;
+    }
+    const ThermoRow row = thermo_row(s, label, pos.stage_step, out.rattler_min_contacts);
+    if (!row_written) observer.thermo(row);
+    observer.stage_done(spec, row, why);
+    if (spec.kind == StageKind::relax && spec.zero_velocities) {
+      Particles& p = s.snapshot.particles;
+      std::fill(p.velocity.begin(), p.velocity.end(), 0.0);
+      std::fill(p.omega.begin(), p.omega.end(), 0.0);
+    }
+    pos.stage_started = false;
+  }
+  result.completed = true;
+  return result;
+}
+
+}  // namespace jampack::sim

@@ -1,0 +1,68 @@
+// The protocol stages of `jampack run` (core/protocol.hpp) on a Run (sim/run.hpp):
+//   relax    constant volume, fix viscous F -= gamma v, a fixed number of steps; optionally
+//            v = w = 0 at the end (the paper's deck: "velocity all set 0 0 0", "set omega 0")
+//   compress fix nph/sphere (sim/nose_hoover.hpp) or fix press/berendsen with fix nve/sphere,
+//            until KE_trans / N < ke_tol and ||sigma - P I||_F / P < p_tol (tested at the end of
+//            every check_every-th step of the stage, as fix halt), or max_steps.
+// Each stage starts as a LAMMPS `run` does: the forces of the current state with the springs
+// not advanced (setup), the step counter of the stage at 0 (reset_timestep); the time runs on.
+// Rows of thermodynamic output, snapshots and the end of each stage go to a RunObserver, so this
+// layer writes no files.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/protocol.hpp"
+#include "sim/nose_hoover.hpp"
+#include "sim/run.hpp"
+
+namespace jampack::sim {
+
+// Where a protocol run is (with RunState, what a checkpoint holds).
+struct ProtocolPosition {
+  int stage = 0;                  // 0-based index of the stage being run
+  std::int64_t stage_step = 0;    // steps done in it
+  double stage_start_time = 0;    // the run's time when it began
+  bool stage_started = false;     // its setup was done
+  NoseHooverState nose_hoover;    // the barostat of a Nose-Hoover compress stage
+};
+
+// One row of thermo.csv (per-particle energies, stress from temp/sphere + the pair virial).
+struct ThermoRow {
+  int stage = 0;  // 1-based
+  std::int64_t step = 0;
+  double time = 0, ke_trans = 0, ke_rot = 0;
+  std::array<double, 6> stress{};  // xx yy zz xy xz yz
+  double volume = 0, phi = 0, z_mean = 0, z_nonrattler = 0, rattler_fraction = 0;
+  std::array<double, 6> box{};     // lx ly lz xy xz yz
+};
+ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattler_min_contacts);
+// The thermo.csv header line (without a newline) and one row in it (17 significant digits).
+std::string thermo_header();
+std::string thermo_line(const ThermoRow& r);
+
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  virtual void thermo(const ThermoRow&) {}
+  virtual void snapshot(const RunState&, const ThermoRow&) {}
+  // why: "converged (...)", "max_steps reached (...)", "steps done"
+  virtual void stage_done(const StageSpec&, const ThermoRow&, const std::string& why) {}
+  // Called after every step; returns false to stop the run where it is (a signal).
+  virtual bool keep_going(const RunState&, const ProtocolPosition&) { return true; }
+};
+
+struct ProtocolResult {
+  bool completed = false;   // every stage ran to its end (false: stopped by the observer)
+  std::int64_t steps = 0;   // steps taken in this call
+};
+
+// Runs the protocol's stages from `position` to the end (or until the observer says stop).
+// max_overlap: blow-up limit of compress stages (relax stages start from overlapping random
+// centres and are checked for non-finite values only).
+ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition& position,
+                            RunObserver& observer, double max_overlap = 0.5);
+
+}  // namespace jampack::sim
