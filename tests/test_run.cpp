@@ -1,0 +1,417 @@
+// jampack run / jampack export lammps (issue 18): the protocol stages against LAMMPS and against
+// the physics they must obey.
+//   * LAMMPS oracle: the exported deck of a protocol (relax + compress: nph/sphere tri, aniso
+//     with a barostat chain, iso without MTK terms, press/berendsen, and tri on a jammed
+//     packing) run by the Debian `lmp` from the same initial data ends in the same box and
+//     positions as `jampack run`. Bound: box matrix 1e-10 relative, positions 1e-9 diameters
+//     (measured: <= 7e-14 and <= 8e-12 after 1000 + 3000 steps; the rest is rounding that a
+//     chaotic packing amplifies, so the bound leaves room for another compiler's rounding).
+//   * The MTK conserved quantity KE + PE + P (V - V0) + sum 1/2 W eps_dot^2 of a frictionless,
+//     undamped scene under nph (drag 0, no chain) stays constant.
+//   * A barostat holds P on a jammed packing; relax removes the overlaps of a random start at
+//     phi0 = 0.3 without blowing up; 1 and 2 threads give the same bits; bad case files are
+//     refused naming the stage and key.
+#define BOOST_TEST_MODULE run
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "core/io/lammps_deck.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "core/protocol.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/random_start.hpp"
+#include "sim/stages.hpp"
+#include "tests/fixtures.hpp"
+
+using namespace jampack;
+using namespace jampack::testing;
+
+namespace {
+
+bool have_lmp() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
+
+const char* kFrictional = R"([interaction]
+kn = 1.0
+damping = "mass_velocity"
+gamma_n = 0.5
+tangential = "linear_history"
+kt = 0.2857142857142857
+xgamma_t = 0.5
+mu_s = 0.3
+[particles]
+diameter = 1.0
+density = 1.909859317102744
+[run]
+dt = 0.03
+seed = 7
+)";
+
+const char* kRelax = R"([[stage]]
+kind = "relax"
+gamma = 1.0
+steps = 1000
+zero_velocities = true
+)";
+
+std::string compress(const std::string& barostat_lines, int max_steps = 3000) {
+  return "[[stage]]\nkind = \"compress\"\n" + barostat_lines +
+         fmt::format("pressure = 1e-5\nke_tol = 1e-30\np_tol = 1e-30\nmax_steps = {}\n", max_steps);
+}
+
+const std::string kRandom300 = "[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n";
+
+// Largest |r_jampack - r_lammps| over the particles (minimum image in the LAMMPS box), and the
+// largest box-matrix difference relative to the largest entry.
+struct StateDifference {
+  double box = 0, position = 0;
+};
+StateDifference compare_states(const Snapshot& a, const Snapshot& b) {
+  StateDifference d;
+  d.box = (a.box.matrix() - b.box.matrix()).cwiseAbs().maxCoeff() / a.box.matrix().cwiseAbs().maxCoeff();
+  d.box = std::max(d.box, (a.box.origin() - b.box.origin()).cwiseAbs().maxCoeff() / a.box.matrix().cwiseAbs().maxCoeff());
+  std::map<std::int64_t, std::size_t> index;
+  for (std::size_t i = 0; i < b.particles.size(); ++i) index[b.particles.id[i]] = i;
+  BOOST_REQUIRE_EQUAL(a.particles.size(), b.particles.size());
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    const std::size_t j = index.at(a.particles.id[i]);
+    const Eigen::Vector3d r(a.particles.position[3 * i] - b.particles.position[3 * j],
+                            a.particles.position[3 * i + 1] - b.particles.position[3 * j + 1],
+                            a.particles.position[3 * i + 2] - b.particles.position[3 * j + 2]);
+    d.position = std::max(d.position, a.box.minimum_image(r).cwiseAbs().maxCoeff());
+  }
+  return d;
+}
+
+// Non-comment lines of a text file.
+std::string data_lines(const std::string& path) {
+  std::istringstream in(read_bytes(path));
+  std::string line, out;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#' && line.rfind("LAMMPS data file", 0) != 0) out += line + "\n";
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(exported_deck_in_lammps_ends_where_jampack_run_ends) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` (Debian package lammps) is not installed; the LAMMPS oracle of "
+                       "the barostats did not run");
+    return;
+  }
+  struct Variant {
+    const char* name;
+    std::string initial, stages;
+    double volume_change;  // at least this relative change: the box really moved
+  };
+  const std::string jammed = "[initial]\nfile = \"" JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data\"\n";
+  const std::vector<Variant> variants = {
+      {"nph tri, drag 0.2", kRandom300,
+       kRelax + compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\ndrag = 0.2\n"), 0.2},
+      {"nph aniso, pchain 3", kRandom300,
+       kRelax + compress("barostat = \"nose_hoover\"\ncouple = \"aniso\"\npdamp = 12.0\nptemp = 0.01\n"
+                         "drag = 0.2\npchain = 3\n"), 0.5},
+      {"nph iso, mtk no, no drag", kRandom300,
+       kRelax + compress("barostat = \"nose_hoover\"\ncouple = \"iso\"\npdamp = 12.0\nptemp = 0.01\nmtk = false\n"), 0.5},
+      {"press/berendsen aniso", kRandom300,
+       kRelax + compress("barostat = \"berendsen\"\ncouple = \"aniso\"\npdamp = 30.0\nmodulus = 1e-3\n"), 0.02},
+      {"nph tri on a jammed packing", jammed,
+       compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\ndrag = 0.2\n", 2000), 5e-6},
+  };
+  for (const Variant& v : variants) {
+    BOOST_TEST_CONTEXT(v.name) {
+      TempDir tmp("jampack_run_oracle");
+      write_bytes(tmp / "case.toml", std::string(kFrictional) + v.initial + v.stages +
+                                         "[output]\nthermo_every = 1000\n");
+      const auto e = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck"));
+      BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
+      const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
+      BOOST_REQUIRE_MESSAGE(l.status == 0, "lmp failed: " << l.output << read_bytes(tmp / "deck/log.lammps"));
+      const auto j = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check --threads 2");
+      BOOST_REQUIRE_MESSAGE(j.status == 0, j.output);
+      const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
+      const Snapshot jp = io::read_snapshot(tmp / "out/final.data");
+      const StateDifference d = compare_states(lmp, jp);
+      BOOST_TEST_MESSAGE(fmt::format("{}: box {:.2e} relative, positions {:.2e}, volume lmp {:.10g} jampack {:.10g}",
+                                     v.name, d.box, d.position, lmp.box.volume(), jp.box.volume()));
+      BOOST_TEST(d.box < 1e-10);
+      BOOST_TEST(d.position < 1e-9);
+      // The box really moved (the comparison is not of two untouched boxes).
+      const Snapshot start = io::read_snapshot(tmp / "deck/initial.data");
+      BOOST_TEST(std::fabs(start.box.volume() - lmp.box.volume()) > v.volume_change * start.box.volume());
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(exported_pair_coeff_is_the_granular_law) {
+  InteractionParams p;
+  p.kn = 1.0;
+  p.gamma_n = 0.5;
+  BOOST_TEST(io::granular_pair_coeff(p) == "hooke 1 0.5 tangential linear_nohistory 0 0 damping mass_velocity");
+  p.tangential = Tangential::linear_history;
+  p.kt = 2.0 / 7.0;
+  p.xgamma_t = 0.5;
+  p.mu_s = 0.3;
+  p.rolling = Rolling::sds;
+  p.k_roll = 2.0 / 7.0;
+  p.gamma_roll = 0.125;
+  p.mu_roll = 0.3;
+  p.twisting = Twisting::sds;
+  p.k_twist = 0.0179;
+  p.gamma_twist = 0.0078125;
+  p.mu_twist = 0.075;
+  BOOST_TEST(io::granular_pair_coeff(p) ==
+             "hooke 1 0.5 tangential linear_history 0.2857142857142857 0.5 0.3 rolling sds "
+             "0.2857142857142857 0.125 0.3 twisting sds 0.0179 0.0078125 0.075 damping mass_velocity");
+  p.damping = Damping::viscoelastic;
+  p.limit_damping = true;
+  p.rolling = Rolling::none;
+  p.twisting = Twisting::marshall;
+  BOOST_TEST(io::granular_pair_coeff(p) ==
+             "hooke 1 0.5 tangential linear_history 0.2857142857142857 0.5 0.3 twisting marshall "
+             "damping viscoelastic limit_damping");
+}
+
+// Frictionless, undamped Hooke spheres under nph aniso (drag 0, no chain): the MTK extended
+// energy H = KE_trans + PE + P (V - V0) + sum_a 1/2 W eps_dot_a^2 is a constant of the motion;
+// velocity Verlet with the symmetric splitting keeps it to O(dt^2) without drift.
+BOOST_AUTO_TEST_CASE(mtk_extended_energy_is_conserved_without_damping) {
+  TempDir tmp("jampack_run_mtk");
+  write_bytes(tmp / "case.toml", R"([interaction]
+kn = 1.0
+damping = "velocity"
+gamma_n = 0.0
+[particles]
+diameter = 1.0
+density = 1.909859317102744
+[run]
+dt = 0.01
+seed = 3
+[initial]
+kind = "random"
+n = 200
+phi0 = 0.5
+[[stage]]
+kind = "relax"
+gamma = 1.0
+steps = 3000
+[[stage]]
+kind = "compress"
+barostat = "nose_hoover"
+couple = "aniso"
+pressure = 0.02
+pdamp = 5.0
+ptemp = 0.01
+ke_tol = 1e-30
+p_tol = 1e-30
+max_steps = 20000
+[output]
+thermo_every = 100000
+)");
+  const Protocol protocol = read_protocol(tmp / "case.toml");
+  sim::RunState state;
+  state.snapshot = sim::random_start(200, 0.5, protocol.scene.particles, protocol.seed);
+  state.mass = sphere_masses(state.snapshot.particles, protocol.scene.particles.density);
+  sim::Run run(sim::SceneLaw(protocol.scene), protocol.scene.dt, "fast", 0.1, 1, state);
+  const double V0 = state.snapshot.box.volume();  // relax keeps the volume
+  const double P = protocol.stages[1].pressure;
+  // PE = sum over touching pairs 1/2 k delta^2 (all pairs, minimum image).
+  auto potential = [&](const Snapshot& s) {
+    const Particles& p = s.particles;
+    double e = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const Eigen::Vector3d d(p.position[3 * i] - p.position[3 * j], p.position[3 * i + 1] - p.position[3 * j + 1],
+                                p.position[3 * i + 2] - p.position[3 * j + 2]);
+        const double delta = p.radius[i] + p.radius[j] - s.box.minimum_image(d).norm();
+        if (delta > 0) e += 0.5 * delta * delta;
+      }
+    return e;
+  };
+  struct Energy : sim::RunObserver {
+    std::function<double(const sim::RunState&, const sim::ProtocolPosition&)> h;
+    std::vector<double> values;
+    bool keep_going(const sim::RunState& s, const sim::ProtocolPosition& pos) override {
+      if (pos.stage == 1 && pos.stage_step % 200 == 0) values.push_back(h(s, pos));
+      return true;
+    }
+  } observer;
+  observer.h = [&](const sim::RunState& s, const sim::ProtocolPosition& pos) {
+    const sim::KineticSums k = sim::kinetic_sums(s.snapshot.particles, s.mass, true);
+    double box_ke = 0;
+    for (int a = 0; a < 3; ++a)
+      box_ke += 0.5 * pos.nose_hoover.omega_dot[a] * pos.nose_hoover.omega_dot[a] * pos.nose_hoover.omega_mass[a];
+    return k.translational + k.rotational + potential(s.snapshot) + P * (s.snapshot.box.volume() - V0) + box_ke;
+  };
+  sim::ProtocolPosition position;
+  sim::run_protocol(protocol, run, position, observer);
+  BOOST_REQUIRE(observer.values.size() >= 90);
+  const double h0 = observer.values.front();
+  double worst = 0;
+  for (double h : observer.values) worst = std::max(worst, std::fabs(h - h0));
+  // The energy that moved: the PV work done on the box.
+  const double scale = P * std::fabs(state.snapshot.box.volume() - V0);
+  BOOST_TEST_MESSAGE(fmt::format("MTK energy: H0 = {:.10g}, max |H - H0| = {:.3e}, P |dV| = {:.3e}, "
+                                 "volume {:.6g} -> {:.6g}",
+                                 h0, worst, scale, V0, state.snapshot.box.volume()));
+  BOOST_TEST(scale > 0.1);           // the box did real work
+  BOOST_TEST(worst < 2e-3 * scale);  // and the extended energy stayed put
+}
+
+// Starting from a packing jammed by LAMMPS at P = 1e-5 (tests/data), nph tri at the same target
+// keeps the pressure there and the volume within 0.1 %.
+BOOST_AUTO_TEST_CASE(barostat_holds_the_pressure_of_a_jammed_packing) {
+  TempDir tmp("jampack_run_hold");
+  write_bytes(tmp / "case.toml", std::string(kFrictional) +
+                                     "[initial]\nfile = \"" JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data\"\n" +
+                                     compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\n"
+                                              "ptemp = 0.01\ndrag = 0.2\n", 4000) +
+                                     "[output]\nthermo_every = 1000\n");
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const Snapshot start = io::read_snapshot(JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data");
+  const Snapshot end = io::read_snapshot(tmp / "out/final.data");
+  BOOST_TEST(std::fabs(end.box.volume() / start.box.volume() - 1) < 1e-3);
+  std::istringstream rows(data_lines(tmp / "out/thermo.csv"));
+  std::string header, line, last;
+  std::getline(rows, header);
+  while (std::getline(rows, line)) last = line;
+  std::vector<double> v;
+  std::stringstream ls(last);
+  for (std::string f; std::getline(ls, f, ',');) v.push_back(std::stod(f));
+  BOOST_REQUIRE_EQUAL(v.size(), 22u);
+  const double p = (v[5] + v[6] + v[7]) / 3;
+  BOOST_TEST_MESSAGE(fmt::format("held: P = {:.6g}, phi = {:.6f}, Z = {:.4f}", p, v[12], v[13]));
+  BOOST_TEST(std::fabs(p / 1e-5 - 1) < 0.02);
+  BOOST_TEST(v[13] > 4.0);  // still a contact network
+}
+
+// Viscous relaxation at constant volume of 1000 random centres at phi0 = 0.3 (a quarter of them
+// overlapping, some nearly coincident): no blow-up, everything comes to rest. Frictionless
+// spheres separate completely; frictional ones may keep a few small clusters that their
+// tangential springs hold together (a static frictional cluster, as LAMMPS keeps it too).
+BOOST_AUTO_TEST_CASE(relax_removes_the_overlaps_of_a_dense_random_start) {
+  struct Law {
+    const char* name;
+    std::string text;
+    double z_kept, p_kept;  // the most of the start's Z and P allowed to remain
+  };
+  const std::string frictionless = std::string(kFrictional).replace(
+      std::string(kFrictional).find("tangential"), std::string("tangential = \"linear_history\"\nkt = "
+      "0.2857142857142857\nxgamma_t = 0.5\nmu_s = 0.3\n").size(), "");
+  for (const Law& law : {Law{"frictional", kFrictional, 0.05, 0.02}, Law{"frictionless", frictionless, 0.01, 1e-12}}) {
+    BOOST_TEST_CONTEXT(law.name) {
+      TempDir tmp("jampack_run_relax");
+      write_bytes(tmp / "case.toml", law.text +
+                                         "[initial]\nkind = \"random\"\nn = 1000\nphi0 = 0.3\n"
+                                         "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 3000\n"
+                                         "[output]\nthermo_every = 1000\n");
+      const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check");
+      BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+      // First row: the random start; last: after the relaxation.
+      std::istringstream in(data_lines(tmp / "out/thermo.csv"));
+      std::string header, first, line, last;
+      std::getline(in, header);
+      std::getline(in, first);
+      while (std::getline(in, line)) last = line;
+      auto field = [](const std::string& row, int k) {
+        std::stringstream s(row);
+        std::string f;
+        for (int i = 0; i <= k; ++i) std::getline(s, f, ',');
+        return std::stod(f);
+      };
+      const double p_first = (field(first, 5) + field(first, 6) + field(first, 7)) / 3;
+      const double p_last = (field(last, 5) + field(last, 6) + field(last, 7)) / 3;
+      BOOST_TEST_MESSAGE(fmt::format("relax, {}: Z {} -> {}, P {:.3e} -> {:.3e}, KE/N -> {:.3e}", law.name,
+                                     field(first, 13), field(last, 13), p_first, p_last, field(last, 3)));
+      BOOST_TEST(field(first, 13) > 0.5);                       // z_mean of the random start
+      BOOST_TEST(field(last, 13) <= law.z_kept * field(first, 13));
+      BOOST_TEST(p_last <= law.p_kept * p_first);
+      BOOST_TEST(field(last, 3) < 1e-12);                        // at rest
+      BOOST_TEST(std::fabs(field(last, 12) - 0.3) < 1e-12);      // at constant volume
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(one_and_two_threads_give_the_same_bits) {
+  TempDir tmp("jampack_run_threads");
+  write_bytes(tmp / "case.toml", std::string(kFrictional) + kRandom300 + kRelax +
+                                     compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\n"
+                                              "ptemp = 0.01\ndrag = 0.2\npchain = 2\n", 2000) +
+                                     "[output]\nthermo_every = 100\n");
+  for (int t : {1, 2}) {
+    const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads {}", tmp / "case.toml",
+                                           tmp / fmt::format("t{}", t), t));
+    BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  }
+  const std::string a = data_lines(tmp / "t1/thermo.csv"), b = data_lines(tmp / "t2/thermo.csv");
+  BOOST_TEST(a.size() > 1000u);
+  BOOST_TEST(a == b);
+  BOOST_TEST(data_lines(tmp / "t1/final.data") == data_lines(tmp / "t2/final.data"));
+}
+
+BOOST_AUTO_TEST_CASE(random_start_is_reproducible_and_at_phi0) {
+  ParticleParams pp;
+  pp.polydispersity = 0.2;
+  const Snapshot a = sim::random_start(500, 0.02, pp, 99), b = sim::random_start(500, 0.02, pp, 99),
+                 c = sim::random_start(500, 0.02, pp, 100);
+  BOOST_TEST(a.particles.position == b.particles.position);
+  BOOST_TEST(a.particles.radius == b.particles.radius);
+  BOOST_TEST(a.particles.position != c.particles.position);
+  BOOST_TEST(std::fabs(sim::packing_fraction(a.particles, a.box) - 0.02) < 1e-14);
+  double rmin = 1, rmax = 0;
+  for (double r : a.particles.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  BOOST_TEST(rmin >= 0.4);
+  BOOST_TEST(rmax <= 0.6);
+  BOOST_TEST(rmax - rmin > 0.15);  // really polydisperse
+  for (std::size_t k = 0; k < a.particles.position.size(); ++k) {
+    BOOST_TEST(a.particles.position[k] >= 0);
+    BOOST_TEST(a.particles.position[k] < a.box.lx());
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_protocols_are_refused_naming_stage_and_key) {
+  TempDir tmp("jampack_run_bad");
+  const std::string head = std::string(kFrictional) + kRandom300;
+  const std::string good_compress =
+      "[[stage]]\nkind = \"compress\"\npressure = 1e-5\npdamp = 12.0\nptemp = 0.01\nke_tol = 1e-12\n"
+      "p_tol = 1e-3\nmax_steps = 100\n";
+  struct Bad {
+    std::string text, expect;
+  };
+  const std::vector<Bad> bad = {
+      {std::string(kFrictional) + kRelax, "[initial] kind missing"},
+      {head, "no [[stage]] table"},
+      {head + "[stage]\nkind = \"relax\"\n", "array of tables"},
+      {head + "[[stage]]\nkind = \"shake\"\n", "[stage 1 (shake)] kind = \"shake\"; expected \"relax\" or \"compress\""},
+      {head + kRelax + "[[stage]]\nkind = \"compress\"\npressure = 1e-5\npdamp = 12.0\nke_tol = 1e-12\n"
+                       "p_tol = 1e-3\nmax_steps = 100\n",
+       "[stage 2 (compress)] ptemp missing"},
+      {head + kRelax + good_compress + "drag = 1000.0\n", "[stage 2 (compress)] drag = 1000"},
+      {head + good_compress + "pdamp2 = 3\n", "[stage 1 (compress)] pdamp2 is not a known key"},
+      {head + good_compress + "couple = \"xyz\"\n", "[stage 1 (compress)] couple = \"xyz\"; expected one of"},
+      {head + "[[stage]]\nkind = \"compress\"\nbarostat = \"berendsen\"\ncouple = \"tri\"\npressure = 1e-5\n"
+              "pdamp = 12.0\nke_tol = 1e-12\np_tol = 1e-3\nmax_steps = 100\n",
+       "[stage 1 (compress)] couple = \"tri\"; expected one of \"aniso\", \"iso\""},
+      {head + "[[stage]]\nkind = \"relax\"\ngamma = 100.0\nsteps = 10\n", "[stage 1 (relax)] gamma = 100 with dt = 0.03"},
+      {head + "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = -5\n", "[stage 1 (relax)] steps = -5 is out of range"},
+      {head + good_compress + "[output]\nsnapshots = [200, 100]\n", "[output] snapshots entry 2"},
+      {std::string(kFrictional) + "[initial]\nkind = \"random\"\nn = 0\nphi0 = 0.1\n" + kRelax, "[initial] n = 0 is out of range"},
+      {std::string(kFrictional) + "[initial]\nkind = \"random\"\nn = 10\nphi0 = 0.9\n" + kRelax, "[initial] phi0 = 0.9 is out of range"},
+      {std::string(kFrictional) + "[initial]\nfile = \"nowhere.data\"\n" + kRelax, "does not exist"},
+  };
+  for (std::size_t k = 0; k < bad.size(); ++k) {
+    const std::string path = tmp / fmt::format("bad{}.toml", k);
+    write_bytes(path, bad[k].text);
+    const auto r = run_jampack("run " + path + " -o " + (tmp / "out"));
+    BOOST_TEST_CONTEXT(bad[k].expect) {
+      BOOST_TEST(r.status == 2);
+      BOOST_TEST(contains(r.output, bad[k].expect), r.output);
+      BOOST_TEST(contains(r.output, path));
+    }
+  }
+}
