@@ -102,24 +102,66 @@ void ContactKernel::set_history(std::vector<HistoryRecord> records) {
 }
 
 bool ContactKernel::list_stale(const Box& box, const Particles& p) const {
-  if (rebuild_requested_ || p.size() != built_id_.size() || box.matrix() != built_H_) return true;
+  if (rebuild_requested_ || p.size() != built_id_.size()) return true;
+  // A box deformed so far that the skin no longer covers the largest radius: rebuild.
+  if (box.matrix() != built_H_ && !(effective_skin(box, built_H_, skin_) > 0)) return true;
   return !std::equal(p.id.begin(), p.id.end(), built_id_.begin());  // re-ordered
 }
 
-double ContactKernel::max_displacement(const Particles& p, double* moved_since_near) const {
+double ContactKernel::effective_skin(const Box& box, const Eigen::Matrix3d& H_then, double skin) const {
+  if (box.matrix() == H_then) return skin;
+  const Eigen::Matrix3d M = box.matrix() * H_then.inverse();
+  const double s_min = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues().minCoeff();
+  return s_min * (2 * built_r_max_ + skin) - 2 * built_r_max_;
+}
+
+double ContactKernel::max_displacement(const Box& box, const Particles& p, double* moved_since_near) const {
   const long n = static_cast<long>(p.size());
   const bool near = moved_since_near && near_valid_ && near_position_.size() == p.position.size();
   const double* x = p.position.data();
   const double* xb = built_position_.data();
   const double* xn = near ? near_position_.data() : nullptr;
+  // A reference position carried into the current box is A x_ref + t with A = H H_then^-1 and
+  // t = o - A o_then; an unchanged box uses x_ref itself (A = I exactly, the same bits as before).
+  struct Carry {
+    bool identity = true;
+    double a[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+  };
+  auto carry = [&](const Eigen::Matrix3d& H_then, const Eigen::Vector3d& o_then) {
+    Carry c;
+    if (box.matrix() == H_then && box.origin() == o_then) return c;
+    c.identity = false;
+    const Eigen::Matrix3d A = box.matrix() * H_then.inverse();
+    const Eigen::Vector3d t = box.origin() - A * o_then;
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) c.a[3 * r + k] = A(r, k);
+      c.t[r] = t(r);
+    }
+    return c;
+  };
+  const Carry cb = carry(built_H_, built_origin_);
+  const Carry cn = near ? carry(near_H_, near_origin_) : Carry{};
   // Squared displacement per particle, the largest over all (one vectorised pass per case).
   auto squared = [](const double* a, const double* b, long i) {
     const double dx = a[3 * i] - b[3 * i], dy = a[3 * i + 1] - b[3 * i + 1],
                  dz = a[3 * i + 2] - b[3 * i + 2];
     return dx * dx + dy * dy + dz * dz;
   };
+  auto squared_carried = [](const double* a, const double* b, const Carry& c, long i) {
+    const double b0 = b[3 * i], b1 = b[3 * i + 1], b2 = b[3 * i + 2];
+    const double dx = a[3 * i] - (c.a[0] * b0 + c.a[1] * b1 + c.a[2] * b2 + c.t[0]);
+    const double dy = a[3 * i + 1] - (c.a[3] * b0 + c.a[4] * b1 + c.a[5] * b2 + c.t[1]);
+    const double dz = a[3 * i + 2] - (c.a[6] * b0 + c.a[7] * b1 + c.a[8] * b2 + c.t[2]);
+    return dx * dx + dy * dy + dz * dz;
+  };
   double worst2 = 0, worst_near2 = 0;
-  if (near) {
+  if (!cb.identity || !cn.identity) {
+#pragma omp parallel for simd num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
+    for (long i = 0; i < n; ++i) {
+      worst2 = std::max(worst2, squared_carried(x, xb, cb, i));
+      if (near) worst_near2 = std::max(worst_near2, squared_carried(x, xn, cn, i));
+    }
+  } else if (near) {
 #pragma omp parallel for simd num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
     for (long i = 0; i < n; ++i) {
       worst2 = std::max(worst2, squared(x, xb, i));
@@ -134,7 +176,8 @@ double ContactKernel::max_displacement(const Particles& p, double* moved_since_n
 }
 
 bool ContactKernel::needs_build(const Box& box, const Particles& p, double* moved_since_near) const {
-  return list_stale(box, p) || max_displacement(p, moved_since_near) > 0.5 * skin_;
+  return list_stale(box, p) ||
+         max_displacement(box, p, moved_since_near) > 0.5 * effective_skin(box, built_H_, skin_);
 }
 
 void ContactKernel::build(const Box& box, const Particles& p) {
@@ -387,6 +430,8 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   pending_.clear();
   near_valid_ = false;
   built_H_ = H;
+  built_origin_ = box.origin();
+  built_r_max_ = r_max;
   built_position_ = xb;
   reference_positions_.clear();
   built_id_ = p.id;
@@ -427,7 +472,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   // The near list serves this step if no entry left out of it can have closed (see contacts.hpp;
   // the factor 0.999 covers rounding in the displacements); otherwise this step scans the whole
   // list and makes a new one.
-  const bool use_near = near_valid_ && 2 * moved_since_near_ < 0.999 * near_skin_;
+  const bool use_near =
+      near_valid_ && 2 * moved_since_near_ < 0.999 * effective_skin(box, near_H_, near_skin_);
   const bool make_near = !use_near && near_skin_ > 0;
   near_steps_ += use_near;
   near_.resize(K);  // (a full scan overwrites each slab's near list in place)
@@ -582,6 +628,8 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   if (make_near) {
     near_valid_ = true;
     near_position_ = p.position;
+    near_H_ = box.matrix();
+    near_origin_ = box.origin();
   }
   sums.add_to(out);
 }

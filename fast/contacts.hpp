@@ -99,7 +99,15 @@ class ContactKernel {
   bool needs_build(const Box& box, const Particles& p, double* moved_since_near = nullptr) const;
   bool list_stale(const Box& box, const Particles& p) const;  // box, count, order or request
   // max |x - x_build|; with moved_since_near also max |x - x_near| (INFINITY without a near list).
-  double max_displacement(const Particles& p, double* moved_since_near = nullptr) const;
+  // When the box has changed since (a barostat), x_build is first carried affinely into the
+  // current box, x_build -> o + H H_build^-1 (x_build - o_build): what moves a particle with the
+  // box is not a displacement.
+  double max_displacement(const Box& box, const Particles& p, double* moved_since_near = nullptr) const;
+  // The skin a list made with `skin` in the box (H_then) still guarantees in `box`: a pair left
+  // out had |r| >= 2 R_max + skin then, so |M r| >= s_min(M) (2 R_max + skin) now, with
+  // M = H H_then^-1 and s_min its smallest singular value; the list stays complete while twice the
+  // largest (mapped) displacement is below s_min(M) (2 R_max + skin) - 2 R_max. Equal boxes: skin.
+  double effective_skin(const Box& box, const Eigen::Matrix3d& H_then, double skin) const;
   std::vector<HistoryRecord> touching_records() const;  // unsorted, list order
   template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
   void pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
@@ -114,8 +122,12 @@ class ContactKernel {
   bool per_particle_virial_ = false;
   std::size_t builds_ = 0;
 
-  // State at the last build.
+  // State at the last build (box, positions, largest radius) and at the last near-list build.
   Eigen::Matrix3d built_H_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d built_origin_ = Eigen::Vector3d::Zero();
+  double built_r_max_ = 0;
+  Eigen::Matrix3d near_H_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d near_origin_ = Eigen::Vector3d::Zero();
   std::vector<double> built_position_;
   std::vector<std::int64_t> built_id_;
 

@@ -18,30 +18,42 @@ KineticSums kinetic_sums(const Particles& p, const std::vector<double>& mass, bo
   std::vector<std::array<double, 8>> part(blocks);
 #pragma omp parallel for schedule(static) if (n > 50000)
   for (long b = 0; b < blocks; ++b) {
-    std::array<double, 8> s{};
-    for (long i = b * block; i < std::min(n, (b + 1) * block); ++i) {
-      const double m = mass[i], *v = &p.velocity[3 * i];
-      const double t0 = m * v[0] * v[0], t1 = m * v[1] * v[1], t2 = m * v[2] * v[2];
-      s[0] += t0;
-      s[1] += t1;
-      s[2] += t2;
-      s[3] += m * v[0] * v[1];
-      s[4] += m * v[0] * v[2];
-      s[5] += m * v[1] * v[2];
-      s[6] += t0 + t1 + t2;
-      if (rotation) {
-        const double I = 0.4 * m * p.radius[i] * p.radius[i], *w = &p.omega[3 * i];
-        const double r0 = I * w[0] * w[0], r1 = I * w[1] * w[1], r2 = I * w[2] * w[2];
-        s[0] += r0;
-        s[1] += r1;
-        s[2] += r2;
-        s[3] += I * w[0] * w[1];
-        s[4] += I * w[0] * w[2];
-        s[5] += I * w[1] * w[2];
-        s[7] += r0 + r1 + r2;
+    // Within a block the compiler's vector order (fixed for a build, independent of the thread
+    // count); the blocks in order.
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0, s6 = 0, s7 = 0;
+    const long end = std::min(n, (b + 1) * block);
+    if (rotation) {
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, s6, s7)
+      for (long i = b * block; i < end; ++i) {
+        const double m = mass[i], v0 = p.velocity[3 * i], v1 = p.velocity[3 * i + 1], v2 = p.velocity[3 * i + 2];
+        const double I = 0.4 * m * p.radius[i] * p.radius[i];
+        const double w0 = p.omega[3 * i], w1 = p.omega[3 * i + 1], w2 = p.omega[3 * i + 2];
+        const double t0 = m * v0 * v0, t1 = m * v1 * v1, t2 = m * v2 * v2;
+        const double r0 = I * w0 * w0, r1 = I * w1 * w1, r2 = I * w2 * w2;
+        s0 += t0 + r0;
+        s1 += t1 + r1;
+        s2 += t2 + r2;
+        s3 += m * v0 * v1 + I * w0 * w1;
+        s4 += m * v0 * v2 + I * w0 * w2;
+        s5 += m * v1 * v2 + I * w1 * w2;
+        s6 += t0 + t1 + t2;
+        s7 += r0 + r1 + r2;
+      }
+    } else {
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5, s6)
+      for (long i = b * block; i < end; ++i) {
+        const double m = mass[i], v0 = p.velocity[3 * i], v1 = p.velocity[3 * i + 1], v2 = p.velocity[3 * i + 2];
+        const double t0 = m * v0 * v0, t1 = m * v1 * v1, t2 = m * v2 * v2;
+        s0 += t0;
+        s1 += t1;
+        s2 += t2;
+        s3 += m * v0 * v1;
+        s4 += m * v0 * v2;
+        s5 += m * v1 * v2;
+        s6 += t0 + t1 + t2;
       }
     }
-    part[b] = s;
+    part[b] = {s0, s1, s2, s3, s4, s5, s6, s7};
   }
   std::array<double, 8> s{};
   for (const auto& q : part)

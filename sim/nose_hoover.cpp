@@ -161,13 +161,14 @@ void NoseHooverBarostat::first_half(NoseHooverState& s, const Box& box, Particle
   scale_velocities(s, p);
 }
 
-void NoseHooverBarostat::second_half(NoseHooverState& s, const Box& box, Particles& p,
-                                     const std::vector<double>& mass,
-                                     const Eigen::Matrix3d& virial) const {
+Eigen::Matrix3d NoseHooverBarostat::second_half(NoseHooverState& s, const Box& box, Particles& p,
+                                                const std::vector<double>& mass,
+                                                const Eigen::Matrix3d& virial) const {
   scale_velocities(s, p);
   const KineticSums k = kinetic_sums(p, mass, true);
   omega_dot_update(s, box, (k.tensor + virial) / box.volume(), k.tensor.trace(), p.size());
   chain_update(s);
+  return k.tensor;
 }
 
 void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) const {

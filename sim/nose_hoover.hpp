@@ -53,8 +53,10 @@ class NoseHooverBarostat {
   // kinetic: K_ab of the current velocities and spins; virial: W of the last force call.
   void first_half(NoseHooverState& s, const Box& box, Particles& p,
                   const Eigen::Matrix3d& kinetic, const Eigen::Matrix3d& virial) const;
-  void second_half(NoseHooverState& s, const Box& box, Particles& p,
-                   const std::vector<double>& mass, const Eigen::Matrix3d& virial) const;
+  // Returns K_ab after the velocity scaling: the next step's first_half needs the same (nothing
+  // changes the velocities in between), so a run computes it once per step.
+  Eigen::Matrix3d second_half(NoseHooverState& s, const Box& box, Particles& p,
+                              const std::vector<double>& mass, const Eigen::Matrix3d& virial) const;
   // Half-step box change h_dot = eps_dot h (symmetric split of the tilts, exp of the lengths),
   // particles mapped affinely with it. The box afterwards is LAMMPS-legal again if a tilt went
   // beyond 0.6 of its length (a flip, as LAMMPS's pre_exchange; image flags follow).

@@ -32,19 +32,24 @@ class NoseHooverHooks : public StepHooks {
       : barostat_(stage, dt), state_(state) {}
   void setup(const RunState& s) { barostat_.setup(state_, s.snapshot.box, s.snapshot.particles.size()); }
   void before_first_kick(RunState& s) override {
-    const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, true);
-    barostat_.first_half(state_, s.snapshot.box, s.snapshot.particles, k.tensor, s.forces.virial);
+    // K of the velocities as the last step left them (computed there), or of the stage's start.
+    if (!have_kinetic_) kinetic_ = kinetic_sums(s.snapshot.particles, s.mass, true).tensor;
+    barostat_.first_half(state_, s.snapshot.box, s.snapshot.particles, kinetic_, s.forces.virial);
+    have_kinetic_ = false;
   }
   void before_drift(RunState& s) override { barostat_.remap_half(state_, s.snapshot.box, s.snapshot.particles); }
   void after_drift(RunState& s) override { barostat_.remap_half(state_, s.snapshot.box, s.snapshot.particles); }
   void end_of_step(RunState& s) override {
-    barostat_.second_half(state_, s.snapshot.box, s.snapshot.particles, s.mass, s.forces.virial);
+    kinetic_ = barostat_.second_half(state_, s.snapshot.box, s.snapshot.particles, s.mass, s.forces.virial);
+    have_kinetic_ = true;
     flip_box_if_needed(s.snapshot.box, s.snapshot.particles);
   }
 
  private:
   NoseHooverBarostat barostat_;
   NoseHooverState& state_;
+  Eigen::Matrix3d kinetic_ = Eigen::Matrix3d::Zero();
+  bool have_kinetic_ = false;  // kinetic_ is that of the current velocities
 };
 
 // fix press/berendsen (end_of_step): each moved length scaled about the box centre by
