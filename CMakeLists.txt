@@ -79,7 +79,7 @@ target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_
 
 # ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
 add_library(jampack_sim STATIC sim/scene_forces.cpp sim/kinetic.cpp sim/run.cpp sim/nose_hoover.cpp
-  sim/random_start.cpp sim/stages.cpp)
+  sim/random_start.cpp sim/stages.cpp sim/checkpoint.cpp)
 target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----

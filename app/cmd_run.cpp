@@ -5,6 +5,10 @@
 //   final.h5     the final state with its springs (H5MD; `jampack nve` continues it)
 //   final.data   the same as a LAMMPS data file (triclinic header when a stage used tri)
 //   snapshot_s<stage>_<step>.h5  one file per [output] snapshots step of a compress stage
+//   checkpoint.h5  everything a continued run needs (sim/checkpoint.hpp): every
+//                [output] checkpoint_every_steps steps and checkpoint_every_minutes, at the end,
+//                and when SIGINT/SIGTERM/SIGHUP asks the run to stop (it then ends by that signal,
+//                exit status 128 + n); --restart DIR/checkpoint.h5 continues bit for bit
 //   run.log      the case file, version, host, threads, the gate, why each stage stopped, wall time
 #include <unistd.h>
 
@@ -13,6 +17,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <numeric>
 #include <omp.h>
@@ -29,6 +34,7 @@
 #include "core/protocol.hpp"
 #include "sim/kinetic.hpp"
 #include "sim/spatial_sort.hpp"
+#include "sim/checkpoint.hpp"
 #include "sim/stages.hpp"
 
 namespace jampack::app {
@@ -37,7 +43,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunArgs {
-  std::string case_file, output_dir, kernel = "fast";
+  std::string case_file, output_dir, kernel = "fast", restart;
   double skin = 0, max_overlap = 0.5;
   int threads = 0;
   bool no_check = false;
@@ -58,15 +64,21 @@ std::string host_name() {
 // Writes thermo.csv as the run goes and run.log's stage lines; progress on stderr at a terminal.
 class FileObserver : public sim::RunObserver {
  public:
+  // append: continue the thermo.csv of an interrupted run (already cut at the checkpoint).
   FileObserver(const std::string& dir, const Provenance& prov, const Protocol& protocol,
-               std::vector<std::string>& log)
+               std::vector<std::string>& log, bool append, std::function<void()> checkpoint)
       : dir_(dir), prov_(prov), protocol_(protocol), log_(log), tty_(isatty(STDERR_FILENO)),
-        start_(std::chrono::steady_clock::now()) {
+        start_(std::chrono::steady_clock::now()), last_checkpoint_(start_),
+        checkpoint_(std::move(checkpoint)) {
     thermo_path_ = (fs::path(dir) / "thermo.csv").string();
-    thermo_ = std::fopen(thermo_path_.c_str(), "w");
+    thermo_ = std::fopen(thermo_path_.c_str(), append ? "a" : "w");
     if (!thermo_) throw OutputError(fmt::format("{}: cannot be created", thermo_path_));
-    put(prov.as_comment_lines() + sim::thermo_header() + "\n");
+    if (append)
+      put("# continued: " + prov.command_line + "\n");
+    else
+      put(prov.as_comment_lines() + sim::thermo_header() + "\n");
   }
+  int signal() const { return signal_; }
   ~FileObserver() override {
     if (thermo_) std::fclose(thermo_);
   }
@@ -96,6 +108,22 @@ class FileObserver : public sim::RunObserver {
     if (tty_) fmt::print(stderr, "\n");
     fmt::print(stderr, "{}\n", log_.back());
   }
+  // After every step: a checkpoint every checkpoint_every_steps steps of the run and every
+  // checkpoint_every_minutes, and on a deferred signal (then the run stops).
+  bool keep_going(const sim::RunState& s, const sim::ProtocolPosition&) override {
+    const OutputSpec& o = protocol_.output;
+    const auto now = std::chrono::steady_clock::now();
+    const bool by_steps = o.checkpoint_every_steps > 0 && s.snapshot.step % o.checkpoint_every_steps == 0;
+    const bool by_time = o.checkpoint_every_minutes > 0 &&
+                         std::chrono::duration<double>(now - last_checkpoint_).count() >= 60 * o.checkpoint_every_minutes;
+    signal_ = io::deferred_signal();
+    if (by_steps || by_time || signal_) {
+      if (std::fflush(thermo_) != 0) throw_write_error(thermo_path_, errno, "writing");
+      checkpoint_();
+      last_checkpoint_ = now;
+    }
+    return signal_ == 0;
+  }
 
  private:
   void put(const std::string& text) {
@@ -116,9 +144,62 @@ class FileObserver : public sim::RunObserver {
   const Protocol& protocol_;
   std::vector<std::string>& log_;
   bool tty_;
-  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point start_, last_checkpoint_;
+  std::function<void()> checkpoint_;
+  int signal_ = 0;
   std::FILE* thermo_ = nullptr;
 };
+
+// Keeps the comment lines, the header and the rows up to (stage, step) of thermo.csv: the rows an
+// interrupted run wrote after its last checkpoint are written again by the continued run.
+void cut_thermo(const std::string& path, int stage, std::int64_t step) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: missing; --restart continues the thermo.csv of the run "
+                                        "that wrote the checkpoint, in the same -o directory", path));
+  std::string line, kept;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') {
+      kept += line + "\n";
+      continue;
+    }
+    if (!header) {
+      header = true;
+      kept += line + "\n";
+      continue;
+    }
+    int row_stage = 0;
+    long long row_step = 0;
+    if (std::sscanf(line.c_str(), "%d,%lld", &row_stage, &row_step) != 2) break;
+    if (row_stage > stage || (row_stage == stage && row_step > step)) break;
+    kept += line + "\n";
+  }
+  io::TemporaryOutput t(path);
+  std::ofstream out(t.temporary());
+  out << kept;
+  out.close();
+  if (!out) throw OutputError(fmt::format("{}: writing failed", path));
+  t.commit();
+}
+
+// The lines of an earlier run.log before its case-file copy.
+std::vector<std::string> earlier_log(const std::string& path) {
+  std::vector<std::string> lines;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line) && line != "---- case file ----";) lines.push_back(line);
+  return lines;
+}
+
+void write_log(const fs::path& dir, std::vector<std::string> log, const std::string& case_file) {
+  log.push_back("---- case file ----");
+  log.push_back(read_text(case_file));
+  io::TemporaryOutput t((dir / "run.log").string());
+  std::ofstream out(t.temporary());
+  out << fmt::format("{}\n", fmt::join(log, "\n"));
+  out.close();
+  if (!out) throw OutputError(fmt::format("{}: writing failed", t.final_path()));
+  t.commit();
+}
 
 void run_protocol_command(const RunArgs& a, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
@@ -135,15 +216,37 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   const Scene& scene = protocol.scene;
   const double skin = a.skin > 0 ? a.skin : 0.1 * scene.particles.diameter;
   std::string initial_text, input;
-  sim::RunState state = make_initial_state(protocol, a.case_file, initial_text, input);
-  if (!input.empty()) prov.set_input(input);
-
+  sim::RunState state;
+  sim::ProtocolPosition position;
   std::vector<std::string> log;
-  log.push_back(fmt::format("jampack {} run, host {}, {} threads, kernel {}", prov.version,
-                            host_name(), threads, a.kernel));
-  log.push_back("command: " + prov.command_line);
-  log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
-  log.push_back("initial state: " + initial_text);
+  const bool restart = !a.restart.empty();
+  if (restart) {
+    state.snapshot = io::read_snapshot(a.restart);
+    const std::string scene_now = describe_scene(scene);
+    if (state.snapshot.scene_parameters != scene_now)
+      throw InputError(fmt::format("--restart {}: it was written under another scene than {}'s "
+                                   "([interaction], [particles], [run] dt differ)",
+                                   a.restart, a.case_file));
+    state.mass = sphere_masses(state.snapshot.particles, scene.particles.density);
+    sim::unpack_checkpoint(state.snapshot, a.restart, position, state.forces);
+    if (position.stage > static_cast<int>(protocol.stages.size()))
+      throw InputError(fmt::format("--restart {}: it is at stage {}, but {} has {} stages", a.restart,
+                                   position.stage + 1, a.case_file, protocol.stages.size()));
+    prov.set_input(a.restart);
+    cut_thermo((dir / "thermo.csv").string(), position.stage + 1, position.stage_step);
+    log = earlier_log((dir / "run.log").string());
+    log.push_back(fmt::format("---- continued from {} at stage {}, step {} of the stage ({} steps "
+                              "in all): {} threads ----", a.restart, position.stage + 1,
+                              position.stage_step, state.snapshot.step, threads));
+  } else {
+    state = make_initial_state(protocol, a.case_file, initial_text, input);
+    if (!input.empty()) prov.set_input(input);
+    log.push_back(fmt::format("jampack {} run, host {}, {} threads, kernel {}", prov.version,
+                              host_name(), threads, a.kernel));
+    log.push_back("command: " + prov.command_line);
+    log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
+    log.push_back("initial state: " + initial_text);
+  }
   const sim::SceneLaw law(scene);
   if (a.kernel == "fast" && !a.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
@@ -154,9 +257,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                 k.forces.force_error, k.trajectory.position_error));
     } catch (const CheckFailed& e) {
       log.push_back(fmt::format("contact-kernel check FAILED: {}", e.what()));
-      io::TemporaryOutput t((dir / "run.log").string());
-      std::ofstream(t.temporary()) << fmt::format("{}\n", fmt::join(log, "\n"));
-      t.commit();
+      write_log(dir, log, a.case_file);
       throw;
     }
     fmt::print(stderr, "{}\n", log.back());
@@ -166,11 +267,33 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   }
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   const auto t0 = std::chrono::steady_clock::now();
-  FileObserver observer(dir.string(), prov, protocol, log);
   sim::Run run(law, scene.dt, a.kernel, skin, threads, state);
-  sim::ProtocolPosition position;
+  const std::string checkpoint_path = (dir / "checkpoint.h5").string();
+  // The checkpoint: the state in the run's particle order (the order the list was built in).
+  auto write_checkpoint = [&] {
+    run.store_springs();
+    sim::pack_checkpoint(position, state, run.list_box());
+    Provenance p = prov;
+    p.extra.push_back(fmt::format("checkpoint: stage {}, step {} of the stage, {} steps in all",
+                                  position.stage + 1, position.stage_step, state.snapshot.step));
+    io::write_snapshot(checkpoint_path, io::Format::h5md, state.snapshot, p);
+    state.snapshot.run_state.clear();
+    write_log(dir, log, a.case_file);
+  };
+  io::install_deferred_signals();
+  FileObserver observer(dir.string(), prov, protocol, log, restart, write_checkpoint);
   const sim::ProtocolResult result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
   observer.close();
+  if (!result.completed) {
+    log.push_back(fmt::format("stopped by signal {} at stage {}, step {} of the stage; checkpoint "
+                              "{} written: continue with --restart {}",
+                              observer.signal(), position.stage + 1, position.stage_step,
+                              checkpoint_path, checkpoint_path));
+    write_log(dir, log, a.case_file);
+    fmt::print(stderr, "\n{}\n", log.back());
+    io::end_by_signal(observer.signal());
+  }
+  write_checkpoint();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.store_springs();
   const std::string kernel = run.kernel_description();
@@ -198,16 +321,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                             last.rattler_fraction, P, last.ke_trans));
   log.push_back(fmt::format("wall time {:.3f} s, {} steps, {:.4g} particle-steps/s", seconds,
                             result.steps, seconds > 0 ? p.size() * static_cast<double>(result.steps) / seconds : 0.0));
-  log.push_back("---- case file ----");
-  log.push_back(read_text(a.case_file));
-  {
-    io::TemporaryOutput t((dir / "run.log").string());
-    std::ofstream out(t.temporary());
-    out << fmt::format("{}\n", fmt::join(log, "\n"));
-    out.close();
-    if (!out) throw OutputError(fmt::format("{}: writing failed", t.final_path()));
-    t.commit();
-  }
+  write_log(dir, log, a.case_file);
   fmt::print("jampack run: N={} stages={} steps={} phi={:.6f} Z={:.4f} P={:.6g} wall={:.2f} s\n",
              p.size(), protocol.stages.size(), result.steps, last.phi, last.z_mean, P, seconds);
 }
@@ -239,6 +353,9 @@ void add_run_command(CLI::App& app, const Provenance& provenance) {
       ->default_val(0.5)
       ->check(positive_number);
   c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
+  c->add_option("--restart", args->restart,
+                "continue the run of -o DIR from its checkpoint (DIR/checkpoint.h5), bit for bit")
+      ->check(CLI::ExistingFile);
   c->callback([args, provenance] { run_protocol_command(*args, provenance); });
 }
 

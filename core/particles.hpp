@@ -3,6 +3,7 @@
 // one entry per particle (3 per particle for vectors, stored x,y,z interleaved).
 #pragma once
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,10 @@ struct Snapshot {
   // Write a LAMMPS data file's tilt line even when the tilts are zero: a box that a `tri`
   // barostat will shear must be triclinic for LAMMPS. Set by the data reader when the file had one.
   bool triclinic_box = false;
+  // What a `jampack run` checkpoint holds beyond the particles and springs (stage, counters,
+  // barostat variables, the last virial; sim/checkpoint.hpp): named vectors of doubles, H5MD
+  // /jampack/run_state/NAME. Empty for every other state.
+  std::map<std::string, std::vector<double>> run_state;
   // The contact-law parameters the springs and forces above were computed with
   // (describe_scene(), core/contact_params.hpp; H5MD /jampack@scene), so that a run is not
   // continued under another law. Empty for plain configurations.

@@ -180,7 +180,10 @@ bool ContactKernel::needs_build(const Box& box, const Particles& p, double* move
          max_displacement(box, p, moved_since_near) > 0.5 * effective_skin(box, built_H_, skin_);
 }
 
-void ContactKernel::build(const Box& box, const Particles& p) {
+void ContactKernel::build(const Box& current_box, const Particles& p) {
+  // A list rebuilt from a checkpoint is built in the box of that build (a barostat has moved the
+  // box since), so that cells, slabs, pair order and shifts are those of the uninterrupted run.
+  const Box& box = reference_box_ ? *reference_box_ : current_box;
   if (!pending_set_) pending_ = touching_records();  // carry the old list's springs over by id
   pending_set_ = false;
   const std::size_t n = p.size();
@@ -434,6 +437,7 @@ void ContactKernel::build(const Box& box, const Particles& p) {
   built_r_max_ = r_max;
   built_position_ = xb;
   reference_positions_.clear();
+  reference_box_.reset();
   built_id_ = p.id;
   uniform_radius_ = std::all_of(p.radius.begin(), p.radius.end(),
                                 [R0 = p.radius.empty() ? 0.0 : p.radius[0]](double R) { return R == R0; });

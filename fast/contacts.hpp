@@ -35,6 +35,7 @@
 #include <Eigen/Dense>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/box.hpp"
@@ -76,10 +77,14 @@ class ContactKernel {
   // continues bit for bit. set_list_reference makes the next build use these positions.
   const std::vector<double>& list_reference_positions() const { return built_position_; }
   double skin() const { return skin_; }
-  void set_list_reference(std::vector<double> positions) {
+  // `box`: the box of that build, when it differs from the one the next compute gets (a barostat).
+  void set_list_reference(std::vector<double> positions, std::optional<Box> box = std::nullopt) {
     reference_positions_ = std::move(positions);
+    reference_box_ = std::move(box);
     rebuild_requested_ = true;
   }
+  // The box of the last build (origin, cell matrix).
+  Box list_box() const { return Box::from_matrix(built_origin_, built_H_, "the list's box"); }
 
   // Near-list skin (default skin / 4; 0 scans the whole list every step, for tests and audits:
   // the forces are bitwise the same either way). near_steps: computes served by the near list.
@@ -149,6 +154,7 @@ class ContactKernel {
   std::vector<HistoryRecord> pending_;
   bool pending_set_ = false;
   std::vector<double> reference_positions_;  // for the next build, if set (restart)
+  std::optional<Box> reference_box_;         // the box of that build, if it was another
   std::vector<ContactBatch> batches_;          // scratch of pair_forces, one per thread
 
   // Near list, a second Verlet level inside the first: per slab, the list entries q with

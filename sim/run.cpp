@@ -20,8 +20,11 @@ Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin,
   }
   // The list of the run this state came from, if written with the same skin: the continued run
   // then rebuilds exactly that list (and re-sorts at exactly the same steps).
-  if (!s.list_reference_position.empty() && s.list_skin == skin)
-    engine_->set_list_reference(s.list_reference_position);
+  if (!s.list_reference_position.empty() && s.list_skin == skin) {
+    const auto box = s.run_state.find("list_box");  // a checkpoint's (sim/checkpoint.hpp)
+    engine_->set_list_reference(s.list_reference_position,
+                                box == s.run_state.end() ? std::vector<double>{} : box->second);
+  }
   for (double r : s.particles.radius) r_max_ = std::max(r_max_, r);
 }
 

@@ -60,6 +60,8 @@ class Run {
   double dt() const { return dt_; }
   const SceneLaw& law() const { return law_; }
   std::string kernel_description() const { return engine_->description(); }
+  // The box of the kernel's last list build (origin, row-major matrix), for a checkpoint.
+  std::vector<double> list_box() const { return engine_->list_reference_box(); }
   // Frees the kernel's lists (before a large write); the Run cannot step afterwards.
   void release_kernel() { engine_.reset(); }
 

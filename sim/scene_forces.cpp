@@ -109,8 +109,23 @@ class FastForces : public SceneForces {
   }
   std::vector<double> list_reference() const override { return pairs_.list_reference_positions(); }
   void set_per_particle_virial(bool on) override { pairs_.set_per_particle_virial(on); }
-  void set_list_reference(std::vector<double> x) override {
-    pairs_.set_list_reference(std::move(x));
+  std::vector<double> list_reference_box() const override {
+    if (pairs_.list_reference_positions().empty()) return {};
+    const Box b = pairs_.list_box();
+    std::vector<double> v(b.origin().data(), b.origin().data() + 3);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) v.push_back(b.matrix()(r, c));
+    return v;
+  }
+  void set_list_reference(std::vector<double> x, const std::vector<double>& box) override {
+    std::optional<Box> b;
+    if (box.size() == 12) {
+      Eigen::Matrix3d H;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) H(r, c) = box[3 + 3 * r + c];
+      b = Box::from_matrix(Eigen::Vector3d(box[0], box[1], box[2]), H, "the checkpoint's list box");
+    }
+    pairs_.set_list_reference(std::move(x), std::move(b));
     reference_pending_ = true;
   }
   std::size_t list_builds() const override { return pairs_.builds(); }

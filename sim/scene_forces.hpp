@@ -59,7 +59,10 @@ class SceneForces {
   // checkpoint records, and the number of list builds.
   virtual bool will_rebuild_from_current(const Box&, const Particles&) const { return false; }
   virtual std::vector<double> list_reference() const { return {}; }
-  virtual void set_list_reference(std::vector<double>) {}
+  // The box of the last list build as origin (3) and cell matrix (9, row-major); empty if none.
+  virtual std::vector<double> list_reference_box() const { return {}; }
+  // `box`: as list_reference_box() gave it (empty: the box of the next compute).
+  virtual void set_list_reference(std::vector<double>, const std::vector<double>& box = {}) { (void)box; }
   virtual std::size_t list_builds() const { return 0; }
 };
 

@@ -415,3 +415,44 @@ BOOST_AUTO_TEST_CASE(bad_protocols_are_refused_naming_stage_and_key) {
     }
   }
 }
+
+// A run stopped by SIGTERM writes its checkpoint and ends by the signal (143); continued with
+// --restart (and another thread count), twice, it ends exactly where the uninterrupted run ends:
+// the same thermo.csv rows and the same final state, bit for bit. On a jammed packing under nph
+// tri, so that springs, the neighbour list of a moving box and the barostat all carry over.
+BOOST_AUTO_TEST_CASE(restart_after_two_signals_continues_bit_for_bit) {
+  TempDir tmp("jampack_run_restart");
+  write_bytes(tmp / "case.toml",
+              std::string(kFrictional) +
+                  "[initial]\nfile = \"" JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data\"\n" +
+                  "[[stage]]\nkind = \"relax\"\ngamma = 0.0\nsteps = 300\n" +
+                  compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\n"
+                           "drag = 0.2\npchain = 2\n", 12000) +
+                  "[output]\nthermo_every = 250\ncheckpoint_every_steps = 400\n");
+  const auto full = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "A") + " --no-check --threads 2");
+  BOOST_REQUIRE_MESSAGE(full.status == 0, full.output);
+  // Starts `jampack ARGS` in B, waits for B/checkpoint.h5 and sends SIGTERM; returns the status.
+  const auto interrupted = [&](const std::string& args) {
+    const std::string script = fmt::format(
+        "cd '{}' && {} {} > B.out 2>&1 & pid=$!; "
+        "while [ ! -f '{}/B/checkpoint.h5' ] && kill -0 $pid 2>/dev/null; do sleep 0.02; done; "
+        "kill -TERM $pid; wait $pid; echo \"status=$?\"",
+        tmp.path.string(), JAMPACK_BINARY, args, tmp.path.string());
+    return run_shell(script);
+  };
+  const auto first = interrupted("run case.toml -o B --no-check --threads 2");
+  BOOST_REQUIRE_MESSAGE(contains(first.output, "status=143"), first.output << read_bytes(tmp / "B.out"));
+  fs::rename(tmp / "B/checkpoint.h5", tmp / "B/first.h5");
+  const auto second = interrupted("run case.toml -o B --no-check --threads 1 --restart B/first.h5");
+  BOOST_REQUIRE_MESSAGE(contains(second.output, "status=143"), second.output << read_bytes(tmp / "B.out"));
+  const auto last = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "B") +
+                                " --no-check --threads 2 --restart " + (tmp / "B/checkpoint.h5"));
+  BOOST_REQUIRE_MESSAGE(last.status == 0, last.output);
+  const std::string log = read_bytes(tmp / "B/run.log");
+  BOOST_TEST(contains(log, "stopped by signal 15"));
+  BOOST_TEST(contains(log, "---- continued from"));
+  const std::string a = data_lines(tmp / "A/thermo.csv"), b = data_lines(tmp / "B/thermo.csv");
+  BOOST_TEST(a.size() > 2000u);
+  BOOST_TEST(a == b);
+  BOOST_TEST(data_lines(tmp / "A/final.data") == data_lines(tmp / "B/final.data"));
+}

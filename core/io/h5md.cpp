@@ -251,6 +251,16 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
     w.string_attribute(jampack.get(), "scene", {s.scene_parameters}, true, "/jampack");
   if (!s.contact_history.empty()) write_contact_history(w, jampack.get(), s.contact_history);
   if (!s.wall_history.empty()) write_contact_history(w, jampack.get(), s.wall_history, true);
+  if (!s.run_state.empty()) {
+    GroupHandle g = w.group(jampack.get(), "run_state", "/jampack/run_state");
+    std::vector<std::string> names;
+    for (const auto& [name, values] : s.run_state) {
+      names.push_back(name);
+      plain_dataset(w, g.get(), name.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                    {static_cast<hsize_t>(values.size())}, values.data());
+    }
+    w.string_attribute(g.get(), "names", names, false, "/jampack/run_state");
+  }
   if (!s.list_reference_position.empty()) {
     GroupHandle g = w.group(jampack.get(), "neighbour_list", "/jampack/neighbour_list");
     const hsize_t n_ref = s.list_reference_position.size() / 3;
@@ -615,6 +625,16 @@ Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
     const std::vector<std::string> scene = r.string_attribute("/jampack", "scene");
     if (scene.size() != 1) r.fail("/jampack@scene", "expected one string");
     s.scene_parameters = scene[0];
+  }
+  if (r.exists("/jampack/run_state")) {
+    for (const std::string& name : r.string_attribute("/jampack/run_state", "names")) {
+      const std::string object = "/jampack/run_state/" + name;
+      if (name.empty() || name.find('/') != std::string::npos || !r.exists(object))
+        r.fail("/jampack/run_state@names", fmt::format("names a dataset '{}' that is not there", name));
+      std::vector<double>& values = s.run_state[name];
+      const auto d = r.read(object, -1, H5T_NATIVE_DOUBLE, values);
+      if (d.size() != 1) r.fail(object, fmt::format("expected a list of numbers, found {}", shape(d)));
+    }
   }
   if (r.exists("/jampack/neighbour_list/reference_position")) {
     const std::string object = "/jampack/neighbour_list/reference_position";

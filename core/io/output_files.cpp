@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
@@ -60,7 +61,30 @@ extern "C" void remove_temporaries_and_reraise(int sig) {
   ::raise(sig);
 }
 
+std::atomic<int> deferred{0};
+
+extern "C" void defer_first_signal(int sig) {
+  int none = 0;
+  if (!deferred.compare_exchange_strong(none, sig)) remove_temporaries_and_reraise(sig);
+}
+
 }  // namespace
+
+void install_deferred_signals() {
+  struct sigaction action {};
+  action.sa_handler = defer_first_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &action, nullptr);
+  ::signal(SIGXFSZ, SIG_IGN);
+}
+
+int deferred_signal() { return deferred.load(); }
+
+void end_by_signal(int sig) {
+  remove_temporaries_and_reraise(sig);
+  std::_Exit(128 + sig);  // not reached: the default action of sig ends the process
+}
 
 void check_output_location(const std::string& path, const std::string& option) {
   namespace fs = std::filesystem;

@@ -41,4 +41,12 @@ class TemporaryOutput {
 // SIGXFSZ so that a file-size limit (ulimit -f) is a failed write (EFBIG) reported as such.
 void install_signal_cleanup();
 
+// For a long run that checkpoints when asked to stop: the first SIGINT, SIGTERM or SIGHUP only
+// records itself (deferred_signal() returns it; 0 if none came), so that the run can write its
+// checkpoint and then end_by_signal(); a second one ends the process at once, as
+// install_signal_cleanup() does. Either way the exit status is 128 + the signal number.
+void install_deferred_signals();
+int deferred_signal();
+[[noreturn]] void end_by_signal(int sig);
+
 }  // namespace jampack::io
