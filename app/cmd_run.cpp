@@ -251,10 +251,13 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   if (a.kernel == "fast" && !a.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     try {
-      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads);
-      log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps): passed; "
-                                "same contacts, |dF| <= {:.2g}, |dx| <= {:.2g} diameters",
-                                k.forces.force_error, k.trajectory.position_error));
+      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true);
+      log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps; and 1000 "
+                                "steps under nph tri, |dV/V| = {:.2g}): passed; same contacts, |dF| <= "
+                                "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g}",
+                                k.moving_box.volume_change, k.forces.force_error,
+                                k.trajectory.position_error, k.moving_box.position_error,
+                                k.moving_box.box_error));
     } catch (const CheckFailed& e) {
       log.push_back(fmt::format("contact-kernel check FAILED: {}", e.what()));
       write_log(dir, log, a.case_file);

@@ -440,8 +440,22 @@ std::string ContactTolerances::failure(const TrajectoryComparison& t) const {
   return {};
 }
 
+std::string ContactTolerances::failure(const MovingBoxComparison& m) const {
+  if (!m.same_contact_sets) return "different contact sets under the moving box";
+  if (!(m.position_error <= trajectory))
+    return fmt::format("position error {:.3g} > {:.0e} after {} steps under the moving box",
+                       m.position_error, trajectory, m.steps);
+  if (!(m.box_error <= trajectory))
+    return fmt::format("box error {:.3g} > {:.0e} after {} steps under the moving box", m.box_error,
+                       trajectory, m.steps);
+  if (!(m.volume_change > 1e-6))
+    return fmt::format("the box did not move (|dV/V| = {:.3g}): the moving-box check checked nothing",
+                       m.volume_change);
+  return {};
+}
+
 KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleParams& particles,
-                                 double dt, std::size_t n, long steps, int threads) {
+                                 double dt, std::size_t n, long steps, int threads, bool moving_box) {
   const InteractionParams& law = scene_law.pair;
   DenseConfigSpec spec;
   spec.n = n;
@@ -470,6 +484,15 @@ KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleP
   const ContactTolerances tolerances;
   std::string what = tolerances.failure(k.forces);
   if (what.empty()) what = tolerances.failure(k.trajectory);
+  if (what.empty() && moving_box && !spec.walls) {
+    try {
+      k.moving_box = compare_moving_box(s, mass, sample_law, dt, steps, 0.1 * particles.diameter, threads);
+      k.moving_box_checked = true;
+      what = tolerances.failure(k.moving_box);
+    } catch (const std::exception& e) {  // the sample's barostat run itself failed
+      what = fmt::format("the moving-box run of the sample did not complete ({})", e.what());
+    }
+  }
   if (!what.empty())
     throw CheckFailed(fmt::format(
         "the fast contact kernel disagrees with the reference on a {}-particle sample of this "

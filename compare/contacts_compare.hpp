@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "core/contact_params.hpp"
+#include "compare/moving_box_compare.hpp"
 #include "core/particles.hpp"
 #include "sim/scene_forces.hpp"
 
@@ -111,6 +112,9 @@ struct ContactTolerances {
   // with walls must also have found wall contacts.
   std::string failure(const ContactComparison& c, bool need_walls = false) const;
   std::string failure(const TrajectoryComparison& t) const;
+  // Under a moving box: the trajectory criteria for positions and the box matrix, and the box
+  // must really have moved (|dV/V| > 1e-6), or the check checked nothing.
+  std::string failure(const MovingBoxComparison& m) const;
   bool passed(const ContactComparison& c, bool need_walls = false) const {
     return failure(c, need_walls).empty();
   }
@@ -122,13 +126,17 @@ struct ContactTolerances {
 // steps compared. A scene with walls is checked on a bed between walls at the sample's z = 0 and
 // z = L (with the scene's wall law and gravity). Throws CheckFailed naming the failing quantity
 // if the kernels disagree beyond ContactTolerances.
+// With moving_box (jampack run), also `steps` steps of both kernels under a Nose-Hoover barostat
+// (compare/moving_box_compare.hpp) on the same sample.
 struct KernelCheck {
   ContactComparison forces;
   TrajectoryComparison trajectory;
+  bool moving_box_checked = false;
+  MovingBoxComparison moving_box;
 };
 KernelCheck check_contact_kernel(const sim::SceneLaw& law, const ParticleParams& particles,
                                  double dt, std::size_t n = 300, long steps = 1000,
-                                 int threads = 0);
+                                 int threads = 0, bool moving_box = false);
 
 // Time-step error against run time: the fast kernel integrates the same state to the same time T
 // with dt = t_c / f for each factor f, and the error is the largest position difference

@@ -101,6 +101,15 @@ class BerendsenHooks : public StepHooks {
 
 }  // namespace
 
+std::unique_ptr<StepHooks> make_stage_hooks(const StageSpec& stage, double dt,
+                                            ProtocolPosition& position, const RunState& state) {
+  if (stage.kind == StageKind::relax) return std::make_unique<ViscousHooks>(stage.gamma);
+  if (stage.barostat == Barostat::berendsen) return std::make_unique<BerendsenHooks>(stage, dt);
+  auto h = std::make_unique<NoseHooverHooks>(stage, dt, position.nose_hoover);
+  h->setup(state);
+  return h;
+}
+
 ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattler_min_contacts) {
   ThermoRow r;
   const Particles& p = s.snapshot.particles;
@@ -159,20 +168,16 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     const StageSpec& spec = protocol.stages[pos.stage];
     const int label = pos.stage + 1;
     const bool compress = spec.kind == StageKind::compress;
-    ViscousHooks viscous(spec.kind == StageKind::relax ? spec.gamma : 0.0);
-    NoseHooverHooks nose_hoover(spec, dt, pos.nose_hoover);
-    BerendsenHooks berendsen(spec, dt);
-    StepHooks* hooks = &viscous;
-    if (compress) hooks = spec.barostat == Barostat::nose_hoover ? static_cast<StepHooks*>(&nose_hoover) : &berendsen;
+    if (!pos.stage_started) pos.nose_hoover = NoseHooverState{};  // (a restored one is kept)
+    const std::unique_ptr<StepHooks> stage_hooks = make_stage_hooks(spec, dt, pos, s);
+    StepHooks* hooks = stage_hooks.get();
     if (!pos.stage_started) {
       pos.stage_step = 0;
       pos.stage_start_time = s.snapshot.time;
-      pos.nose_hoover = NoseHooverState{};
       run.setup(hooks);
       pos.stage_started = true;
       observer.thermo(thermo_row(s, label, 0, out.rattler_min_contacts));
     }
-    if (compress && spec.barostat == Barostat::nose_hoover) nose_hoover.setup(s);
     const std::int64_t last = compress ? spec.max_steps : spec.steps;
     std::string why = compress ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
                                : fmt::format("steps done ({})", last);

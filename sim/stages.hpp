@@ -12,6 +12,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "core/protocol.hpp"
@@ -58,6 +59,12 @@ struct ProtocolResult {
   bool completed = false;   // every stage ran to its end (false: stopped by the observer)
   std::int64_t steps = 0;   // steps taken in this call
 };
+
+// The hooks of one stage (fix viscous; fix nph/sphere, whose variables live in
+// position.nose_hoover; fix press/berendsen), ready for Run::setup / Run::step. Used by
+// run_protocol and by the gate that compares the kernels under a moving box.
+std::unique_ptr<StepHooks> make_stage_hooks(const StageSpec& stage, double dt,
+                                            ProtocolPosition& position, const RunState& state);
 
 // Runs the protocol's stages from `position` to the end (or until the observer says stop).
 // max_overlap: blow-up limit of compress stages (relax stages start from overlapping random

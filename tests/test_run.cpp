@@ -19,6 +19,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "compare/contacts_compare.hpp"
 #include "core/io/lammps_deck.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "core/protocol.hpp"
@@ -455,4 +456,40 @@ BOOST_AUTO_TEST_CASE(restart_after_two_signals_continues_bit_for_bit) {
   BOOST_TEST(a.size() > 2000u);
   BOOST_TEST(a == b);
   BOOST_TEST(data_lines(tmp / "A/final.data") == data_lines(tmp / "B/final.data"));
+}
+
+// The gate jampack run calls: the fast kernel against the reference under nph tri on the
+// 300-sphere sample of a scene (sliding friction; all three frictions), in lockstep.
+BOOST_AUTO_TEST_CASE(gate_compares_the_kernels_under_a_moving_box) {
+  for (const bool all_three : {false, true}) {
+    InteractionParams law;
+    law.kn = 1.0;
+    law.gamma_n = 0.2;
+    law.tangential = Tangential::linear_history;
+    law.kt = 2.0 / 7.0;
+    law.xgamma_t = 0.5;
+    law.mu_s = 0.3;
+    if (all_three) {
+      law.rolling = Rolling::sds;
+      law.k_roll = 2.0 / 7.0;
+      law.gamma_roll = 0.05;
+      law.mu_roll = 0.3;
+      law.twisting = Twisting::sds;
+      law.k_twist = 2.0 / 7.0 / 16;
+      law.gamma_twist = 0.05 / 16;
+      law.mu_twist = 0.075;
+    }
+    const compare::KernelCheck k =
+        compare::check_contact_kernel(sim::SceneLaw(law), ParticleParams{}, 0.03, 300, 400, 2, true);
+    BOOST_TEST_CONTEXT(std::string(all_three ? "all three frictions" : "sliding friction")) {
+      BOOST_TEST(k.moving_box_checked);
+      BOOST_TEST(k.moving_box.same_contact_sets);
+      BOOST_TEST(k.moving_box.volume_change > 1e-3);  // the box moved
+      BOOST_TEST(k.moving_box.position_error < 1e-9);
+      BOOST_TEST(k.moving_box.box_error < 1e-9);
+      BOOST_TEST_MESSAGE(fmt::format("moving box: dV/V {:.3g}, |dx| {:.2e}, |dH| {:.2e}",
+                                     k.moving_box.volume_change, k.moving_box.position_error,
+                                     k.moving_box.box_error));
+    }
+  }
 }

@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Writes the protocol case files of the paper's isotropic packings (cases/paper/) and a small
+variant of each that runs on a laptop in minutes (cases/small/), so that every case shares one
+set of defaults. Run from the repository root: /usr/bin/python3 tools/make_cases.py
+
+Defaults (the paper states neither its damping nor its barostat): the LAMMPS study of
+../shared/lammps/README.md (last sections) -- gamma_n = 0.2 (mass_velocity), Pdamp = 12,
+ptemp = 0.01, drag = 0.2 -- matched the paper's early time line and jammed phi within ~0.005.
+RESULTS.md records how close each case comes. Rolling and twisting follow Luding 2008 as in
+the paper's deck (in.jam): k_r = k_t, gamma_r = x_gt gamma_n m_eff(=0.5), mu_tw = mu_t R_eff.
+The sliding-friction legend of Fig. 1 is not in the text: mu_s = 0, 0.1, 0.2, 0.3, 1.0 is an
+assumption (the paper gives phi = 0.638, 0.624, 0.611, 0.595, 0.590 for its five values).
+"""
+import os
+
+KN, GN, XGT, REFF = 1.0, 0.2, 0.5, 0.25
+KT = 2.0 / 7.0 * KN
+
+
+def interaction(mus, mur=0.0, mut=0.0, gn=GN):
+    lines = ['[interaction]', f'kn = {KN}', 'damping = "mass_velocity"', f'gamma_n = {gn}']
+    if mus > 0 or mur > 0 or mut > 0:
+        lines += ['tangential = "linear_history"', f'kt = {KT!r}', f'xgamma_t = {XGT}', f'mu_s = {mus}']
+    if mur > 0:
+        gr = XGT * gn * 0.5
+        lines += ['rolling = "sds"', f'k_roll = {KT!r}', f'gamma_roll = {gr!r}', f'mu_roll = {mur}']
+    if mut > 0:
+        gr = XGT * gn * 0.5
+        lines += ['twisting = "sds"', f'k_twist = {KT * REFF**2!r}', f'gamma_twist = {gr * REFF**2!r}',
+                  f'mu_twist = {mut * REFF!r}']
+    return '\n'.join(lines)
+
+
+def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_hoover',
+         pressures=(1e-5,), pdamp=12.0, drag=0.2, gn=GN, max_steps=100_000_000, seed=12345,
+         thermo_every=10000, snapshots=(100000, 200000)):
+    out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
+           interaction(mus, mur, mut, gn), '',
+           '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
+           '[run]', 'dt = 0.03', f'seed = {seed}', '',
+           '[initial]', 'kind = "random"', f'n = {n}', f'phi0 = {phi0}', '',
+           '[[stage]]', 'kind = "relax"', 'gamma = 1.0', 'steps = 2000', 'zero_velocities = true']
+    for p in pressures:
+        out += ['', '[[stage]]', 'kind = "compress"', f'barostat = "{barostat}"']
+        if barostat == 'nose_hoover':
+            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', 'ptemp = 0.01', 'pchain = 0',
+                    f'drag = {drag}']
+        else:
+            out += ['couple = "aniso"', f'pressure = {p}', f'pdamp = {pdamp}', 'modulus = 0.001']
+        out += ['ke_tol = 1e-12', 'p_tol = 1e-3', 'check_every = 1000', f'max_steps = {max_steps}']
+    snaps = ', '.join(str(s) for s in snapshots)
+    out += ['', '[output]', f'thermo_every = {thermo_every}', f'snapshots = [{snaps}]',
+            'checkpoint_every_minutes = 30', '']
+    return name, '\n'.join(out)
+
+
+def paper_cases():
+    c = []
+    for mus in (0.0, 0.1, 0.2, 0.3, 1.0):
+        for n, tag in ((1_000_000, '1e6'), (10_000_000, '1e7')):
+            c.append(case(f'jam_mus{mus}_N{tag}', f'Fig. 1 sliding-friction sweep, mu_s = {mus}, N = {tag}', n, mus))
+    for n, tag in ((1_000_000, '1e6'), (10_000_000, '1e7'), (80_000_000, '8e7')):
+        c.append(case(f'jam_all0.3_N{tag}', f'mu_s = mu_r = mu_t = 0.3, N = {tag}', n, 0.3, 0.3, 0.3))
+    c.append(case('jam_mus0_N8e7', 'frictionless, N = 8e7', 80_000_000, 0.0))
+    for phi0 in (0.001, 0.1, 0.3):
+        c.append(case(f'jam_mus0.3_phi0_{phi0}_N1e6', f'initial packing fraction phi0 = {phi0}', 1_000_000, phi0=phi0))
+    c.append(case('jam_mus0.3_berendsen_N1e6', 'Berendsen barostat (suppresses the IRO in the paper)',
+                  1_000_000, barostat='berendsen', pdamp=30.0))
+    c.append(case('jam_mus0.3_drag2_N1e6', 'strong barostat drag (drag 2.0)', 1_000_000, drag=2.0))
+    c.append(case('jam_mus0.3_overcompress_N1e6', 'over-compression: P = 1e-3, then 1e-5', 1_000_000,
+                  pressures=(1e-3, 1e-5)))
+    for f in (10, 100):
+        c.append(case(f'jam_mus0.3_P{f}x_N1e6', f'target pressure x {f}', 1_000_000, pressures=(1e-5 * f,)))
+    return c
+
+
+def small(name, text):
+    # The same protocol at N = 1000 (4000 for the 1e7/8e7 rows), capped at 2e6 steps.
+    n = 4000 if ('1e7' in name or '8e7' in name) else 1000
+    for big in ('n = 1000000', 'n = 10000000', 'n = 80000000'):
+        text = text.replace(big, f'n = {n}')
+    text = text.replace('max_steps = 100000000', 'max_steps = 2000000')
+    tag = name.rsplit('_N', 1)[0]
+    return f'{tag}_N{n}', text.replace('# Written by', f'# Small variant (N = {n}) of cases/paper/{name}.toml.\n# Written by')
+
+
+def main():
+    os.makedirs('cases/paper', exist_ok=True)
+    os.makedirs('cases/small', exist_ok=True)
+    for name, text in paper_cases():
+        with open(f'cases/paper/{name}.toml', 'w') as f:
+            f.write(text)
+        sname, stext = small(name, text)
+        with open(f'cases/small/{sname}.toml', 'w') as f:
+            f.write(stext)
+
+
+if __name__ == '__main__':
+    main()
