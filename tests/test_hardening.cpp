@@ -493,11 +493,13 @@ BOOST_AUTO_TEST_CASE(contact_kernels_on_zero_one_touching_and_nan) {
 // ---- Fuzzing's findings (RELIABILITY.md): every reproducer is now refused with exit status 2 ---
 
 BOOST_AUTO_TEST_CASE(fuzzing_reproducers_are_refused_cleanly) {
-  // tests/data/fuzz_regressions/<reader>-<name>: the harness's flag byte, then the file.
+  // tests/data/fuzz_regressions/<reader>-<name>: the harness's flag byte, then the file. Also
+  // tests/data/hdf5_crashes/: files on which HDF5 1.10 itself crashes (SIGSEGV, SIGFPE) or loops;
+  // the H5MD reader parses in a child process, so they too are input errors naming the file.
   TempDir tmp("jampack_hardening");
-  const fs::path dir = fs::path(JAMPACK_SOURCE_DIR) / "tests/data/fuzz_regressions";
   int replayed = 0;
-  for (const auto& e : fs::directory_iterator(dir)) {
+  for (const char* folder : {"tests/data/fuzz_regressions", "tests/data/hdf5_crashes"})
+  for (const auto& e : fs::directory_iterator(fs::path(JAMPACK_SOURCE_DIR) / folder)) {
     const std::string name = e.path().filename().string();
     const std::string reader = name.substr(0, name.find('-'));
     const std::string bytes = read_bytes(e.path().string()).substr(1);
@@ -513,7 +515,7 @@ BOOST_AUTO_TEST_CASE(fuzzing_reproducers_are_refused_cleanly) {
     BOOST_TEST(contains(r.output, input), name);
     ++replayed;
   }
-  BOOST_TEST(replayed >= 10);
+  BOOST_TEST(replayed >= 20);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,8 +1,10 @@
 #include "core/io/h5md.hpp"
+#include "core/io/isolated_read.hpp"
 
 #include "core/io/text_writer.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -570,7 +572,17 @@ Box read_box(const Reader& r, const std::string& group, std::int64_t step,
 
 }  // namespace
 
+// HDF5 1.10 crashes on some damaged files: the parse runs in a child process
+// (core/io/isolated_read.hpp), whose crash is an InputError naming the file.
+// A damaged file can also make it loop: the child gets 30 s plus 1 s per 50 MB of file.
 Snapshot read_h5md(const std::string& path, const ReadOptions& options) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  const double limit = 30 + (ec ? 0.0 : static_cast<double>(bytes) / 50e6);
+  return read_isolated(path, [&] { return read_h5md_in_process(path, options); }, limit);
+}
+
+Snapshot read_h5md_in_process(const std::string& path, const ReadOptions& options) {
   silence_hdf5();
   const Reader r(path);
   if (!r.exists("/h5md")) r.fail("/h5md", "missing group; expected an H5MD file");

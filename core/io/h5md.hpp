@@ -38,7 +38,12 @@
 
 namespace jampack::io {
 
+// Parses in a child process (core/io/isolated_read.hpp): HDF5 1.10 crashes or loops on some
+// damaged files, which then give an InputError naming the file.
 Snapshot read_h5md(const std::string& path, const ReadOptions& options = {});
+// The same parse in this process: for the fuzz harness (whose coverage and sanitizers must see
+// HDF5's code) and nothing else.
+Snapshot read_h5md_in_process(const std::string& path, const ReadOptions& options = {});
 
 // Writes `path`; `name` is the file named in messages (the final path when `path` is temporary).
 void write_h5md(const std::string& path, const std::string& name, const Snapshot& snapshot,

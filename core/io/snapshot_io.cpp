@@ -121,7 +121,7 @@ Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions
       s = read_lammps_data(path);
       break;
     case Format::h5md:
-      s = read_h5md(path, options);
+      s = options.h5md_in_process ? read_h5md_in_process(path, options) : read_h5md(path, options);
       break;
     case Format::xyz:
       s = read_xyz(path, options);

@@ -33,6 +33,9 @@ struct ReadOptions {
   // Only ids, types, positions and the box are needed (S(q), window counts): readers that can
   // skip the other arrays do (H5MD), which saves their memory and reading time.
   bool positions_only = false;
+  // H5MD is parsed in a child process (io::read_h5md); true parses it here, for the fuzz harness,
+  // whose coverage and sanitizers must see HDF5's code.
+  bool h5md_in_process = false;
 };
 
 Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions& options = {});

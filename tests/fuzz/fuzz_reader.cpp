@@ -134,6 +134,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     write_plain(path, data, size);
   jampack::io::ReadOptions options;
   options.positions_only = (flags & 2) != 0;
+  options.h5md_in_process = true;  // HDF5 itself under the sanitizers, not a forked child
   static constexpr long kFrames[4] = {-1, 0, 1, -2};
   options.frame = kFormat == jampack::io::Format::lammps_data ? -1 : kFrames[(flags >> 2) & 3];
   try {

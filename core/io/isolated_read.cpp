@@ -1,0 +1,264 @@
+#include "core/io/isolated_read.hpp"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <fmt/format.h>
+#include <new>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace jampack::io {
+
+namespace {
+
+// The wire format: a tag byte (0 = snapshot, 1..6 = an error type), then fields as
+// (length, bytes). Only ever read by the process that forked the writer, so native layout.
+class Out {
+ public:
+  template <class T>
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes_.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod(static_cast<std::uint64_t>(v.size()));
+    bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void str(const std::string& s) {
+    pod(static_cast<std::uint64_t>(s.size()));
+    bytes_ += s;
+  }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
+class In {
+ public:
+  explicit In(const std::string& b) : b_(b) {}
+  template <class T>
+  T pod() {
+    T v;
+    take(&v, sizeof v);
+    return v;
+  }
+  template <class T>
+  std::vector<T> vec() {
+    const auto n = pod<std::uint64_t>();
+    if (n > (b_.size() - at_) / sizeof(T)) throw std::logic_error("isolated read: truncated message");
+    std::vector<T> v(n);
+    take(v.data(), n * sizeof(T));
+    return v;
+  }
+  std::string str() {
+    const auto n = pod<std::uint64_t>();
+    if (n > b_.size() - at_) throw std::logic_error("isolated read: truncated message");
+    std::string s = b_.substr(at_, n);
+    at_ += n;
+    return s;
+  }
+
+ private:
+  void take(void* p, std::size_t n) {
+    if (n > b_.size() - at_) throw std::logic_error("isolated read: truncated message");
+    std::memcpy(p, b_.data() + at_, n);
+    at_ += n;
+  }
+  const std::string& b_;
+  std::size_t at_ = 0;
+};
+
+std::string encode(const Snapshot& s) {
+  Out o;
+  o.pod(std::uint8_t{0});
+  for (int r = 0; r < 3; ++r) {
+    o.pod(s.box.origin()(r));
+    for (int c = 0; c < 3; ++c) o.pod(s.box.matrix()(r, c));
+  }
+  o.pod(s.step);
+  o.pod(s.time);
+  o.pod(s.periodic);
+  o.pod(s.triclinic_box);
+  const Particles& p = s.particles;
+  o.vec(p.id);
+  o.vec(p.type);
+  o.vec(p.position);
+  o.vec(p.radius);
+  o.vec(p.density);
+  o.vec(p.image);
+  o.vec(p.velocity);
+  o.vec(p.omega);
+  o.vec(p.force);
+  o.vec(p.torque);
+  o.vec(s.contact_history);
+  o.vec(s.wall_history);
+  o.vec(s.list_reference_position);
+  o.pod(s.list_skin);
+  o.str(s.scene_parameters);
+  o.pod(static_cast<std::uint64_t>(s.run_state.size()));
+  for (const auto& [name, values] : s.run_state) {
+    o.str(name);
+    o.vec(values);
+  }
+  return o.bytes();
+}
+
+Snapshot decode(const std::string& bytes, const std::string& path) {
+  In in(bytes);
+  in.pod<std::uint8_t>();
+  Snapshot s;
+  Eigen::Vector3d origin;
+  Eigen::Matrix3d H;
+  for (int r = 0; r < 3; ++r) {
+    origin(r) = in.pod<double>();
+    for (int c = 0; c < 3; ++c) H(r, c) = in.pod<double>();
+  }
+  s.box = Box::from_matrix(origin, H, path);
+  s.step = in.pod<std::int64_t>();
+  s.time = in.pod<double>();
+  s.periodic = in.pod<std::array<bool, 3>>();
+  s.triclinic_box = in.pod<bool>();
+  Particles& p = s.particles;
+  p.id = in.vec<std::int64_t>();
+  p.type = in.vec<int>();
+  p.position = in.vec<double>();
+  p.radius = in.vec<double>();
+  p.density = in.vec<double>();
+  p.image = in.vec<int>();
+  p.velocity = in.vec<double>();
+  p.omega = in.vec<double>();
+  p.force = in.vec<double>();
+  p.torque = in.vec<double>();
+  s.contact_history = in.vec<ContactHistoryRecord>();
+  s.wall_history = in.vec<ContactHistoryRecord>();
+  s.list_reference_position = in.vec<double>();
+  s.list_skin = in.pod<double>();
+  s.scene_parameters = in.str();
+  const auto n = in.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < n; ++k) {
+    std::string name = in.str();
+    s.run_state[name] = in.vec<double>();
+  }
+  return s;
+}
+
+// Error types as tags, in the order core/errors.hpp declares them.
+enum Tag : std::uint8_t { input = 1, numerical, resource, check, output, other };
+
+std::string encode_error(Tag tag, const char* what) {
+  Out o;
+  o.pod(static_cast<std::uint8_t>(tag));
+  o.str(what);
+  return o.bytes();
+}
+
+[[noreturn]] void rethrow(Tag tag, const std::string& what) {
+  switch (tag) {
+    case input: throw InputError(what);
+    case numerical: throw NumericalError(what);
+    case resource: throw ResourceError(what);
+    case check: throw CheckFailed(what);
+    case output: throw OutputError(what);
+    default: throw std::runtime_error(what);
+  }
+}
+
+bool write_all(int fd, const std::string& b) {
+  std::size_t done = 0;
+  while (done < b.size()) {
+    const ssize_t w = ::write(fd, b.data() + done, b.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    done += static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+}  // namespace
+
+Snapshot read_isolated(const std::string& path, const std::function<Snapshot()>& read,
+                       double time_limit) {
+  int fds[2];
+  if (::pipe(fds) != 0) return read();  // no pipe: read in this process
+  const pid_t child = ::fork();
+  if (child < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return read();
+  }
+  if (child == 0) {
+    ::close(fds[0]);
+    std::string message;
+    try {
+      message = encode(read());
+    } catch (const InputError& e) {
+      message = encode_error(input, e.what());
+    } catch (const NumericalError& e) {
+      message = encode_error(numerical, e.what());
+    } catch (const ResourceError& e) {
+      message = encode_error(resource, e.what());
+    } catch (const CheckFailed& e) {
+      message = encode_error(check, e.what());
+    } catch (const OutputError& e) {
+      message = encode_error(output, e.what());
+    } catch (const std::bad_alloc&) {
+      message = encode_error(resource, (path + ": not enough memory to read it").c_str());
+    } catch (const std::exception& e) {
+      message = encode_error(other, e.what());
+    }
+    // _exit: no atexit handlers (HDF5's library close is where damaged files crash).
+    ::_exit(write_all(fds[1], message) ? 0 : 1);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  char buf[1 << 16];
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(time_limit);
+  for (;;) {
+    const double left = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+    pollfd pfd{fds[0], POLLIN, 0};
+    const int ready = left > 0 ? ::poll(&pfd, 1, static_cast<int>(std::min(left, 3600.0) * 1000) + 1) : 0;
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready == 0) {  // the reader loops: a damaged file
+      ::kill(child, SIGKILL);
+      ::close(fds[0]);
+      while (::waitpid(child, nullptr, 0) < 0 && errno == EINTR) {
+      }
+      throw InputError(fmt::format("{}: the HDF5 library did not finish reading it in {:.0f} s (a damaged "
+                                   "file can make it loop); expected an intact H5MD file",
+                                   path, time_limit));
+    }
+    const ssize_t r = ::read(fds[0], buf, sizeof buf);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) break;
+    bytes.append(buf, static_cast<std::size_t>(r));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status))
+    throw InputError(fmt::format("{}: the HDF5 library crashed reading it (signal {}, {}): the file is "
+                                 "damaged; expected an intact H5MD file",
+                                 path, WTERMSIG(status), strsignal(WTERMSIG(status))));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.empty())
+    throw std::runtime_error(fmt::format("{}: the reading process failed (status {})", path, status));
+  In in(bytes);
+  const auto tag = in.pod<std::uint8_t>();
+  if (tag != 0) rethrow(static_cast<Tag>(tag), in.str());
+  return decode(bytes, path);
+}
+
+}  // namespace jampack::io
