@@ -229,6 +229,15 @@ void ContactKernel::build(const Box& current_box, const Particles& p) {
     // about 4 cells per particle (thicker layers stay correct, cells only need >= r_list).
     const double per_layer = static_cast<double>(nc[0]) * nc[1];
     nc[2] = std::max(1, std::min(nc[2], static_cast<int>((4.0 * n + 64) / per_layer) + 1));
+  } else {
+    // A dilute box (a random start at phi0 = 0.001: N = 1e6 in an 806-sigma cube would give 4e8
+    // cells of r_list) gets at most about 4 cells per particle: cells wider than r_list keep
+    // every pair within adjacent cells, so the list is the same set, found with less memory.
+    const double cells = static_cast<double>(nc[0]) * nc[1] * nc[2], most = 4.0 * n + 64;
+    if (cells > most) {
+      const double shrink = std::cbrt(cells / most);
+      for (int a = 0; a < 3; ++a) nc[a] = std::max(2, static_cast<int>(std::floor(nc[a] / shrink)));
+    }
   }
   const std::size_t n_cells = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
 
