@@ -130,21 +130,43 @@ class FileObserver : public sim::RunObserver {
     if (std::fwrite(text.data(), 1, text.size(), thermo_) != text.size())
       throw_write_error(thermo_path_, errno, "writing");
   }
+  // One line, rewritten: stage, step, phi, P/P_target, KE per particle, particle-steps/s, and an
+  // ETA where one exists (a relax stage's fixed steps; a compress stage only has its max_steps).
   void progress(const sim::ThermoRow& r) {
     if (!tty_) return;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const auto now = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(now - start_).count();
+    const double dt = std::chrono::duration<double>(now - last_progress_).count();
     const StageSpec& spec = protocol_.stages[r.stage - 1];
+    const double rate = dt > 0 && r.step > last_step_ && r.stage == last_stage_
+                            ? static_cast<double>(r.step - last_step_) / dt : 0.0;
+    last_progress_ = now;
+    last_step_ = r.step;
+    last_stage_ = r.stage;
     const double p = (r.stress[0] + r.stress[1] + r.stress[2]) / 3;
-    std::string target = spec.kind == StageKind::compress ? fmt::format(", P/P_target {:.4g}", p / spec.pressure) : "";
+    std::string extra = spec.kind == StageKind::compress ? fmt::format(", P/P_target {:.4g}", p / spec.pressure) : "";
+    if (rate > 0) {
+      extra += fmt::format(", {:.3g} particle-steps/s", rate * n_);
+      if (spec.kind == StageKind::relax)
+        extra += fmt::format(", stage ETA {:.0f} s", static_cast<double>(spec.steps - r.step) / rate);
+      else
+        extra += fmt::format(", at most {:.0f} s more", static_cast<double>(spec.max_steps - r.step) / rate);
+    }
     fmt::print(stderr, "\r[{}] step {} phi {:.5f}{}, KE/N {:.3e}, {:.0f} s   ", spec.label, r.step,
-               r.phi, target, r.ke_trans, seconds);
+               r.phi, extra, r.ke_trans, seconds);
   }
   std::string dir_, thermo_path_;
   Provenance prov_;
   const Protocol& protocol_;
   std::vector<std::string>& log_;
   bool tty_;
-  std::chrono::steady_clock::time_point start_, last_checkpoint_;
+  std::chrono::steady_clock::time_point start_, last_checkpoint_, last_progress_ = start_;
+  std::int64_t last_step_ = 0;
+  int last_stage_ = 0;
+  double n_ = 0;  // particles
+ public:
+  void set_particles(std::size_t n) { n_ = static_cast<double>(n); }
+ private:
   std::function<void()> checkpoint_;
   int signal_ = 0;
   std::FILE* thermo_ = nullptr;
@@ -285,6 +307,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   };
   io::install_deferred_signals();
   FileObserver observer(dir.string(), prov, protocol, log, restart, write_checkpoint);
+  observer.set_particles(state.snapshot.particles.size());
   const sim::ProtocolResult result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
   observer.close();
   if (!result.completed) {
