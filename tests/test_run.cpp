@@ -144,6 +144,16 @@ BOOST_AUTO_TEST_CASE(exported_deck_in_lammps_ends_where_jampack_run_ends) {
       // The box really moved (the comparison is not of two untouched boxes).
       const Snapshot start = io::read_snapshot(tmp / "deck/initial.data");
       BOOST_TEST(std::fabs(start.box.volume() - lmp.box.volume()) > v.volume_change * start.box.volume());
+      // The deck on 2 MPI ranks (the first variant): the same end to rounding.
+      if (&v == &variants.front() && std::system("command -v mpirun > /dev/null 2>&1") == 0) {
+        const auto m = run_shell("cd '" + (tmp / "deck") + "' && mpirun --allow-run-as-root --oversubscribe -np 2 "
+                                 "lmp -in in.lammps -log log2.lammps -screen none");
+        BOOST_REQUIRE_MESSAGE(m.status == 0, "mpirun -np 2 lmp failed: " << m.output);
+        const StateDifference d2 = compare_states(io::read_snapshot(tmp / "deck/final.data"), jp);
+        BOOST_TEST_MESSAGE(fmt::format("{}, 2 ranks: box {:.2e}, positions {:.2e}", v.name, d2.box, d2.position));
+        BOOST_TEST(d2.box < 1e-10);
+        BOOST_TEST(d2.position < 1e-9);
+      }
     }
   }
 }
