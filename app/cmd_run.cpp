@@ -308,7 +308,12 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   io::install_deferred_signals();
   FileObserver observer(dir.string(), prov, protocol, log, restart, write_checkpoint);
   observer.set_particles(state.snapshot.particles.size());
-  const sim::ProtocolResult result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
+  sim::ProtocolResult result;
+  try {
+    result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
+  } catch (const InputError& e) {  // a stage the state does not fit: name the case file
+    throw InputError(fmt::format("{}: {}", a.case_file, e.what()));
+  }
   observer.close();
   if (!result.completed) {
     log.push_back(fmt::format("stopped by signal {} at stage {}, step {} of the stage; checkpoint "

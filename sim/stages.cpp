@@ -175,6 +175,13 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       pos.stage_step = 0;
       pos.stage_start_time = s.snapshot.time;
       run.setup(hooks);
+      // A compress stage must start from a state without deep overlaps (a random start's are
+      // removed by a relax stage): its blow-up test would otherwise blame dt at its first step.
+      if (compress && max_overlap > 0 && s.forces.max_overlap_ratio > max_overlap)
+        throw InputError(fmt::format(
+            "[{}] starts with an overlap of {:.3g} of the smaller radius (limit --max-overlap {}): "
+            "the state is not relaxed; add a relax stage before it or lengthen it",
+            spec.label, s.forces.max_overlap_ratio, max_overlap));
       pos.stage_started = true;
       observer.thermo(thermo_row(s, label, 0, out.rattler_min_contacts));
     }

@@ -414,6 +414,8 @@ BOOST_AUTO_TEST_CASE(bad_protocols_are_refused_naming_stage_and_key) {
       {std::string(kFrictional) + "[initial]\nkind = \"random\"\nn = 0\nphi0 = 0.1\n" + kRelax, "[initial] n = 0 is out of range"},
       {std::string(kFrictional) + "[initial]\nkind = \"random\"\nn = 10\nphi0 = 0.9\n" + kRelax, "[initial] phi0 = 0.9 is out of range"},
       {std::string(kFrictional) + "[initial]\nfile = \"nowhere.data\"\n" + kRelax, "does not exist"},
+      {std::string(kFrictional) + "[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.4\n" + good_compress,
+       "[stage 1 (compress)] starts with an overlap of"},
   };
   for (std::size_t k = 0; k < bad.size(); ++k) {
     const std::string path = tmp / fmt::format("bad{}.toml", k);
