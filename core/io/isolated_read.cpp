@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,7 +10,9 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <fmt/format.h>
 #include <new>
 #include <string>
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 
 namespace jampack::io {
 
@@ -201,6 +205,24 @@ Snapshot read_isolated(const std::string& path, const std::function<Snapshot()>&
   }
   if (child == 0) {
     ::close(fds[0]);
+    // The child's address space may grow by at most 80 % of the memory available now: a damaged
+    // file whose metadata makes HDF5 allocate without end then fails an allocation (an error)
+    // instead of running the machine out of memory.
+    const double available = available_memory_bytes();
+    if (available > 0) {
+      rlimit now{};
+      std::ifstream status("/proc/self/status");
+      double vm_kb = 0;
+      for (std::string line; std::getline(status, line);)
+        if (line.rfind("VmSize:", 0) == 0) vm_kb = std::atof(line.c_str() + 7);
+      if (::getrlimit(RLIMIT_AS, &now) == 0 && vm_kb > 0) {
+        const double cap = vm_kb * 1024 + 0.8 * available;
+        if (now.rlim_cur == RLIM_INFINITY || cap < static_cast<double>(now.rlim_cur)) {
+          now.rlim_cur = static_cast<rlim_t>(cap);
+          ::setrlimit(RLIMIT_AS, &now);
+        }
+      }
+    }
     std::string message;
     try {
       message = encode(read());
