@@ -27,11 +27,7 @@ struct ExportArgs {
 void run_export(const ExportArgs& a, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
   const fs::path dir(a.output_dir);
-  if (!fs::exists(dir)) {
-    std::error_code ec;
-    fs::create_directory(dir, ec);
-    if (ec) throw OutputError(fmt::format("{}: cannot create the directory ({})", a.output_dir, ec.message()));
-  }
+  io::make_output_directory(a.output_dir, "DIR");
   const std::string deck_path = (dir / "in.lammps").string(), data_path = (dir / "initial.data").string();
   io::check_output_location(deck_path, "DIR");
   io::check_output_location(data_path, "DIR");

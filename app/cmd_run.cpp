@@ -226,11 +226,7 @@ void write_log(const fs::path& dir, std::vector<std::string> log, const std::str
 void run_protocol_command(const RunArgs& a, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
   const fs::path dir(a.output_dir);
-  if (!fs::exists(dir)) {
-    std::error_code ec;
-    fs::create_directory(dir, ec);
-    if (ec) throw OutputError(fmt::format("-o {}: cannot create the directory ({})", a.output_dir, ec.message()));
-  }
+  io::make_output_directory(a.output_dir, "-o");
   for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log"})
     io::check_output_location((dir / name).string(), "-o");
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();

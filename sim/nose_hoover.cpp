@@ -211,9 +211,13 @@ void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) 
   if (tri) tilt_pass();
   const Box next = Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], h[5], h[4], h[3],
                                     "the barostat's box");
-  // x' = o' + H' H^-1 (x - o): the same fractional coordinates in the new box.
-  const Eigen::Matrix3d M = next.matrix() * box.inverse();
-  const Eigen::Vector3d o = box.origin(), o2 = next.origin();
+  map_affinely(box, next, p);
+  box = next;
+}
+
+void map_affinely(const Box& from, const Box& to, Particles& p) {
+  const Eigen::Matrix3d M = to.matrix() * from.inverse();
+  const Eigen::Vector3d o = from.origin(), o2 = to.origin();
   const long n = static_cast<long>(p.size());
   double* x = p.position.data();
 #pragma omp parallel for schedule(static) if (n > 20000)
@@ -222,7 +226,6 @@ void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) 
     const Eigen::Vector3d y = o2 + M * d;
     for (int c = 0; c < 3; ++c) x[3 * i + c] = y(c);
   }
-  box = next;
 }
 
 void flip_box_if_needed(Box& box, Particles& p) {

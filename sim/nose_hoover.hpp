@@ -74,6 +74,10 @@ class NoseHooverBarostat {
   double p_freq_max_, pdrag_factor_;
 };
 
+// Maps the particles affinely from `from` into `to` (the same fractional coordinates):
+// x' = o' + H' H^-1 (x - o), as LAMMPS's x2lamda / lamda2x around a box change.
+void map_affinely(const Box& from, const Box& to, Particles& p);
+
 // LAMMPS FixNH::pre_exchange: a tilt beyond 0.6 of its length is reduced by one lattice vector
 // (yz first); the lattice, the particles and the unwrapped positions are unchanged (image flags
 // follow). Called after every barostat step.

@@ -6,6 +6,7 @@
 
 #include "core/errors.hpp"
 #include "sim/spatial_sort.hpp"
+#include "sim/verlet.hpp"
 
 namespace jampack::sim {
 
@@ -48,38 +49,15 @@ void Run::setup(StepHooks* hooks) {
 
 void Run::step(StepHooks* hooks) {
   Particles& p = state_.snapshot.particles;
-  const std::vector<double>& mass = state_.mass;
-  const long n = static_cast<long>(p.size());
-  const double dt = dt_;
-  auto half_kick = [&] {
-    if (!rotation_) {
-      // A scene without torques leaves every spin as it is (w += dt/2 * 0 / I).
-#pragma omp parallel for schedule(static) if (n > 20000)
-      for (long i = 0; i < n; ++i) {
-        const double inv_m = 1.0 / mass[i];
-        for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
-      }
-      return;
-    }
-#pragma omp parallel for schedule(static) if (n > 20000)
-    for (long i = 0; i < n; ++i) {
-      const double inv_m = 1.0 / mass[i];
-      const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
-      for (int c = 0; c < 3; ++c) {
-        p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
-        p.omega[3 * i + c] += 0.5 * dt * p.torque[3 * i + c] * inv_I;
-      }
-    }
-  };
+  const Rotation rotation = rotation_ ? Rotation::on : Rotation::off;
   if (hooks) hooks->before_first_kick(state_);
-  half_kick();
+  half_kick(p, state_.mass, dt_, rotation);
   if (hooks) hooks->before_drift(state_);
-#pragma omp parallel for schedule(static) if (n > 20000)
-  for (long k = 0; k < 3 * n; ++k) p.position[k] += dt * p.velocity[k];
+  drift(p, dt_);
   if (hooks) hooks->after_drift(state_);
   compute_forces(true);
   if (hooks) hooks->post_force(state_);
-  half_kick();
+  half_kick(p, state_.mass, dt_, rotation);
   if (hooks) hooks->end_of_step(state_);
   state_.snapshot.step += 1;  // the caller keeps the time (t0 + steps dt, not a running sum)
 }

@@ -81,16 +81,7 @@ class BerendsenHooks : public StepHooks {
     }
     const Box next = Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], box.xy(),
                                       box.xz(), box.yz(), "the Berendsen barostat's box");
-    const Eigen::Matrix3d M = next.matrix() * box.inverse();
-    const Eigen::Vector3d o = box.origin(), o2 = next.origin();
-    const long n = static_cast<long>(p.size());
-    double* x = p.position.data();
-#pragma omp parallel for schedule(static) if (n > 20000)
-    for (long i = 0; i < n; ++i) {
-      const Eigen::Vector3d d(x[3 * i] - o(0), x[3 * i + 1] - o(1), x[3 * i + 2] - o(2));
-      const Eigen::Vector3d y = o2 + M * d;
-      for (int c = 0; c < 3; ++c) x[3 * i + c] = y(c);
-    }
+    map_affinely(box, next, p);
     box = next;
   }
 

@@ -18,34 +18,42 @@ namespace jampack::sim {
 // velocities are the same bits as with Rotation::on.
 enum class Rotation { on, off };
 
-template <class ComputeForces>
-void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double dt,
-                          ComputeForces&& compute_forces, Rotation rotation = Rotation::on) {
+// v += dt/2 F/m and, with Rotation::on, w += dt/2 tau/I (I = 2/5 m R^2).
+inline void half_kick(Particles& p, const std::vector<double>& mass, double dt, Rotation rotation) {
   const long n = static_cast<long>(p.size());
-  auto half_kick = [&] {
-    if (rotation == Rotation::off) {
-#pragma omp parallel for schedule(static) if (n > 20000)
-      for (long i = 0; i < n; ++i) {
-        const double inv_m = 1.0 / mass[i];
-        for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
-      }
-      return;
-    }
+  if (rotation == Rotation::off) {
 #pragma omp parallel for schedule(static) if (n > 20000)
     for (long i = 0; i < n; ++i) {
       const double inv_m = 1.0 / mass[i];
-      const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
-      for (int c = 0; c < 3; ++c) {
-        p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
-        p.omega[3 * i + c] += 0.5 * dt * p.torque[3 * i + c] * inv_I;
-      }
+      for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
     }
-  };
-  half_kick();
+    return;
+  }
 #pragma omp parallel for schedule(static) if (n > 20000)
-  for (long k = 0; k < 3 * n; ++k) p.position[k] += dt * p.velocity[k];
+  for (long i = 0; i < n; ++i) {
+    const double inv_m = 1.0 / mass[i];
+    const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
+    for (int c = 0; c < 3; ++c) {
+      p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
+      p.omega[3 * i + c] += 0.5 * dt * p.torque[3 * i + c] * inv_I;
+    }
+  }
+}
+
+// x += dt v.
+inline void drift(Particles& p, double dt) {
+  const long n3 = static_cast<long>(3 * p.size());
+#pragma omp parallel for schedule(static) if (n3 > 60000)
+  for (long k = 0; k < n3; ++k) p.position[k] += dt * p.velocity[k];
+}
+
+template <class ComputeForces>
+void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double dt,
+                          ComputeForces&& compute_forces, Rotation rotation = Rotation::on) {
+  half_kick(p, mass, dt, rotation);
+  drift(p, dt);
   compute_forces(p);
-  half_kick();
+  half_kick(p, mass, dt, rotation);
 }
 
 }  // namespace jampack::sim

@@ -86,6 +86,14 @@ void end_by_signal(int sig) {
   std::_Exit(128 + sig);  // not reached: the default action of sig ends the process
 }
 
+void make_output_directory(const std::string& path, const std::string& option) {
+  if (std::filesystem::exists(path)) return;
+  std::error_code ec;
+  std::filesystem::create_directory(path, ec);
+  if (ec)
+    throw OutputError(fmt::format("{} {}: cannot create the directory ({})", option, path, ec.message()));
+}
+
 void check_output_location(const std::string& path, const std::string& option) {
   namespace fs = std::filesystem;
   if (path.empty()) throw OutputError(fmt::format("{}: expected an output path, found ''", option));

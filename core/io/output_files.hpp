@@ -17,6 +17,10 @@ namespace jampack::io {
 // created: empty, its directory missing or not writable, or `path` an existing directory.
 void check_output_location(const std::string& path, const std::string& option);
 
+// Creates the output directory `path` if it does not exist (its parent must); OutputError naming
+// `option` otherwise. For commands that write several files into one directory.
+void make_output_directory(const std::string& path, const std::string& option);
+
 class TemporaryOutput {
  public:
   // The temporary for the final path `path` (path + ".tmp"); registered for removal on a signal.
