@@ -4,7 +4,9 @@
 //                (appended as the run goes, so a long run can be followed; # provenance first)
 //   final.h5     the final state with its springs (H5MD; `jampack nve` continues it)
 //   final.data   the same as a LAMMPS data file (triclinic header when a stage used tri)
-//   snapshot_s<stage>_<step>.h5  one file per [output] snapshots step of a compress stage
+//   snapshots.h5 one H5MD frame per [output] snapshots step of a compress stage (particles in id
+//                order; observables stage and stage_step per frame; a restart drops the frames
+//                written after its checkpoint)
 //   checkpoint.h5  everything a continued run needs (sim/checkpoint.hpp): every
 //                [output] checkpoint_every_steps steps and checkpoint_every_minutes, at the end,
 //                and when SIGINT/SIGTERM/SIGHUP asks the run to stop (it then ends by that signal,
@@ -29,6 +31,7 @@
 #include "app/exit_codes.hpp"
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
+#include "core/io/h5md_frames.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "core/protocol.hpp"
@@ -94,13 +97,17 @@ class FileObserver : public sim::RunObserver {
     if (std::fflush(thermo_) != 0) throw_write_error(thermo_path_, errno, "writing");
     progress(r);
   }
+  // A frame of snapshots.h5, the particles in id order (the run keeps them in cell order).
   void snapshot(const sim::RunState& s, const sim::ThermoRow& r) override {
-    const std::string path =
-        (fs::path(dir_) / fmt::format("snapshot_s{}_{:09d}.h5", r.stage, r.step)).string();
-    Provenance p = prov_;
-    p.extra.push_back(fmt::format("snapshot: stage {}, step {} of the stage, time {}", r.stage,
-                                  r.step, r.time));
-    io::write_snapshot(path, io::Format::h5md, s.snapshot, p);
+    Snapshot frame = s.snapshot;
+    std::vector<double> mass = s.mass;
+    Particles& p = frame.particles;
+    std::vector<std::size_t> by_id(p.size());
+    std::iota(by_id.begin(), by_id.end(), std::size_t{0});
+    std::sort(by_id.begin(), by_id.end(), [&](std::size_t i, std::size_t j) { return p.id[i] < p.id[j]; });
+    sim::permute(p, mass, by_id);
+    io::append_h5md_frame((fs::path(dir_) / "snapshots.h5").string(), frame, prov_,
+                          {{"stage", r.stage}, {"stage_step", r.step}});
   }
   void stage_done(const StageSpec& spec, const sim::ThermoRow& r, const std::string& why) override {
     log_.push_back(fmt::format("{}: {}; phi = {:.6f}, Z = {:.4f}, P = {:.6g}", spec.label, why,
@@ -227,7 +234,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
   const fs::path dir(a.output_dir);
   io::make_output_directory(a.output_dir, "-o");
-  for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log"})
+  for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log", "snapshots.h5"})
     io::check_output_location((dir / name).string(), "-o");
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
@@ -252,6 +259,8 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                    position.stage + 1, a.case_file, protocol.stages.size()));
     prov.set_input(a.restart);
     cut_thermo((dir / "thermo.csv").string(), position.stage + 1, position.stage_step);
+    if (const fs::path frames = dir / "snapshots.h5"; fs::exists(frames))
+      io::truncate_h5md_frames(frames.string(), state.snapshot.step);
     log = earlier_log((dir / "run.log").string());
     log.push_back(fmt::format("---- continued from {} at stage {}, step {} of the stage ({} steps "
                               "in all): {} threads ----", a.restart, position.stage + 1,
@@ -287,6 +296,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                      : "reference kernel: no check needed");
   }
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
+  if (!restart) fs::remove(dir / "snapshots.h5");  // an earlier run's frames: this run writes its own
   const auto t0 = std::chrono::steady_clock::now();
   sim::Run run(law, scene.dt, a.kernel, skin, threads, state);
   const std::string checkpoint_path = (dir / "checkpoint.h5").string();

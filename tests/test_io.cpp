@@ -4,6 +4,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include "tests/io_fixtures.hpp"
+#include "core/io/h5md_frames.hpp"
 
 using namespace jampack;
 using namespace jampack::io_test;
@@ -321,6 +322,104 @@ for name in ['id', 'species', 'velocity', 'image', 'radius', 'density', 'omega']
   o.frame = 0;
   BOOST_TEST(io::read_snapshot(h5, o).particles.position == first.particles.position,
              boost::test_tools::per_element());
+}
+
+// jampack run's snapshots.h5 (core/io/h5md_frames.hpp): frames appended one at a time read back
+// exactly, frame by frame, in jampack, h5py and MDAnalysis; a frame that does not fit is refused
+// and leaves the file as it was; a restart cuts the frames after its checkpoint.
+BOOST_AUTO_TEST_CASE(h5md_trajectory_grows_frame_by_frame_and_is_cut_on_restart) {
+  TempDir dir;
+  const std::string h5 = dir.file("snapshots.h5");
+  std::vector<Snapshot> frames;
+  for (unsigned k = 0; k < 3; ++k) {
+    Snapshot s = random_snapshot(20, 30 + k);
+    s.particles.id = random_snapshot(20, 30).particles.id;  // the same particles in every frame
+    s.step = 100 * (k + 1);
+    s.time = 3.0 * (k + 1);
+    frames.push_back(s);
+    io::append_h5md_frame(h5, s, test_provenance(), {{"stage", 2}, {"stage_step", 10 * (k + 1)}});
+  }
+  const auto frame = [&](long k) {
+    io::ReadOptions o;
+    o.frame = k;
+    return io::read_snapshot(h5, o);
+  };
+  for (long k = 0; k < 3; ++k) {
+    const Snapshot back = frame(k);
+    check_same(frames[k], back, stores(io::Format::h5md));
+    BOOST_TEST(back.step == frames[k].step);
+    BOOST_TEST(back.time == frames[k].time);
+  }
+  const std::string script = dir.file("read.py");
+  write_bytes(script, fmt::format(R"(import h5py
+f = h5py.File('{}', 'r')
+g = f['particles/all']
+print('shape', *g['position/value'].shape)
+print('steps', *g['position/step'][:])
+print('stage_step', *f['observables/stage_step/value'][:])
+print('stage', *f['observables/stage/value'][:])
+print('linked', f['observables/stage/step'].id == g['position/step'].id, g['velocity/step'].id == g['position/step'].id)
+print('x', repr(float(g['position/value'][2, 5, 1])))
+try:
+    import warnings
+    warnings.simplefilter('ignore')
+    from MDAnalysis.coordinates.H5MD import H5MDReader
+    r = H5MDReader('{}', convert_units=False)
+    print('mdanalysis', r.n_frames, repr(float(r[1].positions[5][1])))
+except ImportError:
+    pass
+)",
+                                  h5, h5));
+  std::string output;
+  BOOST_REQUIRE_MESSAGE(run(fmt::format("'{}' '{}'", JAMPACK_PYTHON, script), &output) == 0, output);
+  BOOST_TEST(contains(output, "shape 3 20 3\n"), output);
+  BOOST_TEST(contains(output, "steps 100 200 300\n"), output);
+  BOOST_TEST(contains(output, "stage_step 10 20 30\n"), output);
+  BOOST_TEST(contains(output, "stage 2 2 2\n"), output);
+  BOOST_TEST(contains(output, "linked True True\n"), output);
+  BOOST_TEST(contains(output, fmt::format("x {}\n", frames[2].particles.position[16])), output);
+  if (contains(output, "mdanalysis"))  // float32 in MDAnalysis
+    BOOST_TEST(contains(output, "mdanalysis 3 "), output);
+  else
+    BOOST_TEST_MESSAGE("MDAnalysis is not installed: its multi-frame H5MD reading was not tried");
+
+  // Frames that do not fit: each refused naming the file and what differs; the file stays whole.
+  const std::string before = read_bytes(h5);
+  Snapshot late = frames[0];
+  late.step = 300;
+  Snapshot bigger = random_snapshot(21, 40);
+  bigger.step = 400;
+  Snapshot no_velocity = frames[1];
+  no_velocity.step = 400;
+  no_velocity.particles.velocity.clear();
+  const std::pair<const Snapshot*, std::string> bad[] = {
+      {&late, "a frame at step 300 cannot follow the last frame's step 300"},
+      {&bigger, "differs from the earlier frames'"},
+      {&no_velocity, "velocity/value: the earlier frames have it, the new frame has not"}};
+  for (const auto& [s, message] : bad) {
+    try {
+      io::append_h5md_frame(h5, *s, test_provenance(), {{"stage", 2}, {"stage_step", 40}});
+      BOOST_ERROR("accepted: " << message);
+    } catch (const InputError& e) {
+      BOOST_TEST(contains(e.what(), message), e.what());
+      BOOST_TEST(contains(e.what(), h5), e.what());
+    }
+    BOOST_TEST(read_bytes(h5) == before);
+  }
+  Snapshot next = frames[0];
+  next.step = 400;
+  BOOST_CHECK_THROW(io::append_h5md_frame(h5, next, test_provenance(), {{"stage", 2}}), InputError);
+  BOOST_TEST(read_bytes(h5) == before);
+
+  // A restart from step 250: frames 100 and 200 stay, then the run writes 300 again.
+  BOOST_TEST(io::truncate_h5md_frames(h5, 250) == 2u);
+  BOOST_CHECK_THROW(frame(2), InputError);
+  check_same(frames[1], frame(1), stores(io::Format::h5md));
+  io::append_h5md_frame(h5, frames[2], test_provenance(), {{"stage", 2}, {"stage_step", 30}});
+  check_same(frames[2], frame(2), stores(io::Format::h5md));
+  BOOST_TEST(io::truncate_h5md_frames(h5, 300) == 3u);
+  BOOST_TEST(io::truncate_h5md_frames(h5, 99) == 0u);
+  BOOST_TEST(!std::filesystem::exists(h5));
 }
 
 BOOST_AUTO_TEST_CASE(h5md_fixed_step_storage_is_read) {

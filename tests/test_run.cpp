@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "compare/contacts_compare.hpp"
+#include "core/errors.hpp"
 #include "core/io/lammps_deck.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "core/protocol.hpp"
@@ -441,7 +442,8 @@ BOOST_AUTO_TEST_CASE(restart_after_two_signals_continues_bit_for_bit) {
                   "[[stage]]\nkind = \"relax\"\ngamma = 0.0\nsteps = 300\n" +
                   compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\n"
                            "drag = 0.2\npchain = 2\n", 12000) +
-                  "[output]\nthermo_every = 250\ncheckpoint_every_steps = 400\n");
+                  "[output]\nthermo_every = 250\ncheckpoint_every_steps = 400\n"
+                  "snapshots = [1000, 4000, 8000]\n");
   const auto full = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "A") + " --no-check --threads 2");
   BOOST_REQUIRE_MESSAGE(full.status == 0, full.output);
   // Starts `jampack ARGS` in B, waits for B/checkpoint.h5 and sends SIGTERM; returns the status.
@@ -468,6 +470,29 @@ BOOST_AUTO_TEST_CASE(restart_after_two_signals_continues_bit_for_bit) {
   BOOST_TEST(a.size() > 2000u);
   BOOST_TEST(a == b);
   BOOST_TEST(data_lines(tmp / "A/final.data") == data_lines(tmp / "B/final.data"));
+  // snapshots.h5: the same three frames (those an interrupted run wrote after its checkpoint are
+  // cut by the restart and written again), in id order, at the run's step. Continued once more
+  // from the first checkpoint, before any snapshot, the run cuts all three and writes them again.
+  const auto again = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "B") +
+                                 " --no-check --threads 1 --restart " + (tmp / "B/first.h5"));
+  BOOST_REQUIRE_MESSAGE(again.status == 0, again.output);
+  BOOST_TEST(data_lines(tmp / "B/thermo.csv") == a);
+  for (long k = 0; k < 4; ++k) {
+    io::ReadOptions o;
+    o.frame = k;
+    if (k == 3) {
+      BOOST_CHECK_THROW(io::read_snapshot(tmp / "B/snapshots.h5", o), InputError);
+      break;
+    }
+    const Snapshot fa = io::read_snapshot(tmp / "A/snapshots.h5", o), fb = io::read_snapshot(tmp / "B/snapshots.h5", o);
+    // the run's steps continue the input file's (its step + 300 relax steps + the stage step)
+    const std::int64_t input_step = io::read_snapshot(JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data").step;
+    BOOST_TEST(fa.step == input_step + 300 + 1000 * (k == 0 ? 1 : 4 * k));
+    BOOST_TEST(fb.step == fa.step);
+    BOOST_TEST(fa.particles.position == fb.particles.position, boost::test_tools::per_element());
+    BOOST_TEST(fa.particles.velocity == fb.particles.velocity, boost::test_tools::per_element());
+    BOOST_TEST(std::is_sorted(fb.particles.id.begin(), fb.particles.id.end()));
+  }
 }
 
 // The gate jampack run calls: the fast kernel against the reference under nph tri on the

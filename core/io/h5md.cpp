@@ -1,8 +1,6 @@
 #include "core/io/h5md.hpp"
 #include "core/io/isolated_read.hpp"
 
-#include "core/io/text_writer.hpp"
-
 #include <algorithm>
 #include <filesystem>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include "core/memory.hpp"
 #include "core/io/frames.hpp"
 #include "core/io/hdf5_handle.hpp"
+#include "core/io/hdf5_image.hpp"
 
 namespace jampack::io {
 namespace {
@@ -694,28 +693,11 @@ Snapshot read_h5md_in_process(const std::string& path, const ReadOptions& option
 
 void write_h5md(const std::string& path, const std::string& name, const Snapshot& snapshot,
                 const Provenance& provenance) {
-  silence_hdf5();
-  // The file is built in memory (HDF5's core driver, no backing store) and its image written with
-  // plain checked writes. HDF5 1.10 writing to disk directly cannot fail cleanly: when the disk
-  // fills, H5Fclose fails, the file stays in HDF5's tables, and the library's exit handler then
-  // crashes (SIGSEGV) flushing it again. The price: the file's size in memory, twice at the copy.
-  PropertyHandle fapl(H5Pcreate(H5P_FILE_ACCESS));
-  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 1 << 24, 0) < 0)
-    throw std::runtime_error("HDF5 could not set up an in-memory file");
-  FileHandle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()));
-  if (!file.valid()) throw ResourceError(fmt::format("{}: HDF5 could not create the file in memory", name));
+  // Built in memory and written as one checked image (core/io/hdf5_image.hpp: HDF5 1.10 cannot
+  // fail cleanly writing to a full disk).
+  FileHandle file = create_in_memory(name);
   write_contents(Writer(file.get(), name), snapshot, provenance);
-  if (H5Fflush(file.get(), H5F_SCOPE_GLOBAL) < 0)
-    throw ResourceError(fmt::format("{}: HDF5 could not complete the file in memory", name));
-  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
-  if (size < 0) throw ResourceError(fmt::format("{}: HDF5 could not size the file image", name));
-  std::vector<char> image(static_cast<std::size_t>(size));
-  if (H5Fget_file_image(file.get(), image.data(), image.size()) != size)
-    throw ResourceError(fmt::format("{}: HDF5 could not copy the file image", name));
-  if (file.close() < 0) throw ResourceError(fmt::format("{}: HDF5 could not close the in-memory file", name));
-  TextFileWriter out(path, name, false);
-  out.write(std::string_view(image.data(), image.size()));
-  out.close();
+  write_image(file, path, name);
 }
 
 }  // namespace jampack::io
