@@ -1,6 +1,7 @@
 // jampack export lammps CASE.toml DIR: DIR/in.lammps and DIR/initial.data, a LAMMPS deck that
 // runs the protocol of the case file (core/io/lammps_deck.hpp) from the same initial state that
-// `jampack run CASE.toml` starts from (the same random centres for the same seed).
+// `jampack run CASE.toml` starts from (the same random centres for the same seed); with
+// --create-atoms no data file: LAMMPS places a random start of the same distribution itself.
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -22,6 +23,7 @@ namespace fs = std::filesystem;
 struct ExportArgs {
   std::string engine, case_file, output_dir;
   double skin = 0;
+  bool create_atoms = false;
 };
 
 void run_export(const ExportArgs& a, Provenance prov) {
@@ -30,15 +32,20 @@ void run_export(const ExportArgs& a, Provenance prov) {
   io::make_output_directory(a.output_dir, "DIR");
   const std::string deck_path = (dir / "in.lammps").string(), data_path = (dir / "initial.data").string();
   io::check_output_location(deck_path, "DIR");
-  io::check_output_location(data_path, "DIR");
+  if (!a.create_atoms) io::check_output_location(data_path, "DIR");
   io::DeckOptions options;
   options.skin = a.skin > 0 ? a.skin : 0.1 * protocol.scene.particles.diameter;
+  options.create_atoms = a.create_atoms;
   const std::string deck = io::lammps_deck(protocol, a.case_file, options, prov.version);
-  std::string description, input;
-  sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
-  if (!input.empty()) prov.set_input(input);
-  prov.extra.push_back("initial state: " + description);
-  io::write_snapshot(data_path, io::Format::lammps_data, state.snapshot, prov);
+  std::size_t n = static_cast<std::size_t>(protocol.initial.n);
+  if (!a.create_atoms) {
+    std::string description, input;
+    sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+    if (!input.empty()) prov.set_input(input);
+    prov.extra.push_back("initial state: " + description);
+    io::write_snapshot(data_path, io::Format::lammps_data, state.snapshot, prov);
+    n = state.snapshot.particles.size();
+  }
   io::TemporaryOutput t(deck_path);
   {
     std::ofstream out(t.temporary());
@@ -47,8 +54,12 @@ void run_export(const ExportArgs& a, Provenance prov) {
     if (!out) throw OutputError(fmt::format("{}: writing failed", deck_path));
   }
   t.commit();
-  fmt::print("jampack export lammps: {} stages, N = {} -> {} and {}\n", protocol.stages.size(),
-             state.snapshot.particles.size(), deck_path, data_path);
+  if (a.create_atoms)
+    fmt::print("jampack export lammps: {} stages, N = {} placed by LAMMPS (create_atoms) -> {}\n",
+               protocol.stages.size(), n, deck_path);
+  else
+    fmt::print("jampack export lammps: {} stages, N = {} -> {} and {}\n", protocol.stages.size(), n,
+               deck_path, data_path);
 }
 
 }  // namespace
@@ -69,6 +80,9 @@ void add_export_command(CLI::App& app, const Provenance& provenance) {
   c->add_option("dir", args->output_dir, "output directory (created if missing)")->required();
   c->add_option("--skin", args->skin, "neighbor skin of the deck (length; default 0.1 diameter)")
       ->check(positive_number);
+  c->add_flag("--create-atoms", args->create_atoms,
+              "LAMMPS places the random start itself (create_atoms random: no initial.data; the same\n"
+              "distribution, not the same centres as jampack run); for [initial] kind = \"random\" of any N");
   c->callback([args, provenance] { run_export(*args, provenance); });
 }
 

@@ -116,6 +116,172 @@ inline void advance_spring(double& ex, double& ey, double& ez, double nx, double
   ez = reset ? sz : ez;
 }
 
+// The law's loop invariants for one call: the interaction's constants as plain numbers (held as
+// a local, so that the stores of the batch loop cannot alias them) and the runtime switches as
+// numbers, not booleans (GCC 12 cannot vectorise a select on a loop-invariant bool).
+struct LawConstants {
+  double kn, kt, xgamma_t, mu_s, k_roll, gamma_roll, mu_roll, k_twist, gamma_twist, mu_twist;
+  double inv_kt, inv_k_roll;  // 1/k (inf, unused, when k = 0)
+  // u = 1 with update_history, 0 without: the springs advance by v dt_u and rotate or reset only
+  // where u |x| exceeds a threshold >= 0; u_twist: sds twisting resets only with k_twist > 0.
+  double u, dt_u, u_twist;
+  double F_n_floor;  // limit_damping: F_n >= 0; else -inf
+  // eta_n = c_velocity + c_mass m_eff + c_visco m_eff root + c_restitution root, root =
+  // sqrt(c_ra R_eff delta + c_km kn m_eff): exactly one coefficient is non-zero (dem-model.md
+  // §1.2), and zeros add exactly.
+  double c_velocity, c_mass, c_visco, c_restitution, c_ra, c_km;
+};
+
+inline LawConstants law_constants(const InteractionParams& law, double dt, bool update_history) {
+  LawConstants c{};
+  c.kn = law.kn, c.kt = law.kt, c.xgamma_t = law.xgamma_t, c.mu_s = law.mu_s;
+  c.k_roll = law.k_roll, c.gamma_roll = law.gamma_roll, c.mu_roll = law.mu_roll;
+  c.k_twist = law.k_twist, c.gamma_twist = law.gamma_twist, c.mu_twist = law.mu_twist;
+  c.inv_kt = 1.0 / law.kt, c.inv_k_roll = 1.0 / law.k_roll;
+  c.u = update_history ? 1.0 : 0.0, c.dt_u = c.u * dt;
+  c.u_twist = law.twisting == Twisting::sds && !(law.k_twist > 0) ? 0.0 : c.u;
+  c.F_n_floor = law.limit_damping ? 0.0 : -INFINITY;
+  switch (law.damping) {
+    case Damping::velocity: c.c_velocity = law.gamma_n; break;
+    case Damping::mass_velocity: c.c_mass = law.gamma_n; break;
+    case Damping::viscoelastic: c.c_visco = law.gamma_n; break;
+    case Damping::coeff_restitution: {
+      const double l = std::log(law.restitution);
+      c.c_restitution = 2 * (-l / std::sqrt(M_PI * M_PI + l * l));
+      break;
+    }
+  }
+  c.c_ra = law.damping == Damping::viscoelastic ? 1.0 : 0.0;
+  c.c_km = law.damping == Damping::coeff_restitution ? 1.0 : 0.0;
+  return c;
+}
+
+// One contact as the law sees it, from body i: the unit normal n (from j to i), the overlap
+// delta (length), R_eff and m_eff, the levers of the sliding torque on i and j, the relative
+// velocity v = v_i - v_j, s = R_i w_i + R_j w_j (the contact point slips at v_tr = v_t - s x n)
+// and dw = w_i - w_j (rolling and twisting).
+//   two spheres: R_eff = R_i R_j / (R_i + R_j), m_eff = m_i m_j / (m_i + m_j), levers R - delta/2;
+//   a sphere on a flat wall (fix wall/gran): R_eff = R, m_eff = m, lever R, v_j = w_j = 0.
+struct ContactKinematics {
+  double nx, ny, nz, delta, R_eff, m_eff, lever_i, lever_j;
+  double vx, vy, vz, sx, sy, sz, dwx, dwy, dwz;
+};
+// The springs of one contact (sliding and rolling in length, twist in radians), advanced in place.
+struct ContactSprings {
+  double ex = 0, ey = 0, ez = 0, rx = 0, ry = 0, rz = 0, twist = 0;
+};
+// The force on i (j gets minus it) and the torques on i and j.
+struct ContactResponse {
+  double Fx, Fy, Fz, Tix, Tiy, Tiz, Tjx, Tjy, Tjz;
+};
+
+// The granular law for one contact (LAMMPS pair_style granular / fix wall/gran, dem-model.md §1),
+// in select form: the body of the batch loop below and of the fast wall kernel (fast/walls.cpp).
+//   normal: F_n = max(kn delta - eta_n v_n, floor), v_n = v . n;
+//   sliding: linear_history spring on v_tr (advance_spring) or linear_nohistory |F_t| =
+//     min(mu_s |F_n|, eta_t |v_tr|) against v_tr, eta_t = xgamma_t eta_n; torque -lever n x F_t;
+//   rolling (sds): spring on v_roll = R_eff dw x n, torque on i R_eff n x F_r, on j minus it;
+//   twisting: M = -k_tw xi_tw - gamma_tw Omega capped at mu_tw |F_n|, Omega = dw . n; marshall:
+//     k = k_t a^2/2, gamma = eta_t a^2/2, mu = 2/3 a mu_s with a = sqrt(R_eff delta).
+template <Tangential T, bool Rolling, Twisting Tw>
+[[gnu::always_inline]] inline ContactResponse contact_response(const LawConstants& c,
+                                                                const ContactKinematics& k,
+                                                                ContactSprings& spring) {
+  constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
+  const double nx = k.nx, ny = k.ny, nz = k.nz, delta = k.delta, R_eff = k.R_eff, m_eff = k.m_eff;
+  const double v_n = k.vx * nx + k.vy * ny + k.vz * nz;
+  // Contact radius a = sqrt(R_eff delta) (viscoelastic damping) or sqrt(kn m_eff)
+  // (coeff_restitution).
+  const double root = std::sqrt(c.c_ra * (R_eff * delta) + c.c_km * (c.kn * m_eff));
+  const double eta_n = c.c_velocity + c.c_mass * m_eff + c.c_visco * m_eff * root + c.c_restitution * root;
+  const double F_n = std::max(c.kn * delta - eta_n * v_n, c.F_n_floor);
+  const double F_ncrit = std::abs(F_n);
+  ContactResponse r{F_n * nx, F_n * ny, F_n * nz, 0, 0, 0, 0, 0, 0};
+
+  if constexpr (has_torque) {
+    const double eta_t = c.xgamma_t * eta_n;
+    if constexpr (T != Tangential::none) {
+      // v_t = v - v_n n; v_tr = v_t - s x n.
+      const double sx = k.sx, sy = k.sy, sz = k.sz;
+      const double vtrx = k.vx - v_n * nx - (sy * nz - sz * ny);
+      const double vtry = k.vy - v_n * ny - (sz * nx - sx * nz);
+      const double vtrz = k.vz - v_n * nz - (sx * ny - sy * nx);
+      const double F_scrit = c.mu_s * F_ncrit;
+      double Ftx = 0, Fty = 0, Ftz = 0;
+      if constexpr (T == Tangential::linear_history) {
+        advance_spring(spring.ex, spring.ey, spring.ez, nx, ny, nz, vtrx, vtry, vtrz, c.kt,
+                       c.inv_kt, eta_t, F_scrit, c.u, c.dt_u, Ftx, Fty, Ftz);
+      } else {
+        // linear_nohistory: |F_t| = min(mu_s F_ncrit, eta_t |v_tr|) against v_tr.
+        const double speed = std::sqrt(vtrx * vtrx + vtry * vtry + vtrz * vtrz);
+        const double f_all = -std::min(F_scrit, eta_t * speed) / speed;
+        const double f = speed > 0 ? f_all : 0.0;
+        Ftx = f * vtrx;
+        Fty = f * vtry;
+        Ftz = f * vtrz;
+      }
+      r.Fx += Ftx;
+      r.Fy += Fty;
+      r.Fz += Ftz;
+      // tau_t = -n x F_t times the levers.
+      const double ttx = -(ny * Ftz - nz * Fty), tty = -(nz * Ftx - nx * Ftz),
+                   ttz = -(nx * Fty - ny * Ftx);
+      r.Tix = k.lever_i * ttx;
+      r.Tiy = k.lever_i * tty;
+      r.Tiz = k.lever_i * ttz;
+      r.Tjx = k.lever_j * ttx;
+      r.Tjy = k.lever_j * tty;
+      r.Tjz = k.lever_j * ttz;
+    }
+    if constexpr (Rolling) {
+      // v_roll = R_eff dw x n; F_r = -k_roll xi_r - gamma_roll v_roll, capped at mu_roll F_ncrit.
+      const double dwx = k.dwx, dwy = k.dwy, dwz = k.dwz;
+      const double vlx = R_eff * (dwy * nz - dwz * ny), vly = R_eff * (dwz * nx - dwx * nz),
+                   vlz = R_eff * (dwx * ny - dwy * nx);
+      const double F_rcrit = c.mu_roll * F_ncrit;
+      double Frx, Fry, Frz;
+      advance_spring(spring.rx, spring.ry, spring.rz, nx, ny, nz, vlx, vly, vlz, c.k_roll,
+                     c.inv_k_roll, c.gamma_roll, F_rcrit, c.u, c.dt_u, Frx, Fry, Frz);
+      const double trx = R_eff * (ny * Frz - nz * Fry), try_ = R_eff * (nz * Frx - nx * Frz),
+                   trz = R_eff * (nx * Fry - ny * Frx);
+      r.Tix += trx;
+      r.Tiy += try_;
+      r.Tiz += trz;
+      r.Tjx -= trx;
+      r.Tjy -= try_;
+      r.Tjz -= trz;
+    }
+    if constexpr (Tw != Twisting::none) {
+      double k_tw = c.k_twist, g_tw = c.gamma_twist, mu_tw = c.mu_twist;
+      if constexpr (Tw == Twisting::marshall) {
+        const double a_contact = std::sqrt(R_eff * delta);
+        k_tw = 0.5 * c.kt * a_contact * a_contact;
+        g_tw = 0.5 * eta_t * a_contact * a_contact;
+        mu_tw = 2.0 / 3.0 * a_contact * c.mu_s;
+      }
+      const double Omega = k.dwx * nx + k.dwy * ny + k.dwz * nz;
+      double e = spring.twist;
+      e += Omega * c.dt_u;
+      const double M_free = -k_tw * e - g_tw * Omega;
+      const double M_crit = mu_tw * F_ncrit;
+      const bool slip = std::abs(M_free) > M_crit;
+      const double sign = Omega > 0 ? 1.0 : (Omega < 0 ? -1.0 : 0.0);
+      const double M = slip ? -M_crit * sign : M_free;
+      const double e_reset = -(M + g_tw * Omega) / k_tw;
+      bool reset = c.u_twist * std::abs(M_free) > M_crit;
+      if constexpr (Tw == Twisting::marshall) reset = reset && k_tw > 0;
+      spring.twist = reset ? e_reset : e;
+      r.Tix += M * nx;
+      r.Tiy += M * ny;
+      r.Tiz += M * nz;
+      r.Tjx -= M * nx;
+      r.Tjy -= M * ny;
+      r.Tjz -= M * nz;
+    }
+  }
+  return r;
+}
+
 // Returns the largest overlap ratio delta / min(R_i, R_j) of the batch. Uniform: every particle
 // has the radius radius[0] and the mass mass[0] (monodisperse, one density), so R_i, R_j, m_i,
 // m_j are loop constants and R_eff, m_eff are formed once, by the same expressions (the same bits
@@ -125,34 +291,7 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
                          bool update_history, ContactBatch& b) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
   const long n = static_cast<long>(b.size());
-  // The law's constants as locals: the stores below (history, outputs) cannot alias them.
-  const double kn = law.kn, kt = law.kt, xgamma_t = law.xgamma_t, mu_s = law.mu_s;
-  const double k_roll = law.k_roll, gamma_roll = law.gamma_roll, mu_roll = law.mu_roll;
-  const double inv_kt = 1.0 / law.kt, inv_k_roll = 1.0 / law.k_roll;  // unused when 0 (inf)
-  const double k_twist = law.k_twist, gamma_twist = law.gamma_twist, mu_twist = law.mu_twist;
-  // Runtime switches enter the loop as numbers, not booleans (GCC 12 cannot vectorise a select
-  // on a loop-invariant bool): u = 1 with update_history, 0 without; the springs advance by
-  // v dt_u and rotate or reset only where u |x| exceeds a threshold >= 0.
-  const double u = update_history ? 1.0 : 0.0, dt_u = u * dt;
-  const double F_n_floor = law.limit_damping ? 0.0 : -INFINITY;  // limit_damping: F_n >= 0
-  // eta_n = c_velocity + c_mass m_eff + c_visco m_eff sqrt(R_eff delta) + c_restitution
-  // sqrt(kn m_eff): exactly one coefficient is non-zero (dem-model.md §1.2).
-  double c_velocity = 0, c_mass = 0, c_visco = 0, c_restitution = 0;
-  switch (law.damping) {
-    case Damping::velocity: c_velocity = law.gamma_n; break;
-    case Damping::mass_velocity: c_mass = law.gamma_n; break;
-    case Damping::viscoelastic: c_visco = law.gamma_n; break;
-    case Damping::coeff_restitution: {
-      const double l = std::log(law.restitution);
-      c_restitution = 2 * (-l / std::sqrt(M_PI * M_PI + l * l));
-      break;
-    }
-  }
-  // The one root the damping needs: sqrt(c_ra R_eff delta + c_km kn m_eff) (0 for the linear models).
-  const double c_ra = law.damping == Damping::viscoelastic ? 1.0 : 0.0;
-  const double c_km = law.damping == Damping::coeff_restitution ? 1.0 : 0.0;
-  // sds twisting resets its spring only with k_twist > 0 (marshall: per contact).
-  const double u_twist = Tw == Twisting::sds && !(law.k_twist > 0) ? 0.0 : u;
+  const LawConstants c = law_constants(law, dt, update_history);
   const double* v = in.velocity;
   const double* w = in.omega;
   const double* R = in.radius;
@@ -182,133 +321,70 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
     // cancels, so r must not carry an extra rounding.
     const double r = std::sqrt(r2a[t]);
     const double inv_r = 1.0 / r;
-    const double nx = rxa[t] * inv_r, ny = rya[t] * inv_r, nz = rza[t] * inv_r;  // n = r_ij / r
+    ContactKinematics k;
+    k.nx = rxa[t] * inv_r, k.ny = rya[t] * inv_r, k.nz = rza[t] * inv_r;  // n = r_ij / r
     const double Ri = Uniform ? R_uniform : R[i], Rj = Uniform ? R_uniform : R[j];
     const double mi = Uniform ? m_uniform : m[i], mj = Uniform ? m_uniform : m[j];
-    const double delta = Ri + Rj - r;
+    k.delta = Ri + Rj - r;
     const double inv_sums = 1.0 / ((Ri + Rj) * (mi + mj));
-    const double R_eff = Ri * Rj * (mi + mj) * inv_sums;
-    const double m_eff = mi * mj * (Ri + Rj) * inv_sums;
-    const double vrx = v[3 * i] - v[3 * j], vry = v[3 * i + 1] - v[3 * j + 1],
-                 vrz = v[3 * i + 2] - v[3 * j + 2];
-    const double v_n = vrx * nx + vry * ny + vrz * nz;
-    // Contact radius a = sqrt(R_eff delta) (viscoelastic damping) or sqrt(kn m_eff)
-    // (coeff_restitution).
-    const double root = std::sqrt(c_ra * (R_eff * delta) + c_km * (kn * m_eff));
-    const double eta_n = c_velocity + c_mass * m_eff + c_visco * m_eff * root + c_restitution * root;
-    const double F_n = std::max(kn * delta - eta_n * v_n, F_n_floor);
-    const double F_ncrit = std::abs(F_n);
-    double Fx = F_n * nx, Fy = F_n * ny, Fz = F_n * nz;
-    double Tix = 0, Tiy = 0, Tiz = 0, Tjx = 0, Tjy = 0, Tjz = 0;
-
+    k.R_eff = Ri * Rj * (mi + mj) * inv_sums;
+    k.m_eff = mi * mj * (Ri + Rj) * inv_sums;
+    k.lever_i = Ri - 0.5 * k.delta;
+    k.lever_j = Rj - 0.5 * k.delta;
+    k.vx = v[3 * i] - v[3 * j], k.vy = v[3 * i + 1] - v[3 * j + 1], k.vz = v[3 * i + 2] - v[3 * j + 2];
+    k.sx = k.sy = k.sz = k.dwx = k.dwy = k.dwz = 0;
     if constexpr (has_torque) {
       const double wix = w[3 * i], wiy = w[3 * i + 1], wiz = w[3 * i + 2];
       const double wjx = w[3 * j], wjy = w[3 * j + 1], wjz = w[3 * j + 2];
-      const double eta_t = xgamma_t * eta_n;
-      if constexpr (T != Tangential::none) {
-        // v_t = v_r - v_n n; v_tr = v_t - (R_i w_i + R_j w_j) x n.
-        const double sx = Ri * wix + Rj * wjx, sy = Ri * wiy + Rj * wjy, sz = Ri * wiz + Rj * wjz;
-        const double vtrx = vrx - v_n * nx - (sy * nz - sz * ny);
-        const double vtry = vry - v_n * ny - (sz * nx - sx * nz);
-        const double vtrz = vrz - v_n * nz - (sx * ny - sy * nx);
-        const double F_scrit = mu_s * F_ncrit;
-        double Ftx = 0, Fty = 0, Ftz = 0;
-        if constexpr (T == Tangential::linear_history) {
-          double ex = xi_s[3 * q], ey = xi_s[3 * q + 1], ez = xi_s[3 * q + 2];
-          advance_spring(ex, ey, ez, nx, ny, nz, vtrx, vtry, vtrz, kt, inv_kt, eta_t, F_scrit, u,
-                         dt_u, Ftx, Fty, Ftz);
-          xs_x[t] = ex;  // unchanged without update_history (every select kept xi)
-          xs_y[t] = ey;
-          xs_z[t] = ez;
-        } else {
-          // linear_nohistory: |F_t| = min(mu_s F_ncrit, eta_t |v_tr|) against v_tr.
-          const double speed = std::sqrt(vtrx * vtrx + vtry * vtry + vtrz * vtrz);
-          const double f_all = -std::min(F_scrit, eta_t * speed) / speed;
-          const double f = speed > 0 ? f_all : 0.0;
-          Ftx = f * vtrx;
-          Fty = f * vtry;
-          Ftz = f * vtrz;
-        }
-        Fx += Ftx;
-        Fy += Fty;
-        Fz += Ftz;
-        // tau_t = -n x F_t, levers R - delta/2.
-        const double ttx = -(ny * Ftz - nz * Fty), tty = -(nz * Ftx - nx * Ftz),
-                     ttz = -(nx * Fty - ny * Ftx);
-        const double li = Ri - 0.5 * delta, lj = Rj - 0.5 * delta;
-        Tix = li * ttx;
-        Tiy = li * tty;
-        Tiz = li * ttz;
-        Tjx = lj * ttx;
-        Tjy = lj * tty;
-        Tjz = lj * ttz;
-      }
-      if constexpr (Rolling) {
-        // v_roll = R_eff (w_i - w_j) x n; F_r = -k_roll xi_r - gamma_roll v_roll, capped at
-        // mu_roll F_ncrit; torque on i R_eff n x F_r, on j minus it.
-        const double dwx = wix - wjx, dwy = wiy - wjy, dwz = wiz - wjz;
-        const double vlx = R_eff * (dwy * nz - dwz * ny), vly = R_eff * (dwz * nx - dwx * nz),
-                     vlz = R_eff * (dwx * ny - dwy * nx);
-        const double F_rcrit = mu_roll * F_ncrit;
-        double ex = xi_r[3 * q], ey = xi_r[3 * q + 1], ez = xi_r[3 * q + 2];
-        double Frx, Fry, Frz;
-        advance_spring(ex, ey, ez, nx, ny, nz, vlx, vly, vlz, k_roll, inv_k_roll, gamma_roll, F_rcrit,
-                       u, dt_u, Frx, Fry, Frz);
-        xr_x[t] = ex;  // unchanged without update_history (every select kept xi)
-        xr_y[t] = ey;
-        xr_z[t] = ez;
-        const double trx = R_eff * (ny * Frz - nz * Fry), try_ = R_eff * (nz * Frx - nx * Frz),
-                     trz = R_eff * (nx * Fry - ny * Frx);
-        Tix += trx;
-        Tiy += try_;
-        Tiz += trz;
-        Tjx -= trx;
-        Tjy -= try_;
-        Tjz -= trz;
-      }
-      if constexpr (Tw != Twisting::none) {
-        // M = -k_tw xi_tw - gamma_tw Omega capped at mu_tw F_ncrit, Omega = (w_i - w_j) . n;
-        // marshall: k = k_t a^2/2, gamma = eta_t a^2/2, mu = 2/3 a mu_s.
-        double k_tw = k_twist, g_tw = gamma_twist, mu_tw = mu_twist;
-        if constexpr (Tw == Twisting::marshall) {
-          const double a_contact = std::sqrt(R_eff * delta);
-          k_tw = 0.5 * kt * a_contact * a_contact;
-          g_tw = 0.5 * eta_t * a_contact * a_contact;
-          mu_tw = 2.0 / 3.0 * a_contact * mu_s;
-        }
-        const double Omega = (wix - wjx) * nx + (wiy - wjy) * ny + (wiz - wjz) * nz;
-        double e = xi_tw[q];
-        e += Omega * dt_u;
-        const double M_free = -k_tw * e - g_tw * Omega;
-        const double M_crit = mu_tw * F_ncrit;
-        const bool slip = std::abs(M_free) > M_crit;
-        const double sign = Omega > 0 ? 1.0 : (Omega < 0 ? -1.0 : 0.0);
-        const double M = slip ? -M_crit * sign : M_free;
-        const double e_reset = -(M + g_tw * Omega) / k_tw;
-        bool reset = u_twist * std::abs(M_free) > M_crit;
-        if constexpr (Tw == Twisting::marshall) reset = reset && k_tw > 0;
-        e = reset ? e_reset : e;
-        xt[t] = e;
-        Tix += M * nx;
-        Tiy += M * ny;
-        Tiz += M * nz;
-        Tjx -= M * nx;
-        Tjy -= M * ny;
-        Tjz -= M * nz;
-      }
+      k.sx = Ri * wix + Rj * wjx, k.sy = Ri * wiy + Rj * wjy, k.sz = Ri * wiz + Rj * wjz;
+      k.dwx = wix - wjx, k.dwy = wiy - wjy, k.dwz = wiz - wjz;
     }
-    fxa[t] = Fx;
-    fya[t] = Fy;
-    fza[t] = Fz;
-    tix[t] = Tix;
-    tiy[t] = Tiy;
-    tiz[t] = Tiz;
-    tjx[t] = Tjx;
-    tjy[t] = Tjy;
-    tjz[t] = Tjz;
-    overlap = std::max(overlap, delta / std::min(Ri, Rj));
+    ContactSprings spring;
+    if constexpr (T == Tangential::linear_history)
+      spring.ex = xi_s[3 * q], spring.ey = xi_s[3 * q + 1], spring.ez = xi_s[3 * q + 2];
+    if constexpr (Rolling)
+      spring.rx = xi_r[3 * q], spring.ry = xi_r[3 * q + 1], spring.rz = xi_r[3 * q + 2];
+    if constexpr (Tw != Twisting::none) spring.twist = xi_tw[q];
+    const ContactResponse f = contact_response<T, Rolling, Tw>(c, k, spring);
+    // The springs after this step (unchanged without update_history: every select kept them).
+    if constexpr (T == Tangential::linear_history) xs_x[t] = spring.ex, xs_y[t] = spring.ey, xs_z[t] = spring.ez;
+    if constexpr (Rolling) xr_x[t] = spring.rx, xr_y[t] = spring.ry, xr_z[t] = spring.rz;
+    if constexpr (Tw != Twisting::none) xt[t] = spring.twist;
+    fxa[t] = f.Fx;
+    fya[t] = f.Fy;
+    fza[t] = f.Fz;
+    tix[t] = f.Tix;
+    tiy[t] = f.Tiy;
+    tiz[t] = f.Tiz;
+    tjx[t] = f.Tjx;
+    tjy[t] = f.Tjy;
+    tjz[t] = f.Tjz;
+    overlap = std::max(overlap, k.delta / std::min(Ri, Rj));
   }
   return overlap;
+}
+
+// The one runtime -> compile-time dispatch on the feature set, for pairs and walls alike:
+// calls f.template operator()<T, Rolling, Tw>() for the law's tangential, rolling and twisting
+// models.
+template <typename F>
+void dispatch_features(const InteractionParams& law, F&& f) {
+  auto with_twist = [&]<Tangential T, bool Rl>() {
+    switch (law.twisting) {
+      case Twisting::none: return f.template operator()<T, Rl, Twisting::none>();
+      case Twisting::sds: return f.template operator()<T, Rl, Twisting::sds>();
+      case Twisting::marshall: return f.template operator()<T, Rl, Twisting::marshall>();
+    }
+  };
+  auto with_roll = [&]<Tangential T>() {
+    if (law.rolling == Rolling::sds) with_twist.template operator()<T, true>();
+    else with_twist.template operator()<T, false>();
+  };
+  switch (law.tangential) {
+    case Tangential::none: with_roll.template operator()<Tangential::none>(); break;
+    case Tangential::linear_history: with_roll.template operator()<Tangential::linear_history>(); break;
+    case Tangential::linear_nohistory: with_roll.template operator()<Tangential::linear_nohistory>(); break;
+  }
 }
 
 }  // namespace jampack::fast

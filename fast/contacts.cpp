@@ -678,29 +678,15 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   out.virial.setZero();
   out.n_contacts = 0;
   out.max_overlap_ratio = 0;
-  // The one runtime -> compile-time dispatch on the feature set, and on uniform radii and masses.
+  // The runtime -> compile-time dispatch on the feature set (dispatch_features, shared with the
+  // walls) and on uniform radii and masses.
   const bool uniform = uniform_radius_ && n > 0 &&
                        std::all_of(mass.begin(), mass.end(), [m0 = mass[0]](double m) { return m == m0; });
   auto with_uniform = [&]<Tangential T, bool Rl, Twisting Tw>() {
     if (uniform) pair_forces<T, Rl, Tw, true>(box, p, mass, dt, update_history, out);
     else pair_forces<T, Rl, Tw, false>(box, p, mass, dt, update_history, out);
   };
-  auto with_twist = [&]<Tangential T, bool Rl>() {
-    switch (law_.twisting) {
-      case Twisting::none: return with_uniform.template operator()<T, Rl, Twisting::none>();
-      case Twisting::sds: return with_uniform.template operator()<T, Rl, Twisting::sds>();
-      case Twisting::marshall: return with_uniform.template operator()<T, Rl, Twisting::marshall>();
-    }
-  };
-  auto with_roll = [&]<Tangential T>() {
-    if (law_.rolling == Rolling::sds) with_twist.template operator()<T, true>();
-    else with_twist.template operator()<T, false>();
-  };
-  switch (law_.tangential) {
-    case Tangential::none: with_roll.template operator()<Tangential::none>(); break;
-    case Tangential::linear_history: with_roll.template operator()<Tangential::linear_history>(); break;
-    case Tangential::linear_nohistory: with_roll.template operator()<Tangential::linear_nohistory>(); break;
-  }
+  dispatch_features(law_, with_uniform);
 }
 
 }  // namespace jampack::fast

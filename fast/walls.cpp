@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "fast/frame_correction.hpp"
+#include "fast/contact_law.hpp"
 
 namespace jampack::fast {
 namespace {
@@ -78,11 +78,14 @@ void WallKernel::reorder(const Particles& p) {
   }
 }
 
-// The law of reference/walls.cpp, instantiated per feature set (equations and units there).
+// A sphere on a flat wall through the pair law of the fast kernel (fast/contact_law.hpp,
+// contact_response; equations and units there) with the wall as body j at rest: R_eff = R,
+// m_eff = m, lever R (fix wall/gran: the full radius), s = R w, dw = w. Instantiated per feature
+// set; twin: reference/walls.cpp.
 template <Tangential T, bool Rolling, Twisting Tw>
 void WallKernel::forces(const Particles& p, const std::vector<double>& mass, double dt,
                         bool update_history, ContactForces& out) {
-  const InteractionParams& law = walls_.law;
+  const LawConstants c = law_constants(walls_.law, dt, update_history);
   const double z_lo = walls_.lower ? walls_.z_lower : -far_away;
   const double z_hi = walls_.upper ? walls_.z_upper : far_away;
   const long n = static_cast<long>(p.size());
@@ -101,10 +104,11 @@ void WallKernel::forces(const Particles& p, const std::vector<double>& mass, dou
     const long end = std::min(n, (k + 1) * static_cast<long>(chunk));
     for (long i = k * static_cast<long>(chunk); i < end; ++i) {
       const double z = x[3 * i + 2], R = p.radius[i];
+      // Signed distance from the nearer wall (positive above a floor, negative below a ceiling).
       const double below = z - z_lo, above = z_hi - z;
       const double dz = below < above ? below : -above;
       if (dz * dz > R * R) {
-        if (touching_[i]) {
+        if (touching_[i]) {  // the contact opened: springs to zero
           touching_[i] = 0;
           if constexpr (T == Tangential::linear_history) store3(xi_.data(), i, Vec::Zero());
           if constexpr (Rolling) store3(xi_roll_.data(), i, Vec::Zero());
@@ -114,104 +118,39 @@ void WallKernel::forces(const Particles& p, const std::vector<double>& mass, dou
       }
       touching_[i] = 1;
       const double r = std::abs(dz);
-      const Vec nrm(0, 0, dz / r);
-      const double delta = R - r;
-      const double m_eff = mass[i];
-      const Vec vi = load3(v, i);
-      const double v_n = vi(2) * nrm(2);
-      double eta_n = 0;
-      switch (law.damping) {
-        case Damping::velocity: eta_n = law.gamma_n; break;
-        case Damping::mass_velocity: eta_n = law.gamma_n * m_eff; break;
-        case Damping::viscoelastic: eta_n = law.gamma_n * m_eff * std::sqrt(R * delta); break;
-        case Damping::coeff_restitution: eta_n = normal_gamma(law, m_eff); break;
-      }
-      double F_n = law.kn * delta - eta_n * v_n;
-      if (law.limit_damping && F_n < 0) F_n = 0;
-      const double F_ncrit = std::abs(F_n);
-      Vec F = F_n * nrm;
-      Vec tau = Vec::Zero();
+      ContactKinematics kin{};
+      kin.nz = dz / r;
+      kin.delta = R - r;
+      kin.R_eff = R;
+      kin.m_eff = mass[i];
+      kin.lever_i = R;
+      kin.vx = v[3 * i], kin.vy = v[3 * i + 1], kin.vz = v[3 * i + 2];
       if constexpr (T != Tangential::none || Rolling || Tw != Twisting::none) {
-        const Vec wi = load3(w, i);
-        if constexpr (T != Tangential::none) {
-          const Vec v_t = vi - v_n * nrm;
-          const Vec v_tr = v_t - (R * wi).cross(nrm);
-          const double eta_t = law.xgamma_t * eta_n;
-          const double F_scrit = law.mu_s * F_ncrit;
-          Vec F_t = Vec::Zero();
-          if constexpr (T == Tangential::linear_history) {
-            Vec xi = load3(xi_.data(), i);
-            if (update_history) {
-              rotate_into_tangent_plane(xi, nrm, law.kt, F_scrit);
-              xi += v_tr * dt;
-            }
-            F_t = -law.kt * xi - eta_t * v_tr;
-            const double F_t_mag = F_t.norm();
-            if (F_t_mag > F_scrit) {
-              if (xi.norm() != 0) {
-                F_t *= F_scrit / F_t_mag;
-                if (update_history) xi = -(F_t + eta_t * v_tr) / law.kt;
-              } else {
-                F_t.setZero();
-              }
-            }
-            if (update_history) store3(xi_.data(), i, xi);
-          } else {
-            const double speed = v_tr.norm();
-            if (speed > 0) F_t = -std::min(F_scrit, eta_t * speed) * v_tr / speed;
-          }
-          F += F_t;
-          tau = -R * nrm.cross(F_t);
-        }
-        if constexpr (Rolling) {
-          const Vec v_roll = R * wi.cross(nrm);
-          Vec xi_r = load3(xi_roll_.data(), i);
-          if (update_history) {
-            rotate_into_tangent_plane(xi_r, nrm, law.k_roll, law.mu_roll * F_ncrit);
-            xi_r += v_roll * dt;
-          }
-          Vec F_r = -law.k_roll * xi_r - law.gamma_roll * v_roll;
-          const double F_r_mag = F_r.norm(), F_rcrit = law.mu_roll * F_ncrit;
-          if (F_r_mag > F_rcrit) {
-            if (xi_r.norm() != 0) {
-              F_r *= F_rcrit / F_r_mag;
-              if (update_history) xi_r = -(F_r + law.gamma_roll * v_roll) / law.k_roll;
-            } else {
-              F_r.setZero();
-            }
-          }
-          if (update_history) store3(xi_roll_.data(), i, xi_r);
-          tau += R * nrm.cross(F_r);
-        }
-        if constexpr (Tw != Twisting::none) {
-          double k_tw = law.k_twist, g_tw = law.gamma_twist, mu_tw = law.mu_twist;
-          if constexpr (Tw == Twisting::marshall) {
-            const double a = std::sqrt(R * delta);  // contact radius
-            k_tw = 0.5 * law.kt * a * a;
-            g_tw = 0.5 * (law.xgamma_t * eta_n) * a * a;
-            mu_tw = 2.0 / 3.0 * a * law.mu_s;
-          }
-          const double Omega = wi.dot(nrm);
-          double xi_tw = xi_twist_[i];
-          if (update_history) xi_tw += Omega * dt;
-          double M = -k_tw * xi_tw - g_tw * Omega;
-          const double M_crit = mu_tw * F_ncrit;
-          if (std::abs(M) > M_crit) {
-            const double sign = Omega > 0 ? 1.0 : (Omega < 0 ? -1.0 : 0.0);
-            M = -M_crit * sign;
-            if (update_history && k_tw > 0) xi_tw = -(M + g_tw * Omega) / k_tw;
-          }
-          if (update_history) xi_twist_[i] = xi_tw;
-          tau += M * nrm;
-        }
+        kin.sx = R * w[3 * i], kin.sy = R * w[3 * i + 1], kin.sz = R * w[3 * i + 2];
+        kin.dwx = w[3 * i], kin.dwy = w[3 * i + 1], kin.dwz = w[3 * i + 2];
       }
-      for (int c = 0; c < 3; ++c) {
-        out.force[3 * i + c] += F(c);
-        out.torque[3 * i + c] += tau(c);
+      ContactSprings spring;
+      if constexpr (T == Tangential::linear_history)
+        spring.ex = xi_[3 * i], spring.ey = xi_[3 * i + 1], spring.ez = xi_[3 * i + 2];
+      if constexpr (Rolling)
+        spring.rx = xi_roll_[3 * i], spring.ry = xi_roll_[3 * i + 1], spring.rz = xi_roll_[3 * i + 2];
+      if constexpr (Tw != Twisting::none) spring.twist = xi_twist_[i];
+      const ContactResponse f = contact_response<T, Rolling, Tw>(c, kin, spring);
+      if (update_history) {
+        if constexpr (T == Tangential::linear_history) store3(xi_.data(), i, Vec(spring.ex, spring.ey, spring.ez));
+        if constexpr (Rolling) store3(xi_roll_.data(), i, Vec(spring.rx, spring.ry, spring.rz));
+        if constexpr (Tw != Twisting::none) xi_twist_[i] = spring.twist;
       }
+      const Vec F(f.Fx, f.Fy, f.Fz);
+      out.force[3 * i] += f.Fx;
+      out.force[3 * i + 1] += f.Fy;
+      out.force[3 * i + 2] += f.Fz;
+      out.torque[3 * i] += f.Tix;
+      out.torque[3 * i + 1] += f.Tiy;
+      out.torque[3 * i + 2] += f.Tiz;
       total += F;
       ++contacts;
-      overlap = std::max(overlap, delta / R);
+      overlap = std::max(overlap, kin.delta / R);
     }
     chunk_force[k] = total;
     chunk_contacts[k] = contacts;
@@ -228,22 +167,9 @@ void WallKernel::add(const Particles& p, const std::vector<double>& mass, double
                      bool update_history, ContactForces& out) {
   if (pending_set_ || p.size() != id_.size() || !std::equal(p.id.begin(), p.id.end(), id_.begin()))
     reorder(p);
-  auto with_twist = [&]<Tangential T, bool Rl>() {
-    switch (walls_.law.twisting) {
-      case Twisting::none: return forces<T, Rl, Twisting::none>(p, mass, dt, update_history, out);
-      case Twisting::sds: return forces<T, Rl, Twisting::sds>(p, mass, dt, update_history, out);
-      case Twisting::marshall: return forces<T, Rl, Twisting::marshall>(p, mass, dt, update_history, out);
-    }
-  };
-  auto with_roll = [&]<Tangential T>() {
-    if (walls_.law.rolling == Rolling::sds) with_twist.template operator()<T, true>();
-    else with_twist.template operator()<T, false>();
-  };
-  switch (walls_.law.tangential) {
-    case Tangential::none: with_roll.template operator()<Tangential::none>(); break;
-    case Tangential::linear_history: with_roll.template operator()<Tangential::linear_history>(); break;
-    case Tangential::linear_nohistory: with_roll.template operator()<Tangential::linear_nohistory>(); break;
-  }
+  dispatch_features(walls_.law, [&]<Tangential T, bool Rl, Twisting Tw>() {
+    forces<T, Rl, Tw>(p, mass, dt, update_history, out);
+  });
 }
 
 }  // namespace jampack::fast

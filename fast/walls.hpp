@@ -1,5 +1,9 @@
 // Fast flat-wall contacts: the law of reference/walls.hpp (LAMMPS `fix wall/gran granular ...
-// zplane`, dem-model.md §3.6) over the particle arrays, OpenMP, one kernel per feature set.
+// zplane`, dem-model.md §3.6) over the particle arrays, OpenMP, one kernel per feature set. The
+// law itself is the fast pair law (fast/contact_law.hpp, contact_response) with the wall as a
+// body at rest: R_eff = R, m_eff = m, lever R; the feature dispatch is the pairs' one
+// (dispatch_features). tests/test_contact_law.cpp pushes the same contact states through it and
+// the reference law.
 //
 // Springs live in per-particle arrays in the current particle order (only the enabled slots), with
 // the ids they belong to; when the caller re-orders the particles (spatial sorting) they are

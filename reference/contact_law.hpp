@@ -2,9 +2,8 @@
 // and wall (reference/walls.cpp) kernels: LAMMPS pair_style granular / fix wall/gran granular,
 // 2022-01-06 (dem-model.md §1). The callers supply the contact's geometry and relative motion
 // (a wall is a second body at rest, infinitely heavy and flat); these functions apply the law.
-// The fast kernels keep their own copies (fast/contact_law.hpp for pairs, fast/walls.cpp with
-// fast/frame_correction.hpp for walls), so that the gate compares two
-// independent codes.
+// The fast kernels keep their own copy (fast/contact_law.hpp, contact_response, for pairs and
+// walls alike), so that the gate compares two independent codes.
 #pragma once
 #include <Eigen/Dense>
 #include <algorithm>
@@ -13,6 +12,13 @@
 #include "core/contact_params.hpp"
 
 namespace jampack::reference {
+
+// The springs of one contact, stored from body i's side.
+struct PairHistory {
+  Eigen::Vector3d xi = Eigen::Vector3d::Zero();       // tangential spring, length
+  Eigen::Vector3d xi_roll = Eigen::Vector3d::Zero();  // rolling spring, length
+  double xi_twist = 0;                                // twist angle, radians
+};
 
 // Removes the component of a spring along the current normal and restores its length: Luding,
 // Granular Matter 10, 235 (2008), eq. 17, applied by LAMMPS when |spring . n| k > 1e-10 F_crit
@@ -117,6 +123,62 @@ inline double twisting_moment(const InteractionParams& law, double& xi_twist, do
     if (update && k_tw > 0) xi_twist = -(M + g_tw * Omega) / k_tw;
   }
   return M;
+}
+
+// One contact as the law sees it, from body i (twin: fast/contact_law.hpp, ContactKinematics).
+//   two spheres: n = r_ij / r, delta = R_i + R_j - r, R_eff = R_i R_j / (R_i + R_j),
+//     m_eff = m_i m_j / (m_i + m_j), levers R_i - delta/2 and R_j - delta/2;
+//   a sphere on a flat wall (fix wall/gran): R_eff = R, m_eff = m, lever R, the wall at rest.
+struct ContactState {
+  Eigen::Vector3d n;             // unit normal, from j (or the wall) to i
+  double delta, R_eff, m_eff;    // overlap (length), effective radius and mass
+  double lever_i, lever_j;       // levers of the sliding torque on i and on j
+  Eigen::Vector3d v;             // relative velocity v_i - v_j
+  Eigen::Vector3d spin;          // R_i w_i + R_j w_j: the contact point slips at v_t - spin x n
+  Eigen::Vector3d dw;            // w_i - w_j
+};
+struct ContactResponse {
+  Eigen::Vector3d F, tau_i, tau_j;  // force on i (j gets -F), torques on i and j
+};
+
+// The whole law for one contact (dem-model.md §1): normal, sliding, rolling, twisting. The
+// springs in h advance by dt if update.
+inline ContactResponse contact_law(const InteractionParams& law, const ContactState& c,
+                                   PairHistory& h, double dt, bool update) {
+  const Eigen::Vector3d& n = c.n;
+  const double a_contact = std::sqrt(c.R_eff * c.delta);  // contact radius
+  // Relative motion (§1.1): normal part v_n, slip of the contact point v_tr = v_t - spin x n.
+  const double v_n = c.v.dot(n);
+  const Eigen::Vector3d v_t = c.v - v_n * n;
+  const Eigen::Vector3d v_tr = v_t - c.spin.cross(n);
+
+  // Normal force (§1.2): F_n = k_n delta - eta_n v_n, eta_n by damping model.
+  const double eta_n = normal_eta(law, c.m_eff, a_contact);
+  double F_n = law.kn * c.delta - eta_n * v_n;
+  if (law.limit_damping && F_n < 0) F_n = 0;
+  const double F_ncrit = std::abs(F_n);  // Coulomb reference: total normal force
+
+  // Tangential (§1.3), and its torques -lever n x F_t.
+  const double eta_t = law.xgamma_t * eta_n;
+  const Eigen::Vector3d F_t = sliding_force(law, h.xi, n, v_tr, eta_t, F_ncrit, dt, update);
+  const Eigen::Vector3d tau_t = -n.cross(F_t);
+  ContactResponse r{F_n * n + F_t, c.lever_i * tau_t, c.lever_j * tau_t};
+
+  // Rolling, sds (§1.4): v_roll = R_eff dw x n; torque R_eff n x F_r on i, the opposite on j.
+  if (law.rolling == Rolling::sds) {
+    const Eigen::Vector3d tau_r =
+        c.R_eff * n.cross(rolling_force(law, h.xi_roll, n, c.R_eff * c.dw.cross(n), F_ncrit, dt, update));
+    r.tau_i += tau_r;
+    r.tau_j -= tau_r;
+  }
+
+  // Twisting (§1.5): Omega = dw . n; moment M n on i, the opposite on j.
+  if (law.twisting != Twisting::none) {
+    const double M = twisting_moment(law, h.xi_twist, c.dw.dot(n), F_ncrit, a_contact, eta_t, dt, update);
+    r.tau_i += M * n;
+    r.tau_j -= M * n;
+  }
+  return r;
 }
 
 }  // namespace jampack::reference

@@ -20,14 +20,10 @@
 #include "core/contact_forces.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
+#include "reference/contact_law.hpp"
 
 namespace jampack::reference {
 
-struct PairHistory {
-  Eigen::Vector3d xi = Eigen::Vector3d::Zero();       // tangential spring, length
-  Eigen::Vector3d xi_roll = Eigen::Vector3d::Zero();  // rolling spring, length
-  double xi_twist = 0;                                // twist angle, radians
-};
 using HistoryMap = std::map<std::pair<std::int64_t, std::int64_t>, PairHistory>;
 
 using jampack::ContactForces;

@@ -27,38 +27,25 @@ void add_wall_forces(const WallParams& walls, const Particles& p, const std::vec
       continue;
     }
     PairHistory& h = history[p.id[i]];
+    // The pair law with the wall as body j at rest: m_eff = m_i, R_eff = R_i, the full radius as
+    // the lever of the tangential force (fix wall/gran); the contact point slips at
+    // v_t - (R w) x n.
     const double r = std::abs(dz);
-    const Vec nrm(0, 0, dz / r);
-    const double delta = R - r;
-    const double R_eff = R, m_eff = mass[i];
-    const double a_contact = std::sqrt(R_eff * delta);
-    const Vec w = vec3(p.omega, i), v = vec3(p.velocity, i);
-    const double v_n = v.dot(nrm);
-    const Vec v_t = v - v_n * nrm;
-    const Vec v_tr = v_t - (R * w).cross(nrm);  // slip of the contact point over the wall
-
-    // Normal: F_n = k_n delta - eta_n v_n, eta_n by damping model with m_eff = m_i.
-    const double eta_n = normal_eta(law, m_eff, a_contact);
-    double F_n = law.kn * delta - eta_n * v_n;
-    if (law.limit_damping && F_n < 0) F_n = 0;
-    const double F_ncrit = std::abs(F_n);
-
-    // Tangential, as between particles; the lever is the full radius (fix wall/gran).
-    const double eta_t = law.xgamma_t * eta_n;
-    const Vec F_t = sliding_force(law, h.xi, nrm, v_tr, eta_t, F_ncrit, dt, update_history);
-    const Vec F = F_n * nrm + F_t;
-    Vec tau = -R * nrm.cross(F_t);
-
-    // Rolling, sds: v_roll = R_eff w x n, torque R_eff n x F_r.
-    if (law.rolling == Rolling::sds)
-      tau += R_eff * nrm.cross(rolling_force(law, h.xi_roll, nrm, R_eff * w.cross(nrm), F_ncrit, dt,
-                                             update_history));
-
-    // Twisting: Omega = w . n.
-    if (law.twisting != Twisting::none)
-      tau += twisting_moment(law, h.xi_twist, w.dot(nrm), F_ncrit, a_contact, eta_t, dt,
-                             update_history) *
-             nrm;
+    ContactState contact;
+    contact.n = Vec(0, 0, dz / r);
+    contact.delta = R - r;
+    contact.R_eff = R;
+    contact.m_eff = mass[i];
+    contact.lever_i = R;
+    contact.lever_j = 0;
+    const Vec w = vec3(p.omega, i);
+    contact.v = vec3(p.velocity, i);
+    contact.spin = R * w;
+    contact.dw = w;
+    const ContactResponse f = contact_law(law, contact, h, dt, update_history);
+    const Vec& F = f.F;
+    const Vec& tau = f.tau_i;
+    const double delta = contact.delta;
 
     for (int c = 0; c < 3; ++c) {
       out.force[3 * i + c] += F(c);

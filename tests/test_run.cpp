@@ -15,6 +15,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -157,6 +158,64 @@ BOOST_AUTO_TEST_CASE(exported_deck_in_lammps_ends_where_jampack_run_ends) {
       }
     }
   }
+}
+
+// export lammps --create-atoms: LAMMPS places the random start itself (no initial.data), for a
+// start of any size. Run by lmp: N spheres, the cube at phi0 exactly (monodisperse), the stages
+// run to their end; polydisperse diameters inside [d(1-p), d(1+p)] with the mean d within 4
+// standard errors. A file start cannot be placed by LAMMPS and is refused.
+BOOST_AUTO_TEST_CASE(exported_deck_places_the_random_start_itself_with_create_atoms) {
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` (Debian package lammps) is not installed");
+    return;
+  }
+  for (const double p : {0.0, 0.2}) {
+    BOOST_TEST_CONTEXT("polydispersity " << p) {
+      TempDir tmp("jampack_run_create_atoms");
+      std::string head = kFrictional;
+      head.replace(head.find("[run]"), 5, fmt::format("polydispersity = {}\n[run]", p));
+      write_bytes(tmp / "case.toml",
+                  head + "[initial]\nkind = \"random\"\nn = 500\nphi0 = 0.05\n" + kRelax +
+                      compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\ndrag = 0.2\n", 500) +
+                      "[output]\nthermo_every = 100\n");
+      const auto e = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck") + " --create-atoms");
+      BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
+      BOOST_TEST(!fs::exists(tmp / "deck/initial.data"));
+      BOOST_TEST(contains(read_bytes(tmp / "deck/in.lammps"), "create_atoms    1 random 500 "));
+      const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
+      BOOST_REQUIRE_MESSAGE(l.status == 0, "lmp failed: " << l.output << read_bytes(tmp / "deck/log.lammps"));
+      const Snapshot end = io::read_snapshot(tmp / "deck/final.data");
+      BOOST_REQUIRE_EQUAL(end.particles.size(), 500u);
+      BOOST_TEST(end.box.xy() != 0.0);  // a prism: nph tri moved the tilts
+      double mean = 0;
+      for (double r : end.particles.radius) {
+        BOOST_TEST(2 * r >= 1 - p - 1e-12);
+        BOOST_TEST(2 * r <= 1 + p + 1e-12);
+        mean += 2 * r / 500;
+      }
+      BOOST_TEST(std::fabs(mean - 1) <= 4 * (2 * p / std::sqrt(12.0)) / std::sqrt(500.0) + 1e-15);
+      // The first thermo row of the relax stage: phi = phi0 (p = 0: the cube's edge is exact).
+      std::istringstream log(read_bytes(tmp / "deck/log.lammps"));
+      double phi = -1;
+      for (std::string line; std::getline(log, line);)
+        if (line.find("Step") != std::string::npos && line.find("v_jp_phi") != std::string::npos) {
+          std::getline(log, line);
+          std::istringstream row(line);
+          std::vector<double> v{std::istream_iterator<double>(row), std::istream_iterator<double>()};
+          BOOST_REQUIRE(v.size() >= 12u);
+          phi = v[11];
+          break;
+        }
+      if (p == 0) BOOST_TEST(phi == 0.05, boost::test_tools::tolerance(1e-12));
+      else BOOST_TEST(phi == 0.05, boost::test_tools::tolerance(0.05));  // <d^3> of 500 samples
+    }
+  }
+  TempDir tmp("jampack_run_create_atoms_file");
+  write_bytes(tmp / "case.toml", std::string(kFrictional) + "[initial]\nfile = \"" JAMPACK_SOURCE_DIR
+                                 "/tests/data/jam_N1000_mus0.3.data\"\n" + kRelax);
+  const auto r = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck") + " --create-atoms");
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(contains(r.output, "LAMMPS can place only a random start"), r.output);
 }
 
 BOOST_AUTO_TEST_CASE(exported_pair_coeff_is_the_granular_law) {

@@ -12,6 +12,7 @@ The sliding-friction legend of Fig. 1 is not in the text: mu_s = 0, 0.1, 0.2, 0.
 assumption (the paper gives phi = 0.638, 0.624, 0.611, 0.595, 0.590 for its five values).
 """
 import os
+import re
 
 KN, GN, XGT, REFF = 1.0, 0.2, 0.5, 0.25
 KT = 2.0 / 7.0 * KN
@@ -77,8 +78,7 @@ def paper_cases():
 def small(name, text):
     # The same protocol at N = 1000 (4000 for the 1e7/8e7 rows), capped at 2e6 steps.
     n = 4000 if ('1e7' in name or '8e7' in name) else 1000
-    for big in ('n = 1000000', 'n = 10000000', 'n = 80000000'):
-        text = text.replace(big, f'n = {n}')
+    text = re.sub(r'^n = [0-9]+$', f'n = {n}', text, flags=re.M)
     text = text.replace('max_steps = 100000000', 'max_steps = 2000000')
     tag = name.rsplit('_N', 1)[0]
     return f'{tag}_N{n}', text.replace('# Written by', f'# Small variant (N = {n}) of cases/paper/{name}.toml.\n# Written by')

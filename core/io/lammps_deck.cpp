@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <cstdint>
+
 #include "core/errors.hpp"
 
 namespace jampack::io {
@@ -34,6 +37,43 @@ std::string granular_pair_coeff(const InteractionParams& p) {
   return s;
 }
 
+namespace {
+
+// The random start placed by LAMMPS (DeckOptions::create_atoms).
+std::string create_atoms_lines(const Protocol& protocol, const std::string& case_name) {
+  const InitialSpec& init = protocol.initial;
+  if (init.kind != InitialSpec::Kind::random)
+    throw InputError(fmt::format("{}: [initial] is a file; LAMMPS can place only a random start "
+                                 "(kind = \"random\") itself: export without --create-atoms", case_name));
+  const ParticleParams& pp = protocol.scene.particles;
+  const double p = pp.polydispersity, d = pp.diameter;
+  const double volume = static_cast<double>(init.n) * M_PI * d * d * d * (1 + p * p) / 6;
+  const double L = std::cbrt(volume / init.phi0);
+  bool triclinic = false;
+  for (const StageSpec& s : protocol.stages)
+    triclinic = triclinic || (s.kind == StageKind::compress && s.couple == Couple::tri);
+  const std::uint64_t seed = 1 + protocol.seed % 899999999;
+  std::string t = fmt::format(
+      "# The random start, placed by LAMMPS: N = {0}, phi0 = {1} (expected; exact for p = 0)\n"
+      "region          jp_box {2} 0 {3} 0 {3} 0 {3}{4}\n"
+      "create_box      1 jp_box\n"
+      "create_atoms    1 random {0} {5} NULL\n",
+      init.n, init.phi0, triclinic ? "prism" : "block", L, triclinic ? " 0 0 0" : "", seed);
+  if (p > 0)
+    t += fmt::format("variable        jp_d atom {0}*(1+{1}*(2*random(0,1,{2})-1))\n"
+                     "set             group all diameter v_jp_d\n",
+                     d, p, 1 + (seed + 7919) % 899999999);
+  else
+    t += fmt::format("set             group all diameter {}\n", d);
+  t += fmt::format("set             group all density {}\n"
+                   "velocity        all set 0.0 0.0 0.0\n"
+                   "set             group all omega 0.0 0.0 0.0\n\n",
+                   pp.density);
+  return t;
+}
+
+}  // namespace
+
 std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
                         const DeckOptions& o, const std::string& version) {
   const Scene& sc = protocol.scene;
@@ -47,7 +87,10 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       case_name, version);
   d += "units           lj\natom_style      sphere\ndimension       3\nboundary        p p p\n"
        "newton          off\ncomm_modify     vel yes\natom_modify     map array\n";
-  d += fmt::format("read_data       {}\n\n", o.data_file);
+  if (o.create_atoms)
+    d += create_atoms_lines(protocol, case_name);
+  else
+    d += fmt::format("read_data       {}\n\n", o.data_file);
   d += fmt::format("pair_style      granular\npair_coeff      * * {}\n", granular_pair_coeff(sc.interaction));
   d += fmt::format("neighbor        {} bin\nneigh_modify    delay 0 every 1 check yes\ntimestep        {}\n\n",
                    o.skin, sc.dt);

@@ -4,7 +4,8 @@
 // press/berendsen), the same stop rule (fix halt on translational KE per particle and the
 // Frobenius stress deviation from compute pressure with temp/sphere), the same step counters
 // (reset_timestep 0 at every stage) and write_data of the final state. The initial state is read
-// from a data file written beside it (jampack export lammps writes both).
+// from a data file written beside it (jampack export lammps writes both), or, for a random start
+// of any size (10^8 spheres are an 8 GB data file), placed by LAMMPS itself (create_atoms).
 #pragma once
 #include <string>
 
@@ -21,6 +22,13 @@ struct DeckOptions {
   std::string data_file = "initial.data";   // read_data argument
   std::string final_data = "final.data";    // write_data argument
   double skin = 0.1;                        // neighbor skin (length)
+  // LAMMPS places the random start itself instead of reading data_file ([initial] kind =
+  // "random" only): region (prism if a stage uses tri) of edge L = (N pi d^3 (1 + p^2) / (6 phi0))^(1/3)
+  // (p the polydispersity: <d^3> of the uniform diameters), create_atoms random N with seed
+  // 1 + seed mod 899999999 (RanPark's range), diameters d (1 + p (2 u - 1)) from an atom-style
+  // random() (per rank: they depend on the rank count), density, zero velocities. The same
+  // distribution as jampack's random start, not the same centres.
+  bool create_atoms = false;
 };
 
 // The whole deck as text; its header comment names the case file and jampack's version.
