@@ -31,7 +31,7 @@ find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp REQUIRED)
 # ---- core: box, particles, q-vector sets, binning, file formats ----
 add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
-  core/memory.cpp core/contact_params.cpp core/protocol.cpp sim/spatial_sort.cpp
+  core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
   core/io/h5md.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp
   core/io/isolated_read.cpp)
@@ -43,14 +43,18 @@ target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HD
 
 # ---- reference: the definitions (direct sums, all pairs) ----
 add_library(jampack_reference STATIC reference/structure_factor.cpp reference/contacts.cpp
-  reference/walls.cpp)
+  reference/walls.cpp reference/window_counts.cpp)
 target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sincos/round; IEEE results unchanged
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
 add_library(jampack_fast STATIC fast/structure_factor.cpp fast/nufft_plan.cpp fast/nufft_sort.cpp
   fast/nufft_spread.cpp fast/nufft_fft.cpp fast/nufft_deconvolve.cpp fast/es_kernel.cpp
-  fast/direct_sum.cpp fast/contacts.cpp fast/walls.cpp)
+  fast/direct_sum.cpp fast/contacts.cpp fast/walls.cpp fast/window_counts.cpp)
+# Window counts must be identical integers in both kernels: their pair test (WindowSeparation,
+# core/window_counts.hpp) is compiled without FMA contraction in both, so it rounds the same.
+set_source_files_properties(fast/window_counts.cpp reference/window_counts.cpp PROPERTIES
+  COMPILE_OPTIONS -ffp-contract=off)
 target_compile_options(jampack_fast PRIVATE -fno-math-errno  # lets sqrt vectorise; IEEE results unchanged
   -Wno-psabi)  # Vec8 (64-byte vectors) returned by internal functions: no ABI crosses a library edge
 # The spreader's rows are w doubles (w = 9 at tol 1e-6): GCC's default 256-bit preference on AVX-512
@@ -86,12 +90,12 @@ target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 # ---- compare: the gate between the twins ----
 add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp compare/test_configurations.cpp
   compare/error_sweep.cpp compare/contacts_compare.cpp compare/sq_checked.cpp
-  compare/moving_box_compare.cpp)
+  compare/moving_box_compare.cpp compare/coord_compare.cpp)
 target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 
@@ -127,6 +131,7 @@ jampack_test(test_lammps_oracle oracle)
 jampack_test(test_hardening unit)
 jampack_test(test_run oracle)
 jampack_test(test_extreme extreme)
+jampack_test(test_coord compare)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 add_dependencies(test_io_malformed jampack)
@@ -134,6 +139,7 @@ add_dependencies(test_hardening jampack)
 add_dependencies(test_xyz jampack)
 add_dependencies(test_run jampack)
 add_dependencies(test_extreme jampack)
+add_dependencies(test_coord jampack)
 
 # ---- benchmarks (not tests: they time, they do not assert) ----
 add_executable(make_sq_input compare/bench/make_sq_input.cpp)

@@ -13,6 +13,7 @@
 #include <limits>
 #include <string>
 
+#include "app/exit_codes.hpp"
 #include "core/io/text_reader.hpp"
 
 namespace jampack::app {
@@ -48,5 +49,15 @@ inline const CLI::Validator non_negative_number(
 
 // Most threads a command accepts (a larger count is a typo, not a machine).
 inline constexpr std::int64_t max_threads = 4096;
+
+// "Z0:Z1" (two finite numbers, Z0 < Z1) of --slab; UsageError naming the option otherwise.
+inline std::pair<double, double> parse_slab(const std::string& s) {
+  const auto colon = s.find(':');
+  double z0 = 0, z1 = 0;
+  if (colon == std::string::npos || !io::parse_double(s.substr(0, colon), z0) ||
+      !io::parse_double(s.substr(colon + 1), z1) || !std::isfinite(z0) || !std::isfinite(z1) || !(z0 < z1))
+    throw UsageError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
+  return {z0, z1};
+}
 
 }  // namespace jampack::app

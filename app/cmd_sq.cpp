@@ -45,23 +45,6 @@ void progress(const std::string& msg) {
   if (isatty(fileno(stderr))) std::fprintf(stderr, "jampack sq: %s\n", msg.c_str());
 }
 
-std::pair<double, double> parse_slab(const std::string& s) {
-  const auto colon = s.find(':');
-  if (colon == std::string::npos)
-    throw UsageError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
-  try {
-    std::size_t p1, p2;
-    const double z0 = std::stod(s.substr(0, colon), &p1);
-    const double z1 = std::stod(s.substr(colon + 1), &p2);
-    if (p1 != colon || p2 != s.size() - colon - 1 || !(z0 < z1) || !std::isfinite(z0) ||
-        !std::isfinite(z1))
-      throw std::invalid_argument("");
-    return {z0, z1};
-  } catch (const std::logic_error&) {
-    throw UsageError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
-  }
-}
-
 // "auto" -> 0 (fast::SqOptions: automatic choice), else a number > 1.
 double parse_upsampling(const std::string& s) {
   if (s == "auto") return 0;

@@ -1,3 +1,4 @@
+#include <cmath>
 #include "compare/test_configurations.hpp"
 
 #include <random>
@@ -83,6 +84,17 @@ Snapshot random_bed(std::size_t n, double lx, double ly, double xy, double heigh
   Snapshot s = random_configuration(n, Box::from_lammps(0, lx, 0, ly, 0, height, xy, 0, 0), seed);
   s.periodic = {true, true, false};
   return s;
+}
+
+Snapshot fcc(int m, double a) {
+  Snapshot cell;
+  cell.box = Box::from_lammps(0, a, 0, a, 0, a);
+  cell.particles.resize(4);
+  cell.particles.radius.assign(4, a * std::sqrt(2.0) / 4);
+  const double sites[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  for (int s = 0; s < 4; ++s)
+    for (int c = 0; c < 3; ++c) cell.particles.position[3 * s + c] = sites[s][c] * a;
+  return replicate(cell, m, m, m);
 }
 
 }  // namespace jampack::compare

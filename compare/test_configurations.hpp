@@ -14,6 +14,10 @@ Snapshot random_configuration(std::size_t n, const Box& box, std::uint64_t seed)
 // (i + 1/2) a, radius a/2), optionally shifted by `offset`.
 Snapshot simple_cubic(int m, double a, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
 
+// A face-centred cubic crystal of m^3 cubic cells of edge a in the box [0, m a)^3: sites at the
+// cell corners and face centres, radius a sqrt(2) / 4 (touching spheres, phi = pi / (3 sqrt 2)).
+Snapshot fcc(int m, double a);
+
 // Copies of `base` at every lattice shift i a + j b + k c, i < m1, j < m2, k < m3, in a box with
 // edges m1 a, m2 b, m3 c (LAMMPS `replicate`). Ids are renumbered 1..N.
 Snapshot replicate(const Snapshot& base, int m1, int m2, int m3);

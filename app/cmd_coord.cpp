@@ -1,0 +1,181 @@
+// jampack coord INPUT --W 8,16,32 -o OUT.csv: coordination in spherical windows (core/window_counts.hpp),
+// exact integers from the fast kernel (fast/window_counts.hpp) gated by the reference on a sample of
+// the packing (compare/coord_compare.hpp), or from the reference itself.
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <memory>
+#include <numbers>
+#include <sstream>
+
+#include "app/cli_checks.hpp"
+#include "app/commands.hpp"
+#include "app/output.hpp"
+#include "compare/coord_compare.hpp"
+#include "core/errors.hpp"
+#include "core/io/output_files.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "fast/window_counts.hpp"
+#include "reference/window_counts.hpp"
+
+namespace jampack::app {
+namespace {
+
+struct CoordArgs {
+  std::string input, output, method = "fast", slab, W = "8,16,32";
+  long frame = -1;
+  double sigma = 0, phi = 0;
+  bool count_self = false;
+  int threads = 0, check = 256;
+};
+
+std::vector<double> parse_windows(const std::string& list) {
+  std::vector<double> W;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) {
+    double w = 0;
+    if (!io::parse_double(item, w) || !std::isfinite(w) || !(w > 0))
+      throw UsageError(fmt::format("--W '{}': expected window diameters (in sigma) as positive numbers separated "
+                                   "by commas, e.g. 8,16,32", list));
+    W.push_back(w);
+  }
+  if (W.empty()) throw UsageError("--W: no window given; e.g. --W 8,16,32");
+  return W;
+}
+
+// The value's shortest exact text ("8", "16.5") for column names.
+std::string label(double w) { return fmt::format("{}", w); }
+
+void run_coord(const CoordArgs& a, Provenance prov) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::vector<double> W = parse_windows(a.W);
+  double z0 = 0, z1 = 0;
+  if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
+  if (a.output.size() < 4 || a.output.substr(a.output.size() - 4) != ".csv")
+    throw UsageError(fmt::format("-o {}: coord writes CSV (OUT.csv)", a.output));
+  io::check_output_location(a.output, "-o");
+  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+
+  io::ReadOptions ro;
+  ro.frame = a.frame;
+  const Snapshot s = io::read_snapshot(a.input, ro);
+  prov.set_input(a.input);
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  if (n < 2) throw InputError(fmt::format("{}: {} particle(s); window counts need at least 2", a.input, n));
+  // sigma: the mean diameter unless given; phi: of the packing, or of the slab's centres.
+  double sigma = a.sigma;
+  if (sigma == 0) {
+    if (!p.has_radius())
+      throw InputError(fmt::format("{}: the file has no radii; give the diameter unit with --sigma", a.input));
+    for (double r : p.radius) sigma += 2 * r;
+    sigma /= static_cast<double>(n);
+  }
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < n; ++i)
+    if (a.slab.empty() || (p.position[3 * i + 2] >= z0 && p.position[3 * i + 2] < z1)) rows.push_back(i);
+  if (rows.empty()) throw InputError(fmt::format("{}: no particle centre in the slab {}", a.input, a.slab));
+  double phi = a.phi;
+  if (phi == 0) {
+    if (!p.has_radius())
+      throw InputError(fmt::format("{}: the file has no radii; give the packing fraction with --phi", a.input));
+    double volume = 0;
+    for (std::size_t i : rows) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
+    const double region = a.slab.empty() ? s.box.volume() : s.box.lx() * s.box.ly() * (z1 - z0);
+    phi = volume / region;
+  }
+  std::vector<double> radii;
+  for (double w : W) radii.push_back(0.5 * w * sigma);
+  check_window_radii(s.box, s.periodic, radii, a.input);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const WindowCounts counts = a.method == "fast" ? fast::window_counts(s.box, p, radii, threads)
+                                                 : reference::window_counts(s.box, p, radii, threads);
+  const double t_count = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string gate = "reference kernel: no check needed";
+  double t_check = 0;
+  if (a.method == "fast" && a.check > 0) {
+    const auto t1 = std::chrono::steady_clock::now();
+    const compare::CoordComparison c = compare::check_window_counts(s.box, p, counts, static_cast<std::size_t>(a.check), threads);
+    t_check = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    gate = fmt::format("gate: the reference recounted {} particles against all {}: identical", c.queries, n);
+  } else if (a.method == "fast") {
+    gate = "gate skipped (--check 0)";
+  }
+
+  // Per window: mean, standard deviation and fraction outside +-1 % of c over the rows.
+  const double self = a.count_self ? 1.0 : 0.0;
+  std::string text = prov.as_comment_lines();
+  text += fmt::format("# coordination in spherical windows: n_W = number of {}particle centres j with |r_ij| < W sigma / 2 "
+                      "(minimum image){}; c_W = n_W / (phi W^3)\n",
+                      a.count_self ? "" : "other ", a.count_self ? ", the centre itself included (--count-self)" : "");
+  text += fmt::format("# sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", sigma,
+                      a.sigma > 0 ? "--sigma" : "mean diameter", phi,
+                      a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,
+                      rows.size(), a.slab.empty() ? "" : " (centres with " + a.slab + " in z)", a.method, gate);
+  std::vector<std::vector<double>> c(W.size(), std::vector<double>(rows.size()));
+  for (std::size_t k = 0; k < W.size(); ++k) {
+    const double norm = phi * W[k] * W[k] * W[k];
+    double sum = 0, outside = 0;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      c[k][r] = (counts.count[k][rows[r]] + self) / norm;
+      sum += c[k][r];
+      outside += std::fabs(c[k][r] - 1) > 0.01;
+    }
+    const double m = sum / rows.size();
+    double squares = 0;  // two passes: the deviations are small against the mean
+    for (const double x : c[k]) squares += (x - m) * (x - m);
+    text += fmt::format("# W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
+                        label(W[k]), m, std::sqrt(squares / rows.size()), outside / rows.size());
+  }
+  text += "id,x,y,z";
+  for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
+  text += "\n";
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const std::size_t i = rows[r];
+    text += fmt::format("{},{:.17g},{:.17g},{:.17g}", p.id[i], p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
+    for (std::size_t k = 0; k < W.size(); ++k)
+      text += fmt::format(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
+    text += "\n";
+  }
+  write_text_file_atomically(a.output, text);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  fmt::print("jampack coord: N = {}, W = {} -> {}\n", n, a.W, a.output);
+  fmt::print("  time: count {:.3f} s ({}, {} threads), check {:.3f} s, total {:.3f} s; peak memory {:.3f} GB\n",
+             t_count, a.method, threads, t_check,
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), ru.ru_maxrss * 1024e-9);
+}
+
+}  // namespace
+
+void add_coord_command(CLI::App& app, const Provenance& provenance) {
+  auto args = std::make_shared<CoordArgs>();
+  CLI::App* c = app.add_subcommand(
+      "coord",
+      "Coordination in spherical windows: for each particle the number n_W of other centres within\n"
+      "W sigma / 2 (minimum image, periodic box) and c_W = n_W / (phi W^3), exact integers.\n"
+      "The fast kernel (cell rows, bulk prefix sums) is checked against the reference on a sample of\n"
+      "the packing before anything is written. Output CSV: id,x,y,z,n_W<W>,c_W<W>,...; # lines with\n"
+      "provenance, sigma, phi and per W the mean, standard deviation and fraction outside 1 +- 0.01.");
+  c->add_option("input", args->input, "LAMMPS dump or data file, H5MD, or extended XYZ")->required()->check(CLI::ExistingFile);
+  c->add_option("-o,--output", args->output, "output CSV")->required();
+  c->add_option("--W", args->W, "window diameters in units of sigma, comma-separated (default 8,16,32)");
+  c->add_option("--sigma", args->sigma, "the diameter unit (length; default: the mean diameter)")->check(positive_number);
+  c->add_option("--phi", args->phi, "packing fraction of the normalisation (default: of the packing, or of the slab)")
+      ->check(positive_number);
+  c->add_flag("--count-self", args->count_self, "count the centre itself in n_W");
+  c->add_option("--slab", args->slab, "only rows for centres with Z0 <= z < Z1 (Z0:Z1), phi of that slab");
+  c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)");
+  c->add_option("--method", args->method, "fast (cell rows, checked) or reference (all pairs, O(N^2))")
+      ->check(CLI::IsMember({"fast", "reference"}));
+  c->add_option("--check", args->check, "fast: particles the reference recounts before writing (default 256; 0: none)")
+      ->check(integer_in(0, 1 << 20));
+  c->add_option("--threads", args->threads, "OpenMP threads (default: all)")->check(integer_in(1, max_threads));
+  c->callback([args, provenance] { run_coord(*args, provenance); });
+}
+
+}  // namespace jampack::app

@@ -1,0 +1,74 @@
+// Coordination in spherical windows (the paper's coordination field; analysis-methods.md §4, §5):
+//   n_i(R) = #{ j != i : |r_ij| < R },  r_ij the minimum image of x_i - x_j,  R = W sigma / 2,
+//   c_i(W) = n_i / (phi W^3)  (phi W^3 is the uniform expectation: rho (pi/6) W^3 sigma^3 with
+//   rho = 6 phi / (pi sigma^3) for spheres of diameter sigma).
+// Counts are exact integers; the reference (reference/window_counts.hpp, all pairs) and the fast
+// kernel (fast/window_counts.hpp, cell rows with bulk prefix sums) must give the same integers
+// (compare/coord_compare.hpp), so both decide every pair they test with WindowSeparation below.
+//
+// Legal windows: R < min_k w_k / 2 (w_k the perpendicular widths V / |a_i x a_j|). Then no two
+// images of a centre lie inside one window: any lattice vector H m (m != 0) has a component
+// |m_k| w_k >= w_min along the normal of some face, so images are at least w_min apart. And the
+// image inside (if any) has fractional coordinates in (-1/2, 1/2): its k-th one is its component
+// along that normal divided by w_k, below R / w_k < 1/2. So reducing the fractional separation by
+// rounding finds it, without the search over neighbouring images a general minimum image needs.
+#pragma once
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/box.hpp"
+
+namespace jampack {
+
+// The squared length of the separation x_i - x_j reduced by whole cell vectors to fractional
+// coordinates in [-1/2, 1/2]: the only image that can lie inside a legal window. One expression,
+// written out in a fixed order, compiled without FMA contraction wherever the window kernels use
+// it (CMakeLists.txt: -ffp-contract=off), so that both kernels get the same bits.
+class WindowSeparation {
+ public:
+  explicit WindowSeparation(const Box& box) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        H_[3 * r + c] = box.matrix()(r, c);
+        Hinv_[3 * r + c] = box.inverse()(r, c);
+      }
+  }
+  // |r|^2 of the image r = (x_i - x_j) - H m, m the integer shift (as doubles). The reference
+  // takes m = nearbyint(H^-1 (x_i - x_j)), the image that can lie inside a legal window; the fast
+  // kernel the shift of the image it is visiting: where that image is the one inside, the two
+  // shifts are the same integers, and so the two distances the same bits.
+  double squared(const double* xi, const double* xj, const double* m) const {
+    const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
+    const double rx = dx - (H_[0] * m[0] + H_[1] * m[1] + H_[2] * m[2]);
+    const double ry = dy - (H_[3] * m[0] + H_[4] * m[1] + H_[5] * m[2]);
+    const double rz = dz - (H_[6] * m[0] + H_[7] * m[1] + H_[8] * m[2]);
+    return rx * rx + ry * ry + rz * rz;
+  }
+  double squared(const double* xi, const double* xj) const {
+    const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
+    const double m[3] = {std::nearbyint(Hinv_[0] * dx + Hinv_[1] * dy + Hinv_[2] * dz),
+                         std::nearbyint(Hinv_[3] * dx + Hinv_[4] * dy + Hinv_[5] * dz),
+                         std::nearbyint(Hinv_[6] * dx + Hinv_[7] * dy + Hinv_[8] * dz)};
+    return squared(xi, xj, m);
+  }
+
+ private:
+  double H_[9], Hinv_[9];
+};
+
+// Window radii R_k (length) and, per radius, the count of other centres inside each particle's
+// window: count[k][i] for particle i of the input order (self excluded).
+struct WindowCounts {
+  std::vector<double> radius;
+  std::vector<std::vector<std::uint32_t>> count;
+};
+
+// Throws InputError naming `where` unless the box is periodic in all three directions and every
+// radius is positive, finite and below half the smallest perpendicular width.
+void check_window_radii(const Box& box, const std::array<bool, 3>& periodic,
+                        const std::vector<double>& radii, const std::string& where);
+
+}  // namespace jampack

@@ -1,0 +1,211 @@
+#include "fast/window_counts.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace jampack::fast {
+namespace {
+
+using Vec = Eigen::Vector3d;
+constexpr double none_lo = std::numeric_limits<double>::infinity();
+
+// The parameters tau of the line q + tau a inside the sphere |.| < R about the origin:
+// (lo, hi), empty (lo > hi) if the line misses it. A tau^2 + 2 B tau + C < R^2.
+inline void line_interval(double A, double inv_A, const Vec& a, const Vec& q, double R, double& lo, double& hi) {
+  const double B = a.dot(q), C = q.squaredNorm();
+  const double disc = B * B - A * (C - R * R);
+  if (!(disc > 0)) {
+    lo = none_lo;
+    hi = -none_lo;
+    return;
+  }
+  const double root = std::sqrt(disc);
+  lo = (-B - root) * inv_A;
+  hi = (-B + root) * inv_A;
+}
+
+// k = wrapped + n M for k in [-n, 2n): the geometry never spans more (2R < w).
+inline long wrap_index(long k, long n, long& M) {
+  M = k < 0 ? -1 : (k >= n ? 1 : 0);
+  return k - M * n;
+}
+
+// The sorted particles: cell starts, raw positions (the pair test's input, as the reference's),
+// wrapped fractional positions (the geometry) and the integer wrap w with H^-1 (x - origin) = u + w.
+struct Grid {
+  long nc[3];
+  std::vector<std::size_t> start;  // cell c holds sorted particles start[c] .. start[c+1]-1
+  std::vector<std::size_t> order;  // sorted index -> input index
+  std::vector<double> x, u;
+  std::vector<double> wrap;        // integers as doubles (they enter the shift m)
+};
+
+Grid make_grid(const Box& box, const Particles& p, double cell, int threads) {
+  Grid g;
+  const std::size_t n = p.size();
+  const Vec w = box.perpendicular_widths();
+  for (int a = 0; a < 3; ++a) g.nc[a] = std::max(1L, static_cast<long>(std::floor(w(a) / cell)));
+  const std::size_t cells = static_cast<std::size_t>(g.nc[0] * g.nc[1] * g.nc[2]);
+  std::vector<std::uint32_t> cell_of(n);
+  std::vector<double> u(3 * n), wrap(3 * n);
+  const Eigen::Matrix3d& Hinv = box.inverse();
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    const Vec f = Hinv * (Vec(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]) - box.origin());
+    long k[3];
+    for (int a = 0; a < 3; ++a) {
+      double whole = std::floor(f(a)), frac = f(a) - whole;
+      if (frac >= 1) {  // f just below an integer rounds up
+        frac -= 1;
+        whole += 1;
+      }
+      u[3 * i + a] = frac;
+      wrap[3 * i + a] = whole;
+      k[a] = std::min(g.nc[a] - 1, static_cast<long>(frac * static_cast<double>(g.nc[a])));
+    }
+    cell_of[i] = static_cast<std::uint32_t>(k[0] + g.nc[0] * (k[1] + g.nc[1] * k[2]));
+  }
+  g.start.assign(cells + 1, 0);
+  for (std::uint32_t c : cell_of) ++g.start[c + 1];
+  for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
+  g.order.resize(n);
+  std::vector<std::size_t> next(g.start.begin(), g.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) g.order[next[cell_of[i]]++] = i;
+  g.x.resize(3 * n);
+  g.u.resize(3 * n);
+  g.wrap.resize(3 * n);
+  for (std::size_t b = 0; b < n; ++b)
+    for (int a = 0; a < 3; ++a) {
+      g.x[3 * b + a] = p.position[3 * g.order[b] + a];
+      g.u[3 * b + a] = u[3 * g.order[b] + a];
+      g.wrap[3 * b + a] = wrap[3 * g.order[b] + a];
+    }
+  return g;
+}
+
+}  // namespace
+
+WindowCounts window_counts(const Box& box, const Particles& p, const std::vector<double>& radii,
+                           int threads, double cell_size) {
+  if (threads <= 0) threads = omp_get_max_threads();
+  const std::size_t n = p.size();
+  WindowCounts out;
+  out.radius = radii;
+  out.count.assign(radii.size(), std::vector<std::uint32_t>(n, 0));
+  if (n == 0) return out;
+  const double cell = cell_size > 0 ? cell_size : 0.8 * std::cbrt(box.volume() / static_cast<double>(n));
+  const Grid g = make_grid(box, p, cell, threads);
+  const long n0 = g.nc[0], n1 = g.nc[1], n2 = g.nc[2];
+  const Eigen::Matrix3d& H = box.matrix();
+  const Vec a0 = H.col(0), a1 = H.col(1), a2 = H.col(2);
+  const Vec widths = box.perpendicular_widths();
+  const double A = a0.squaredNorm(), inv_A = 1.0 / A;
+  // The row cross-section's radius about its axis: the largest |+-a1/(2 n1) +- a2/(2 n2)|.
+  const double rho_row = std::max((a1 / (2.0 * n1) + a2 / (2.0 * n2)).norm(), (a1 / (2.0 * n1) - a2 / (2.0 * n2)).norm());
+  // Margin of the geometry: far above the rounding of positions and of the binning, far below a
+  // cell. Cells within it of the sphere's surface are tested particle by particle.
+  const double margin = 1e-9 * (1.0 + H.cwiseAbs().maxCoeff());
+  const WindowSeparation separation(box);
+
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<double> line_lo, line_hi;
+    std::vector<std::uint32_t> local(radii.size());
+#pragma omp for schedule(dynamic, 64)
+    for (long b = 0; b < static_cast<long>(n); ++b) {
+      const double* xi = &g.x[3 * b];
+      const double ui0 = g.u[3 * b], ui1 = g.u[3 * b + 1], ui2 = g.u[3 * b + 2];
+      const double* wi = &g.wrap[3 * b];
+      for (std::size_t k = 0; k < radii.size(); ++k) {
+        const double R = radii[k], R2 = R * R, R_in = R - margin, R_out = R + margin;
+        // Rows within the sphere's extent along b and c (fractional +-R/w).
+        const long lo1 = static_cast<long>(std::floor((ui1 - R_out / widths(1)) * n1));
+        const long hi1 = static_cast<long>(std::floor((ui1 + R_out / widths(1)) * n1));
+        const long lo2 = static_cast<long>(std::floor((ui2 - R_out / widths(2)) * n2));
+        const long hi2 = static_cast<long>(std::floor((ui2 + R_out / widths(2)) * n2));
+        const long m1 = hi1 - lo1 + 2, m2 = hi2 - lo2 + 2;  // corner lines per axis
+        line_lo.resize(m1 * m2);
+        line_hi.resize(m1 * m2);
+        for (long j2 = 0; j2 < m2; ++j2)
+          for (long j1 = 0; j1 < m1; ++j1) {
+            const Vec q = a1 * (static_cast<double>(lo1 + j1) / n1 - ui1) + a2 * (static_cast<double>(lo2 + j2) / n2 - ui2);
+            line_interval(A, inv_A, a0, q, R_in, line_lo[j2 * m1 + j1], line_hi[j2 * m1 + j1]);
+          }
+        std::uint64_t total = 0;
+        for (long r2 = lo2; r2 <= hi2; ++r2) {
+          long M2 = 0;
+          const long c2 = wrap_index(r2, n2, M2);
+          for (long r1 = lo1; r1 <= hi1; ++r1) {
+            long M1 = 0;
+            const long c1 = wrap_index(r1, n1, M1);
+            // Cells the sphere can reach: the row's axis within R_out + rho_row.
+            const Vec q = a1 * ((r1 + 0.5) / n1 - ui1) + a2 * ((r2 + 0.5) / n2 - ui2);
+            double c_lo, c_hi;
+            line_interval(A, inv_A, a0, q, R_out + rho_row, c_lo, c_hi);
+            if (!(c_lo <= c_hi)) continue;
+            const long k_lo = static_cast<long>(std::floor((c_lo + ui0) * n0));
+            const long k_hi = static_cast<long>(std::floor((c_hi + ui0) * n0));
+            // Cells wholly inside: both ends within all four corner lines' intervals.
+            const long j1 = r1 - lo1, j2 = r2 - lo2;
+            const double F_lo = std::max({line_lo[j2 * m1 + j1], line_lo[j2 * m1 + j1 + 1],
+                                          line_lo[(j2 + 1) * m1 + j1], line_lo[(j2 + 1) * m1 + j1 + 1]});
+            const double F_hi = std::min({line_hi[j2 * m1 + j1], line_hi[j2 * m1 + j1 + 1],
+                                          line_hi[(j2 + 1) * m1 + j1], line_hi[(j2 + 1) * m1 + j1 + 1]});
+            long f_lo = k_hi + 1, f_hi = k_hi;  // empty
+            if (F_lo < F_hi) {
+              f_lo = std::max(k_lo, static_cast<long>(std::ceil((F_lo + ui0) * n0)));
+              f_hi = std::min(k_hi, static_cast<long>(std::floor((F_hi + ui0) * n0)) - 1);
+              if (f_lo > f_hi) f_lo = k_hi + 1, f_hi = k_hi;
+            }
+            const std::size_t row = static_cast<std::size_t>(n0 * (c1 + n1 * c2));
+            if (f_lo <= f_hi) {
+              // Bulk: a run of fewer than n0 cells (its length is below 2R/w0 < 1 of the row),
+              // possibly wrapping once.
+              long M0 = 0;
+              const long a = wrap_index(f_lo, n0, M0), len = f_hi - f_lo + 1;
+              if (a + len <= n0) {
+                total += g.start[row + a + len] - g.start[row + a];
+              } else {
+                total += g.start[row + n0] - g.start[row + a];
+                total += g.start[row + a + len - n0] - g.start[row];
+              }
+            }
+            // Boundary cells, particle by particle, each at the shift of its image visited:
+            // m = w_i + (the periods between the visited cell and its wrapped one) - w_j. The
+            // cells of a run [A, B] of one period hold one contiguous range of sorted particles.
+            const double s0 = wi[0], s1 = wi[1] + static_cast<double>(M1), s2 = wi[2] + static_cast<double>(M2);
+            const auto test_run = [&](long A, long B) {
+              for (long M0 = -1; M0 <= 1; ++M0) {
+                const long lo = std::max(A, M0 * n0), hi = std::min(B, M0 * n0 + n0 - 1);
+                if (lo > hi) continue;
+                const std::size_t first = g.start[row + (lo - M0 * n0)], last = g.start[row + (hi - M0 * n0) + 1];
+                const double t0 = s0 + static_cast<double>(M0);
+                std::uint64_t inside = 0;
+                for (std::size_t j = first; j < last; ++j) {
+                  const double m[3] = {t0 - g.wrap[3 * j], s1 - g.wrap[3 * j + 1], s2 - g.wrap[3 * j + 2]};
+                  inside += separation.squared(xi, &g.x[3 * j], m) < R2;
+                }
+                total += inside;
+              }
+            };
+            if (f_lo <= f_hi) {
+              test_run(k_lo, f_lo - 1);
+              test_run(f_hi + 1, k_hi);
+            } else {
+              test_run(k_lo, k_hi);
+            }
+          }
+        }
+        local[k] = static_cast<std::uint32_t>(total - 1);  // every window holds its own centre
+      }
+      for (std::size_t k = 0; k < radii.size(); ++k) out.count[k][g.order[b]] = local[k];
+    }
+  }
+  return out;
+}
+
+}  // namespace jampack::fast

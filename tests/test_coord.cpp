@@ -1,0 +1,208 @@
+// Window counts (issue 19 §1, §6): the fast kernel and the reference give the same integers on the
+// gate's suite (random centres, the most tilted boxes, crystals with sites on cell faces and shells
+// on the window surface); both give the known shell counts of simple-cubic and FCC crystals for
+// windows between shells; the mean of c(W) of random centres is (N-1)/N within its statistical
+// error; counts do not change under a translation with re-wrapping or a re-tilted cell; illegal
+// windows are refused with the widths.
+#define BOOST_TEST_MODULE coord
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "compare/coord_compare.hpp"
+#include "compare/test_configurations.hpp"
+#include "core/errors.hpp"
+#include "fast/window_counts.hpp"
+#include "reference/window_counts.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "tests/fixtures.hpp"
+
+using namespace jampack;
+using namespace jampack::testing;
+
+namespace {
+
+// Both kernels: every particle's count must be `expected` for each radius.
+void check_every_site(const Snapshot& s, const std::vector<double>& radii, const std::vector<std::uint32_t>& expected) {
+  const WindowCounts ref = reference::window_counts(s.box, s.particles, radii, 2);
+  const WindowCounts fast = fast::window_counts(s.box, s.particles, radii, 2);
+  for (std::size_t k = 0; k < radii.size(); ++k) {
+    std::size_t wrong_ref = 0, wrong_fast = 0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      wrong_ref += ref.count[k][i] != expected[k];
+      wrong_fast += fast.count[k][i] != expected[k];
+    }
+    BOOST_TEST(wrong_ref == 0u, "radius " << radii[k] << ": reference " << ref.count[k][0] << " expected " << expected[k]);
+    BOOST_TEST(wrong_fast == 0u, "radius " << radii[k] << ": fast " << fast.count[k][0] << " expected " << expected[k]);
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(fast_and_reference_counts_are_identical_on_the_gate_suite) {
+  for (const auto& row : compare::coord_suite(2)) {
+    BOOST_TEST_MESSAGE(row.name << ": N = " << row.particles << ", " << row.radii.size() << " radii, reference "
+                                << row.reference_seconds << " s, fast " << row.fast_seconds << " s");
+    BOOST_TEST(row.mismatches == 0u, row.name);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(simple_cubic_shells_are_counted_between_shells) {
+  // Shells of the unit simple-cubic lattice: |r|^2 = 1, 2, 3, 4, 5, 6, 8 hold 6, 12, 8, 6, 24, 24, 12.
+  const Snapshot sc = compare::simple_cubic(12, 1.0, Eigen::Vector3d(0.1, -0.2, 0.3));
+  check_every_site(sc, {0.9, 1.2, 1.5, 1.8, 2.1, 2.3, 2.5, 2.9}, {0, 6, 18, 26, 32, 56, 80, 92});
+}
+
+BOOST_AUTO_TEST_CASE(fcc_shells_are_counted_between_shells) {
+  // FCC of cubic edge 1: |r|^2 = 1/2, 1, 3/2, 2, 5/2, 3, 7/2, 4 hold 12, 6, 24, 12, 24, 8, 48, 6.
+  const Snapshot f = compare::fcc(8, 1.0);
+  check_every_site(f, {0.6, 0.8, 1.1, 1.3, 1.5, 1.6, 1.8, 1.9, 2.05}, {0, 12, 18, 42, 54, 78, 86, 134, 140});
+  // The same crystal in a cell tilted by whole lattice vectors: the same point set, the same counts.
+  check_every_site(compare::retilt(f, 1, 0, 0), {0.8, 1.3, 1.9}, {12, 42, 134});
+}
+
+BOOST_AUTO_TEST_CASE(mean_coordination_of_random_centres_is_the_uniform_expectation) {
+  // c_i(W) = n_i / (phi W^3) with phi = N (pi/6) / V (sigma = 1): for uniform random centres
+  // <n_i> = (N - 1) v / V, so <c> = (N - 1) / N. The mean over particles is 2 P / N with P the
+  // number of pairs within R, binomial: its standard deviation is sqrt(2 p (1 - p)) with p = v / V.
+  const std::size_t n = 40000;
+  const double L = 36;
+  const Box box = Box::from_lammps(0, L, 0, L, 0, L, 3.0, -2.0, 1.5);
+  const Snapshot s = compare::random_configuration(n, box, 17);
+  const double phi = n * std::numbers::pi / 6 / box.volume();
+  const std::vector<double> W = {8, 16};
+  const WindowCounts c = fast::window_counts(box, s.particles, {4.0, 8.0}, 2);
+  for (std::size_t k = 0; k < W.size(); ++k) {
+    double mean = 0;
+    for (std::uint32_t x : c.count[k]) mean += x;
+    mean /= static_cast<double>(n);
+    const double v = std::numbers::pi / 6 * W[k] * W[k] * W[k], p = v / box.volume();
+    const double expected = (n - 1) * p, error = std::sqrt(2 * p * (1 - p));
+    BOOST_TEST_MESSAGE("W = " << W[k] << ": <n> = " << mean << ", expected " << expected << " +- " << error
+                              << "; <c> = " << mean / (phi * W[k] * W[k] * W[k]));
+    BOOST_TEST(std::fabs(mean - expected) < 4 * error);
+    BOOST_TEST(std::fabs(mean / (phi * W[k] * W[k] * W[k]) - (n - 1.0) / n) < 4 * error / (phi * W[k] * W[k] * W[k]));
+  }
+  // The gate on this packing: 300 sampled particles recounted by the reference.
+  const compare::CoordComparison g = compare::check_window_counts(box, s.particles, c, 300, 2);
+  BOOST_TEST(g.queries == 300u);
+  BOOST_TEST(g.mismatches == 0u);
+}
+
+BOOST_AUTO_TEST_CASE(counts_do_not_change_under_translation_and_rewrapping) {
+  const Box box = Box::from_lammps(-3, 17, 1, 19, 0, 22, -9.5, 6.0, 8.5);
+  Snapshot s = compare::random_configuration(3000, box, 5);
+  const std::vector<double> radii = {1.3, 3.7, 6.1};
+  const WindowCounts before = fast::window_counts(box, s.particles, radii, 2);
+  // Shift every centre by one vector and wrap some by whole cell vectors (as a different frame of
+  // the same periodic packing would store them).
+  std::mt19937_64 rng(9);
+  std::uniform_int_distribution<int> image(-2, 2);
+  const Eigen::Vector3d shift(0.37, -1.91, 4.2);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const Eigen::Vector3d r = Eigen::Vector3d(s.particles.position[3 * i], s.particles.position[3 * i + 1],
+                                              s.particles.position[3 * i + 2]) +
+                              shift + box.matrix() * Eigen::Vector3d(image(rng), image(rng), image(rng));
+    for (int a = 0; a < 3; ++a) s.particles.position[3 * i + a] = r(a);
+  }
+  const WindowCounts after = fast::window_counts(box, s.particles, radii, 2);
+  const WindowCounts ref = reference::window_counts(box, s.particles, radii, 2);
+  for (std::size_t k = 0; k < radii.size(); ++k) {
+    BOOST_TEST(before.count[k] == after.count[k], boost::test_tools::per_element());
+    BOOST_TEST(ref.count[k] == after.count[k], boost::test_tools::per_element());
+  }
+}
+
+BOOST_AUTO_TEST_CASE(illegal_windows_are_refused_with_the_widths) {
+  const Box box = Box::from_lammps(0, 20, 0, 12, 0, 30);
+  const auto message = [&](std::vector<double> radii, std::array<bool, 3> periodic) {
+    try {
+      check_window_radii(box, periodic, radii, "packing.data");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string big = message({2.0, 6.0}, {true, true, true});
+  BOOST_TEST(big.find("packing.data") != std::string::npos, big);
+  BOOST_TEST(big.find("radius 6 (diameter 12) reaches half the smallest perpendicular width") != std::string::npos, big);
+  BOOST_TEST(message({5.99}, {true, true, true}) == "accepted");
+  BOOST_TEST(message({0.0}, {true, true, true}).find("must be positive") != std::string::npos);
+  BOOST_TEST(message({1.0}, {true, true, false}).find("periodic in x, y and z") != std::string::npos);
+}
+
+// jampack coord on an FCC crystal written as a LAMMPS data file: sigma = the mean diameter,
+// phi of the crystal, the counts of its shells, c = n / (phi W^3), the summary lines; a slab
+// selects the rows and normalises by its own phi; bad options are refused naming them.
+BOOST_AUTO_TEST_CASE(coord_command_writes_counts_and_normalised_fields) {
+  TempDir tmp("jampack_coord_cli");
+  const Snapshot f = compare::fcc(8, 1.0);  // touching spheres
+  io::write_snapshot(tmp / "fcc.data", f, Provenance{});
+  const double sigma = std::sqrt(2.0) / 2, phi = std::numbers::pi / (3 * std::sqrt(2.0));  // 0.7405
+  const double W1 = 1.6 / sigma, W2 = 2.6 / sigma;  // windows of radius 0.8 and 1.3: 12 and 42
+  const std::string w = fmt::format("{},{}", W1, W2);
+  const auto r = run_jampack("coord " + (tmp / "fcc.data") + " --W " + w + " -o " + (tmp / "c.csv") + " --threads 2");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const std::string csv = read_bytes(tmp / "c.csv");
+  BOOST_TEST(contains(csv, "gate: the reference recounted 256 particles against all 2048: identical"), csv.substr(0, 800));
+  BOOST_TEST(contains(csv, fmt::format("id,x,y,z,n_W{0},c_W{0},n_W{1},c_W{1}\n", W1, W2)));
+  const std::string summary = fmt::format("# W = {}: mean c ", W1);
+  BOOST_REQUIRE(contains(csv, summary));
+  const std::string tail = csv.substr(csv.find(summary) + summary.size());
+  BOOST_TEST(std::stod(tail) == 12 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-8));
+  const std::string line = tail.substr(0, tail.find('\n'));
+  BOOST_TEST(std::stod(line.substr(line.find("standard deviation ") + 19)) < 1e-12, line);  // a perfect crystal
+  BOOST_TEST(contains(line, "fraction outside 1 +- 0.01: 1"), line);
+  std::istringstream in(csv);
+  std::size_t rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line[0] == 'i') continue;
+    std::vector<std::string> cells;
+    std::istringstream fields(line);
+    for (std::string c; std::getline(fields, c, ',');) cells.push_back(c);
+    BOOST_REQUIRE_EQUAL(cells.size(), 8u);
+    BOOST_TEST(cells[4] == "12");
+    BOOST_TEST(cells[6] == "42");
+    BOOST_TEST(std::stod(cells[5]) == 12 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-12));
+    BOOST_TEST(std::stod(cells[7]) == 42 / (phi * W2 * W2 * W2), boost::test_tools::tolerance(1e-12));
+    ++rows;
+  }
+  BOOST_TEST(rows == 2048u);
+  // --count-self adds the centre; --slab keeps the centres of 2 <= z < 4 (4 of 16 planes), whose
+  // phi is the crystal's.
+  const auto s = run_jampack("coord " + (tmp / "fcc.data") + " --W " + w + " --count-self --slab 2:4 -o " +
+                             (tmp / "s.csv") + " --method reference");
+  BOOST_REQUIRE_MESSAGE(s.status == 0, s.output);
+  const std::string slab = read_bytes(tmp / "s.csv");
+  BOOST_TEST(contains(slab, "rows = 512 (centres with 2:4 in z)"), slab.substr(0, 900));
+  const std::size_t at = slab.find("phi = ");
+  BOOST_REQUIRE(at != std::string::npos);
+  BOOST_TEST(std::stod(slab.substr(at + 6)) == phi, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(contains(slab, "(of the slab's centres)"));
+  const std::string first_row = slab.substr(slab.find('\n', slab.find("id,x,y,z")) + 1);
+  std::vector<std::string> cells;
+  std::istringstream fields(first_row.substr(0, first_row.find('\n')));
+  for (std::string c; std::getline(fields, c, ',');) cells.push_back(c);
+  BOOST_REQUIRE_EQUAL(cells.size(), 8u);
+  BOOST_TEST(std::stod(cells[3]) >= 2.0);
+  BOOST_TEST(std::stod(cells[3]) < 4.0);
+  BOOST_TEST(cells[4] == "13");  // 12 + the centre
+  BOOST_TEST(cells[6] == "43");
+  BOOST_TEST(std::stod(cells[5]) == 13 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-12));
+  // Bad input: each refused, naming what is wrong, nothing written.
+  const std::pair<std::string, std::string> bad[] = {
+      {"--W 8,-1", "--W '8,-1': expected window diameters"},
+      {"--W 30", "reaches half the smallest perpendicular width"},
+      {"--W 2 --slab 5:1", "--slab '5:1': expected Z0:Z1"},
+      {"--W 2 --slab 100:101", "no particle centre in the slab 100:101"},
+      {"--W 2 --method fastest", "--method"},
+  };
+  for (const auto& [args, message] : bad) {
+    const auto e = run_jampack("coord " + (tmp / "fcc.data") + " " + args + " -o " + (tmp / "bad.csv"));
+    BOOST_TEST(e.status != 0, args);
+    BOOST_TEST(contains(e.output, message), args << ": " << e.output);
+    BOOST_TEST(!fs::exists(tmp / "bad.csv"));
+  }
+}
