@@ -31,7 +31,7 @@ find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp REQUIRED)
 # ---- core: box, particles, q-vector sets, binning, file formats ----
 add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
-  core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp sim/spatial_sort.cpp
+  core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp core/rdf.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
   core/io/h5md.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp
   core/io/isolated_read.cpp)
@@ -43,17 +43,17 @@ target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HD
 
 # ---- reference: the definitions (direct sums, all pairs) ----
 add_library(jampack_reference STATIC reference/structure_factor.cpp reference/contacts.cpp
-  reference/walls.cpp reference/window_counts.cpp)
+  reference/walls.cpp reference/window_counts.cpp reference/rdf.cpp)
 target_compile_options(jampack_reference PRIVATE -fno-math-errno)  # inline sincos/round; IEEE results unchanged
 target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
 add_library(jampack_fast STATIC fast/structure_factor.cpp fast/nufft_plan.cpp fast/nufft_sort.cpp
   fast/nufft_spread.cpp fast/nufft_fft.cpp fast/nufft_deconvolve.cpp fast/es_kernel.cpp
-  fast/direct_sum.cpp fast/contacts.cpp fast/walls.cpp fast/window_counts.cpp)
+  fast/direct_sum.cpp fast/contacts.cpp fast/walls.cpp fast/window_counts.cpp fast/cell_grid.cpp fast/rdf.cpp)
 # Window counts must be identical integers in both kernels: their pair test (WindowSeparation,
 # core/window_counts.hpp) is compiled without FMA contraction in both, so it rounds the same.
-set_source_files_properties(fast/window_counts.cpp reference/window_counts.cpp PROPERTIES
+set_source_files_properties(fast/window_counts.cpp reference/window_counts.cpp fast/rdf.cpp reference/rdf.cpp PROPERTIES
   COMPILE_OPTIONS -ffp-contract=off)
 target_compile_options(jampack_fast PRIVATE -fno-math-errno  # lets sqrt vectorise; IEEE results unchanged
   -Wno-psabi)  # Vec8 (64-byte vectors) returned by internal functions: no ABI crosses a library edge
@@ -95,7 +95,7 @@ target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 
@@ -132,6 +132,7 @@ jampack_test(test_hardening unit)
 jampack_test(test_run oracle)
 jampack_test(test_extreme extreme)
 jampack_test(test_coord compare)
+jampack_test(test_rdf compare)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 add_dependencies(test_io_malformed jampack)
@@ -140,6 +141,7 @@ add_dependencies(test_xyz jampack)
 add_dependencies(test_run jampack)
 add_dependencies(test_extreme jampack)
 add_dependencies(test_coord jampack)
+add_dependencies(test_rdf jampack)
 
 # ---- benchmarks (not tests: they time, they do not assert) ----
 add_executable(make_sq_input compare/bench/make_sq_input.cpp)

@@ -6,7 +6,9 @@
 
 #include "compare/test_configurations.hpp"
 #include "core/errors.hpp"
+#include "fast/rdf.hpp"
 #include "fast/window_counts.hpp"
+#include "reference/rdf.hpp"
 #include "reference/window_counts.hpp"
 
 namespace jampack::compare {
@@ -83,6 +85,29 @@ std::vector<CoordSuiteRow> coord_suite(int threads) {
     rows.push_back(row);
   }
   return rows;
+}
+
+std::size_t check_pair_histogram(const Box& box, const Particles& p, double dr, std::size_t n_bins,
+                                 std::size_t sample, int threads) {
+  Particles subset;
+  const Particles* used = &p;
+  if (p.size() > sample) {
+    subset.resize(sample);
+    for (std::size_t k = 0; k < sample; ++k) {
+      const std::size_t i = k * p.size() / sample;
+      subset.id[k] = p.id[i];
+      for (int a = 0; a < 3; ++a) subset.position[3 * k + a] = p.position[3 * i + a];
+    }
+    used = &subset;
+  }
+  const PairHistogram ref = reference::pair_histogram(box, *used, dr, n_bins, threads);
+  const PairHistogram fast = fast::pair_histogram(box, *used, dr, n_bins, threads);
+  for (std::size_t k = 0; k < n_bins; ++k)
+    if (ref.pairs[k] != fast.pairs[k])
+      throw CheckFailed(fmt::format("pair histogram: the fast kernel differs from the reference on {} particles: "
+                                    "bin {} ([{}, {})): reference {} pairs, fast {}",
+                                    used->size(), k, k * dr, (k + 1) * dr, ref.pairs[k], fast.pairs[k]));
+  return used->size();
 }
 
 }  // namespace jampack::compare

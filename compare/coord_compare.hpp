@@ -1,4 +1,4 @@
-// The gate of the window counts: fast (fast/window_counts.hpp) and reference
+// The gates of the pair-distance kernels. Window counts: fast (fast/window_counts.hpp) and reference
 // (reference/window_counts.hpp) counts must be the same integers.
 //   * check_window_counts: before `jampack coord` writes fast counts of a packing, the reference
 //     recounts a sample of its particles against all N (O(samples N)); any difference is a
@@ -39,5 +39,12 @@ struct CoordSuiteRow {
   double reference_seconds = 0, fast_seconds = 0;
 };
 std::vector<CoordSuiteRow> coord_suite(int threads);
+
+// The gate of the pair-distance histogram (fast/rdf.hpp against reference/rdf.hpp): both kernels
+// on the packing itself when N <= sample, else on `sample` of its particles (evenly spaced in the
+// input order) in the same box; the histograms must be identical (CheckFailed otherwise, naming
+// the first bin that differs). Returns the number of particles compared.
+std::size_t check_pair_histogram(const Box& box, const Particles& particles, double dr, std::size_t n_bins,
+                                 std::size_t sample, int threads);
 
 }  // namespace jampack::compare

@@ -1,4 +1,5 @@
 #include "fast/window_counts.hpp"
+#include "fast/cell_grid.hpp"
 
 #include <omp.h>
 
@@ -34,59 +35,6 @@ inline long wrap_index(long k, long n, long& M) {
   return k - M * n;
 }
 
-// The sorted particles: cell starts, raw positions (the pair test's input, as the reference's),
-// wrapped fractional positions (the geometry) and the integer wrap w with H^-1 (x - origin) = u + w.
-struct Grid {
-  long nc[3];
-  std::vector<std::size_t> start;  // cell c holds sorted particles start[c] .. start[c+1]-1
-  std::vector<std::size_t> order;  // sorted index -> input index
-  std::vector<double> x, u;
-  std::vector<double> wrap;        // integers as doubles (they enter the shift m)
-};
-
-Grid make_grid(const Box& box, const Particles& p, double cell, int threads) {
-  Grid g;
-  const std::size_t n = p.size();
-  const Vec w = box.perpendicular_widths();
-  for (int a = 0; a < 3; ++a) g.nc[a] = std::max(1L, static_cast<long>(std::floor(w(a) / cell)));
-  const std::size_t cells = static_cast<std::size_t>(g.nc[0] * g.nc[1] * g.nc[2]);
-  std::vector<std::uint32_t> cell_of(n);
-  std::vector<double> u(3 * n), wrap(3 * n);
-  const Eigen::Matrix3d& Hinv = box.inverse();
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long i = 0; i < static_cast<long>(n); ++i) {
-    const Vec f = Hinv * (Vec(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]) - box.origin());
-    long k[3];
-    for (int a = 0; a < 3; ++a) {
-      double whole = std::floor(f(a)), frac = f(a) - whole;
-      if (frac >= 1) {  // f just below an integer rounds up
-        frac -= 1;
-        whole += 1;
-      }
-      u[3 * i + a] = frac;
-      wrap[3 * i + a] = whole;
-      k[a] = std::min(g.nc[a] - 1, static_cast<long>(frac * static_cast<double>(g.nc[a])));
-    }
-    cell_of[i] = static_cast<std::uint32_t>(k[0] + g.nc[0] * (k[1] + g.nc[1] * k[2]));
-  }
-  g.start.assign(cells + 1, 0);
-  for (std::uint32_t c : cell_of) ++g.start[c + 1];
-  for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
-  g.order.resize(n);
-  std::vector<std::size_t> next(g.start.begin(), g.start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) g.order[next[cell_of[i]]++] = i;
-  g.x.resize(3 * n);
-  g.u.resize(3 * n);
-  g.wrap.resize(3 * n);
-  for (std::size_t b = 0; b < n; ++b)
-    for (int a = 0; a < 3; ++a) {
-      g.x[3 * b + a] = p.position[3 * g.order[b] + a];
-      g.u[3 * b + a] = u[3 * g.order[b] + a];
-      g.wrap[3 * b + a] = wrap[3 * g.order[b] + a];
-    }
-  return g;
-}
-
 }  // namespace
 
 WindowCounts window_counts(const Box& box, const Particles& p, const std::vector<double>& radii,
@@ -98,7 +46,7 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   out.count.assign(radii.size(), std::vector<std::uint32_t>(n, 0));
   if (n == 0) return out;
   const double cell = cell_size > 0 ? cell_size : 0.8 * std::cbrt(box.volume() / static_cast<double>(n));
-  const Grid g = make_grid(box, p, cell, threads);
+  const CellGrid g = make_cell_grid(box, p, cell, threads);
   const long n0 = g.nc[0], n1 = g.nc[1], n2 = g.nc[2];
   const Eigen::Matrix3d& H = box.matrix();
   const Vec a0 = H.col(0), a1 = H.col(1), a2 = H.col(2);

@@ -1,0 +1,57 @@
+#include "fast/cell_grid.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace jampack::fast {
+
+using Vec = Eigen::Vector3d;
+
+CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int threads) {
+  CellGrid g;
+  const std::size_t n = p.size();
+  const Vec w = box.perpendicular_widths();
+  for (int a = 0; a < 3; ++a) g.nc[a] = std::max(1L, static_cast<long>(std::floor(w(a) / cell)));
+  const std::size_t cells = static_cast<std::size_t>(g.nc[0] * g.nc[1] * g.nc[2]);
+  std::vector<std::uint32_t> cell_of(n);
+  std::vector<double> u(3 * n), wrap(3 * n);
+  const Eigen::Matrix3d& Hinv = box.inverse();
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    const Vec f = Hinv * (Vec(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]) - box.origin());
+    long k[3];
+    for (int a = 0; a < 3; ++a) {
+      double whole = std::floor(f(a)), frac = f(a) - whole;
+      if (frac >= 1) {  // f just below an integer rounds up
+        frac -= 1;
+        whole += 1;
+      }
+      u[3 * i + a] = frac;
+      wrap[3 * i + a] = whole;
+      k[a] = std::min(g.nc[a] - 1, static_cast<long>(frac * static_cast<double>(g.nc[a])));
+    }
+    cell_of[i] = static_cast<std::uint32_t>(k[0] + g.nc[0] * (k[1] + g.nc[1] * k[2]));
+  }
+  g.start.assign(cells + 1, 0);
+  for (std::uint32_t c : cell_of) ++g.start[c + 1];
+  for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
+  g.order.resize(n);
+  std::vector<std::size_t> next(g.start.begin(), g.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) g.order[next[cell_of[i]]++] = i;
+  g.x.resize(3 * n);
+  g.u.resize(3 * n);
+  g.wrap.resize(3 * n);
+  for (std::size_t b = 0; b < n; ++b)
+    for (int a = 0; a < 3; ++a) {
+      g.x[3 * b + a] = p.position[3 * g.order[b] + a];
+      g.u[3 * b + a] = u[3 * g.order[b] + a];
+      g.wrap[3 * b + a] = wrap[3 * g.order[b] + a];
+    }
+  return g;
+}
+
+
+}  // namespace jampack::fast

@@ -1,0 +1,94 @@
+// g(r) (issue 19 §2, §6): fast and reference pair histograms identical (random centres in a cube
+// and in the most tilted box, an FCC crystal with shells on bin edges); the ideal gas gives
+// g = 1 within its statistical error in every bin; an FCC crystal has its shells at their
+// distances with their multiplicities and nothing between; jampack rdf writes them and refuses an
+// r_max beyond half the smallest width.
+#define BOOST_TEST_MODULE rdf
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+
+#include "compare/coord_compare.hpp"
+#include "compare/test_configurations.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "core/rdf.hpp"
+#include "fast/rdf.hpp"
+#include "reference/rdf.hpp"
+#include "tests/fixtures.hpp"
+
+using namespace jampack;
+using namespace jampack::testing;
+
+BOOST_AUTO_TEST_CASE(fast_and_reference_histograms_are_identical) {
+  struct Case {
+    const char* name;
+    Snapshot s;
+    double dr;
+    std::size_t bins;
+  };
+  const Case cases[] = {
+      {"random, cube", compare::random_configuration(3000, Box::from_lammps(0, 14, 0, 14, 0, 14), 21), 0.037, 180},
+      {"random, tilts at +-1/2", compare::random_configuration(3000, Box::from_lammps(0, 14, 0, 13, 0, 15, 7, -7, 6.5), 22), 0.05, 100},
+      {"fcc, shells on bin edges (dr = 1/20)", compare::fcc(7, 1.0), 0.05, 68},
+      {"fcc in a re-tilted cell", compare::retilt(compare::fcc(7, 1.0), 1, -1, 1), 0.05, 28},
+  };
+  for (const Case& c : cases) {
+    const PairHistogram ref = reference::pair_histogram(c.s.box, c.s.particles, c.dr, c.bins, 2);
+    const PairHistogram fast = fast::pair_histogram(c.s.box, c.s.particles, c.dr, c.bins, 2);
+    BOOST_TEST(ref.pairs == fast.pairs, c.name << boost::test_tools::per_element());
+    std::uint64_t total = 0;
+    for (auto k : ref.pairs) total += k;
+    BOOST_TEST(total > 0u, c.name);
+    BOOST_TEST(compare::check_pair_histogram(c.s.box, c.s.particles, c.dr, c.bins, 1000, 2) == 1000u);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(ideal_gas_gives_one_within_its_error) {
+  const Box box = Box::from_lammps(0, 30, 0, 30, 0, 30, 4.0, 0.0, -3.0);
+  const std::size_t n = 20000;
+  const Snapshot s = compare::random_configuration(n, box, 33);
+  const double dr = 0.1;
+  const std::size_t bins = 140;  // r_max = 14
+  const PairHistogram h = fast::pair_histogram(box, s.particles, dr, bins, 2);
+  const std::vector<double> g = radial_distribution(h, n, box);
+  std::size_t outside = 0;
+  for (std::size_t k = 5; k < bins; ++k) {
+    // P_k is binomial with mean M p_k: g's relative error is 1 / sqrt(M p_k) = 1 / sqrt(P_k).
+    const double error = 1 / std::sqrt(static_cast<double>(h.pairs[k]));
+    outside += std::fabs(g[k] - 1) > 4 * error;
+    BOOST_TEST(std::fabs(g[k] - 1) < 5 * error, "bin " << k << ": g = " << g[k] << " +- " << error);
+  }
+  BOOST_TEST(outside <= 1u);
+}
+
+BOOST_AUTO_TEST_CASE(fcc_shells_sit_at_their_distances_with_their_multiplicities) {
+  const Snapshot f = compare::fcc(8, 1.0);
+  const double n = static_cast<double>(f.particles.size());
+  const double dr = 0.013;
+  const std::size_t bins = 160;  // r_max = 2.08
+  const PairHistogram h = fast::pair_histogram(f.box, f.particles, dr, bins, 2);
+  // |r|^2 = 1/2, 1, 3/2, 2, 5/2, 3, 7/2, 4 hold 12, 6, 24, 12, 24, 8, 48, 6 neighbours.
+  const double r2[] = {0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4};
+  const double z[] = {12, 6, 24, 12, 24, 8, 48, 6};
+  std::vector<std::uint64_t> expected(bins, 0);
+  for (int s = 0; s < 8; ++s) expected[static_cast<std::size_t>(std::sqrt(r2[s]) / dr)] += static_cast<std::uint64_t>(n * z[s] / 2);
+  BOOST_TEST(h.pairs == expected, boost::test_tools::per_element());
+}
+
+BOOST_AUTO_TEST_CASE(rdf_command_writes_g_and_refuses_a_long_rmax) {
+  TempDir tmp("jampack_rdf_cli");
+  io::write_snapshot(tmp / "fcc.data", compare::fcc(6, 1.0), Provenance{});
+  const auto r = run_jampack("rdf " + (tmp / "fcc.data") + " --rmax 1.3 --dr 0.1 -o " + (tmp / "g.csv") + " --threads 2");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const std::string csv = read_bytes(tmp / "g.csv");
+  BOOST_TEST(contains(csv, "gate: fast and reference histograms identical on 864 of the particles"), csv.substr(0, 600));
+  BOOST_TEST(contains(csv, "\nr,g,pair_count\n"));
+  // Bin [0.7, 0.8): the 12 nearest neighbours of each of the 864 sites, 864 * 12 / 2 pairs.
+  BOOST_TEST(contains(csv, "\n0.75,"), csv);
+  const std::string row = csv.substr(csv.find("\n0.75,") + 1);
+  BOOST_TEST(row.substr(0, row.find('\n')).substr(row.rfind(',', row.find('\n')) + 1) == "5184");
+  const auto e = run_jampack("rdf " + (tmp / "fcc.data") + " --rmax 3.5 -o " + (tmp / "bad.csv"));
+  BOOST_TEST(e.status == 2);
+  BOOST_TEST(contains(e.output, "reaches half the smallest perpendicular width"), e.output);
+  BOOST_TEST(!fs::exists(tmp / "bad.csv"));
+}
