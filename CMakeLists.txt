@@ -31,14 +31,14 @@ find_library(FFTW3_OMP_LIBRARY NAMES fftw3_omp REQUIRED)
 # ---- core: box, particles, q-vector sets, binning, file formats ----
 add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
-  core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp core/rdf.cpp sim/spatial_sort.cpp
+  core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp core/rdf.cpp core/sq_fit.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
   core/io/h5md.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp
   core/io/isolated_read.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES}
-  tomlplusplus::tomlplusplus
+  tomlplusplus::tomlplusplus GSL::gsl
   OpenMP::OpenMP_CXX)
 
 # ---- reference: the definitions (direct sums, all pairs) ----
@@ -95,7 +95,7 @@ target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 
@@ -133,6 +133,7 @@ jampack_test(test_run oracle)
 jampack_test(test_extreme extreme)
 jampack_test(test_coord compare)
 jampack_test(test_rdf compare)
+jampack_test(test_fit unit)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 add_dependencies(test_io_malformed jampack)
@@ -142,6 +143,7 @@ add_dependencies(test_run jampack)
 add_dependencies(test_extreme jampack)
 add_dependencies(test_coord jampack)
 add_dependencies(test_rdf jampack)
+add_dependencies(test_fit jampack)
 
 # ---- benchmarks (not tests: they time, they do not assert) ----
 add_executable(make_sq_input compare/bench/make_sq_input.cpp)

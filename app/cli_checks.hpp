@@ -50,14 +50,16 @@ inline const CLI::Validator non_negative_number(
 // Most threads a command accepts (a larger count is a typo, not a machine).
 inline constexpr std::int64_t max_threads = 4096;
 
-// "Z0:Z1" (two finite numbers, Z0 < Z1) of --slab; UsageError naming the option otherwise.
-inline std::pair<double, double> parse_slab(const std::string& s) {
+// "LO:HI" (two finite numbers, LO < HI) of a range option such as --slab Z0:Z1 or --q-range;
+// UsageError naming the option and the expected form otherwise.
+inline std::pair<double, double> parse_range(const std::string& s, const std::string& option, const std::string& form) {
   const auto colon = s.find(':');
-  double z0 = 0, z1 = 0;
-  if (colon == std::string::npos || !io::parse_double(s.substr(0, colon), z0) ||
-      !io::parse_double(s.substr(colon + 1), z1) || !std::isfinite(z0) || !std::isfinite(z1) || !(z0 < z1))
-    throw UsageError(fmt::format("--slab '{}': expected Z0:Z1 (two numbers, Z0 < Z1)", s));
-  return {z0, z1};
+  double lo = 0, hi = 0;
+  if (colon == std::string::npos || !io::parse_double(s.substr(0, colon), lo) ||
+      !io::parse_double(s.substr(colon + 1), hi) || !std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+    throw UsageError(fmt::format("{} '{}': expected {} (two numbers, the first smaller)", option, s, form));
+  return {lo, hi};
 }
+inline std::pair<double, double> parse_slab(const std::string& s) { return parse_range(s, "--slab", "Z0:Z1"); }
 
 }  // namespace jampack::app
