@@ -95,7 +95,7 @@ target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   app::add_coord_command(app, provenance);
   app::add_rdf_command(app, provenance);
   app::add_fit_command(app, provenance);
+  app::add_prepeak_command(app, provenance);
   io::install_signal_cleanup();
   const auto fail = [](const char* kind, const char* what, int status) {
     std::fprintf(stderr, "jampack: %s: %s\n", kind, what);

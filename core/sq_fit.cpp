@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
+#include <algorithm>
 
 #include "core/errors.hpp"
 #include "core/io/text_reader.hpp"
@@ -98,13 +100,167 @@ std::string json_string(const std::string& s) {
 
 std::string fit_json(const LinearFit& f, const Provenance& p) {
   return fmt::format(
-      "{{\n  \"A\": {:.17g},\n  \"A_err\": {:.17g},\n  \"B\": {:.17g},\n  \"B_err\": {:.17g},\n  \"cov_AB\": {:.17g},\n"
-      "  \"chi2_dof\": {:.17g},\n  \"q_min\": {:.17g},\n  \"q_max\": {:.17g},\n  \"n_bins\": {},\n  \"n_vectors\": {},\n"
+      "{{\n  \"A\": {},\n  \"A_err\": {},\n  \"B\": {},\n  \"B_err\": {},\n  \"cov_AB\": {},\n"
+      "  \"chi2_dof\": {},\n  \"q_min\": {},\n  \"q_max\": {},\n  \"n_bins\": {},\n  \"n_vectors\": {},\n"
       "  \"skipped_bins\": {},\n  \"model\": \"S = A + B q, weights 1 / S_sem^2 (gsl_fit_wlinear)\",\n"
       "  \"program\": {}, \"version\": {}, \"command_line\": {}, \"input\": {}, \"input_checksum\": {}\n}}\n",
       f.A, f.A_err, f.B, f.B_err, f.cov_AB, f.chi2_dof, f.q_min, f.q_max, f.n_bins, f.n_vectors, f.skipped,
       json_string(p.program), json_string(p.version), json_string(p.command_line), json_string(p.input_path),
       json_string(p.input_checksum));
+}
+
+namespace {
+
+// The peak measures of one excess curve E(q_k); false if a measure is undefined (the largest
+// excess on an edge, or a half height not crossed on both sides).
+struct PeakMeasures {
+  double q_peak, height, fwhm, excess;
+};
+bool measure(const std::vector<double>& q, const std::vector<double>& E, PeakMeasures& m) {
+  const std::size_t n = q.size();
+  const std::size_t k = static_cast<std::size_t>(std::max_element(E.begin(), E.end()) - E.begin());
+  if (k == 0 || k + 1 == n) return false;
+  // Parabola through (q_{k-1}, E_{k-1}), (q_k, E_k), (q_{k+1}, E_{k+1}): its vertex.
+  const double x0 = q[k - 1], x1 = q[k], x2 = q[k + 1], y0 = E[k - 1], y1 = E[k], y2 = E[k + 1];
+  const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1), a = (d12 - d01) / (x2 - x0);
+  if (!(a < 0)) return false;
+  const double b = d01 - a * (x0 + x1);  // E = a x^2 + b x + c near the peak
+  m.q_peak = -b / (2 * a);
+  m.height = y1 + (m.q_peak - x1) * (b + a * (m.q_peak + x1));
+  if (!(m.height > 0)) return false;
+  const double half = 0.5 * m.height;
+  std::size_t l = k, r = k;
+  while (l > 0 && E[l] > half) --l;
+  while (r + 1 < n && E[r] > half) ++r;
+  if (E[l] > half || E[r] > half) return false;
+  const double q_left = q[l] + (half - E[l]) * (q[l + 1] - q[l]) / (E[l + 1] - E[l]);
+  const double q_right = q[r - 1] + (half - E[r - 1]) * (q[r] - q[r - 1]) / (E[r] - E[r - 1]);
+  m.fwhm = q_right - q_left;
+  m.excess = 0;
+  for (std::size_t j = 0; j + 1 < n; ++j) m.excess += 0.5 * (E[j] + E[j + 1]) * (q[j + 1] - q[j]);
+  return true;
+}
+
+// The baseline at q and its standard error.
+void baseline_at(const Baseline& b, double q, const std::string& where, double& value, double& error) {
+  if (b.is_fit) {
+    value = b.fit.A + b.fit.B * q;
+    error = std::sqrt(std::max(0.0, b.fit.A_err * b.fit.A_err + q * q * b.fit.B_err * b.fit.B_err + 2 * q * b.fit.cov_AB));
+    return;
+  }
+  const auto& r = b.reference;
+  const auto hi = std::lower_bound(r.begin(), r.end(), q, [](const SqBin& x, double v) { return x.q_mean < v; });
+  if (hi == r.end() || (hi == r.begin() && hi->q_mean != q))
+    throw InputError(fmt::format("{}: q = {} lies outside the baseline's q range [{}, {}]", where, q,
+                                 r.empty() ? 0.0 : r.front().q_mean, r.empty() ? 0.0 : r.back().q_mean));
+  if (hi->q_mean == q) {
+    value = hi->S_mean;
+    error = hi->S_sem;
+    return;
+  }
+  const auto lo = hi - 1;
+  const double t = (q - lo->q_mean) / (hi->q_mean - lo->q_mean);
+  value = (1 - t) * lo->S_mean + t * hi->S_mean;
+  error = std::sqrt((1 - t) * (1 - t) * lo->S_sem * lo->S_sem + t * t * hi->S_sem * hi->S_sem);
+}
+
+}  // namespace
+
+Prepeak find_prepeak(const std::vector<SqBin>& bins, const Baseline& baseline, double q_min, double q_max,
+                     const std::string& where) {
+  std::vector<double> q, E, sigma;
+  for (const SqBin& b : bins) {
+    if (b.q_mean < q_min || b.q_mean > q_max) continue;
+    double base = 0, base_err = 0;
+    baseline_at(baseline, b.q_mean, where, base, base_err);
+    q.push_back(b.q_mean);
+    E.push_back(b.S_mean - base);
+    sigma.push_back(std::sqrt(b.S_sem * b.S_sem + base_err * base_err));
+  }
+  Prepeak p;
+  p.q_min = q_min;
+  p.q_max = q_max;
+  p.n_bins = q.size();
+  if (q.size() < 3)
+    throw InputError(fmt::format("{}: {} bins in q = [{}, {}]; a peak needs at least 3", where, q.size(), q_min, q_max));
+  PeakMeasures m{};
+  if (!measure(q, E, m))
+    throw InputError(fmt::format("{}: no prepeak inside q = [{}, {}]: the largest excess over the baseline sits on an "
+                                 "edge of the range, or its half height is not crossed on both sides; widen --q-range",
+                                 where, q_min, q_max));
+  p.q_peak = m.q_peak;
+  p.height = m.height;
+  p.fwhm = m.fwhm;
+  p.excess = m.excess;
+  // Uncertainties: the spread of the measures over draws of the bins within their errors.
+  std::mt19937_64 rng(20261217);
+  std::normal_distribution<double> g(0, 1);
+  double s[4] = {0, 0, 0, 0}, s2[4] = {0, 0, 0, 0};
+  int good = 0;
+  std::vector<double> drawn(E.size());
+  for (int t = 0; t < 1000; ++t) {
+    for (std::size_t k = 0; k < E.size(); ++k) drawn[k] = E[k] + sigma[k] * g(rng);
+    PeakMeasures d{};
+    if (!measure(q, drawn, d)) continue;
+    const double v[4] = {d.q_peak, d.height, d.fwhm, d.excess};
+    for (int c = 0; c < 4; ++c) {
+      s[c] += v[c];
+      s2[c] += v[c] * v[c];
+    }
+    ++good;
+  }
+  if (good < 500)
+    throw InputError(fmt::format("{}: the prepeak in q = [{}, {}] is not resolved by the bins' errors (defined in {} "
+                                 "of 1000 draws within them)", where, q_min, q_max, good));
+  double err[4];
+  for (int c = 0; c < 4; ++c) {
+    const double mean = s[c] / good;
+    err[c] = std::sqrt(std::max(0.0, s2[c] / good - mean * mean));
+  }
+  p.q_peak_err = err[0];
+  p.height_err = err[1];
+  p.fwhm_err = err[2];
+  p.excess_err = err[3];
+  return p;
+}
+
+std::string prepeak_json(const Prepeak& p, const Baseline& b, const Provenance& prov) {
+  return fmt::format(
+      "{{\n  \"q_peak\": {},\n  \"q_peak_err\": {},\n  \"height\": {},\n  \"height_err\": {},\n"
+      "  \"fwhm\": {},\n  \"fwhm_err\": {},\n  \"excess\": {},\n  \"excess_err\": {},\n"
+      "  \"q_min\": {},\n  \"q_max\": {},\n  \"baseline\": {},\n  \"n_bins\": {},\n"
+      "  \"program\": {}, \"version\": {}, \"command_line\": {}, \"input\": {}, \"input_checksum\": {}\n}}\n",
+      p.q_peak, p.q_peak_err, p.height, p.height_err, p.fwhm, p.fwhm_err, p.excess, p.excess_err, p.q_min, p.q_max,
+      json_string(b.description), p.n_bins, json_string(prov.program), json_string(prov.version),
+      json_string(prov.command_line), json_string(prov.input_path), json_string(prov.input_checksum));
+}
+
+LinearFit read_fit_json(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open for reading", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  const auto value = [&](const char* key) {
+    const std::string k = fmt::format("\"{}\":", key);
+    const std::size_t at = text.find(k);
+    double v = 0;
+    if (at == std::string::npos)
+      throw InputError(fmt::format("{}: no key \"{}\" (expected the JSON of jampack fit)", path, key));
+    std::size_t end = at + k.size();
+    while (end < text.size() && text[end] == ' ') ++end;
+    const std::size_t stop = text.find_first_of(",\n}", end);
+    if (!io::parse_double(text.substr(end, stop - end), v) || !std::isfinite(v))
+      throw InputError(fmt::format("{}: \"{}\" is not a finite number", path, key));
+    return v;
+  };
+  LinearFit f;
+  f.A = value("A");
+  f.A_err = value("A_err");
+  f.B = value("B");
+  f.B_err = value("B_err");
+  f.cov_AB = value("cov_AB");
+  return f;
 }
 
 }  // namespace jampack
