@@ -26,7 +26,7 @@ namespace {
 
 struct CoordArgs {
   std::string input, output, method = "fast", slab, W = "8,16,32";
-  long frame = -1;
+  std::string frame = "-1";
   double sigma = 0, phi = 0;
   bool count_self = false;
   int threads = 0, check = 256;
@@ -59,12 +59,31 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   io::check_output_location(a.output, "-o");
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
 
-  io::ReadOptions ro;
-  ro.frame = a.frame;
-  const Snapshot s = io::read_snapshot(a.input, ro);
+  // The frames: one (--frame K), or every frame of the file (--frame all).
+  const bool all = a.frame == "all";
+  std::vector<long> frames;
+  if (all) {
+    const Snapshot last = io::read_snapshot(a.input);
+    if (last.frames_in_file == 0) throw InputError(fmt::format("{}: cannot count its frames", a.input));
+    for (std::size_t k = 0; k < last.frames_in_file; ++k) frames.push_back(static_cast<long>(k));
+  } else {
+    std::int64_t k = 0;
+    if (!io::parse_int64(a.frame, k))
+      throw UsageError(fmt::format("--frame '{}': expected a frame index (0-based; negative from the end) or all", a.frame));
+    frames.push_back(static_cast<long>(k));
+  }
   prov.set_input(a.input);
+  std::string summaries, table;
+  double t_count = 0, t_check = 0;
+  std::size_t n = 0;
+  for (const long frame : frames) {
+  io::ReadOptions ro;
+  ro.frame = frame;
+  const Snapshot s = io::read_snapshot(a.input, ro);
+  const std::string prefix = all ? fmt::format("{},{},", frame, s.step) : std::string();
+  const std::string where = all ? fmt::format("# frame {} (step {}): ", frame, s.step) : std::string("# ");
   const Particles& p = s.particles;
-  const std::size_t n = p.size();
+  n = p.size();
   if (n < 2) throw InputError(fmt::format("{}: {} particle(s); window counts need at least 2", a.input, n));
   // sigma: the mean diameter unless given; phi: of the packing, or of the slab's centres.
   double sigma = a.sigma;
@@ -91,16 +110,15 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   for (double w : W) radii.push_back(0.5 * w * sigma);
   check_window_radii(s.box, s.periodic, radii, a.input);
 
-  const auto t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   const WindowCounts counts = a.method == "fast" ? fast::window_counts(s.box, p, radii, threads)
                                                  : reference::window_counts(s.box, p, radii, threads);
-  const double t_count = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t_count += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string gate = "reference kernel: no check needed";
-  double t_check = 0;
   if (a.method == "fast" && a.check > 0) {
     const auto t1 = std::chrono::steady_clock::now();
     const compare::CoordComparison c = compare::check_window_counts(s.box, p, counts, static_cast<std::size_t>(a.check), threads);
-    t_check = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    t_check += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     gate = fmt::format("gate: the reference recounted {} particles against all {}: identical", c.queries, n);
   } else if (a.method == "fast") {
     gate = "gate skipped (--check 0)";
@@ -108,11 +126,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
 
   // Per window: mean, standard deviation and fraction outside +-1 % of c over the rows.
   const double self = a.count_self ? 1.0 : 0.0;
-  std::string text = prov.as_comment_lines();
-  text += fmt::format("# coordination in spherical windows: n_W = number of {}particle centres j with |r_ij| < W sigma / 2 "
-                      "(minimum image){}; c_W = n_W / (phi W^3)\n",
-                      a.count_self ? "" : "other ", a.count_self ? ", the centre itself included (--count-self)" : "");
-  text += fmt::format("# sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", sigma,
+  summaries += fmt::format("{}sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", where, sigma,
                       a.sigma > 0 ? "--sigma" : "mean diameter", phi,
                       a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,
                       rows.size(), a.slab.empty() ? "" : " (centres with " + a.slab + " in z)", a.method, gate);
@@ -128,23 +142,31 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     const double m = sum / rows.size();
     double squares = 0;  // two passes: the deviations are small against the mean
     for (const double x : c[k]) squares += (x - m) * (x - m);
-    text += fmt::format("# W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
-                        label(W[k]), m, std::sqrt(squares / rows.size()), outside / rows.size());
+    summaries += fmt::format("{}W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
+                        where, label(W[k]), m, std::sqrt(squares / rows.size()), outside / rows.size());
   }
-  text += "id,x,y,z";
-  for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
-  text += "\n";
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const std::size_t i = rows[r];
-    text += fmt::format("{},{:.17g},{:.17g},{:.17g}", p.id[i], p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
+    table += fmt::format("{}{},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
+                         p.position[3 * i + 2]);
     for (std::size_t k = 0; k < W.size(); ++k)
-      text += fmt::format(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
-    text += "\n";
+      table += fmt::format(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
+    table += "\n";
   }
+  }  // frames
+  std::string text = prov.as_comment_lines();
+  text += fmt::format("# coordination in spherical windows: n_W = number of {}particle centres j with |r_ij| < W sigma / 2 "
+                      "(minimum image){}; c_W = n_W / (phi W^3)\n",
+                      a.count_self ? "" : "other ", a.count_self ? ", the centre itself included (--count-self)" : "");
+  text += summaries;
+  text += all ? "frame,step,id,x,y,z" : "id,x,y,z";
+  for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
+  text += "\n" + table;
   write_text_file_atomically(a.output, text);
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  fmt::print("jampack coord: N = {}, W = {} -> {}\n", n, a.W, a.output);
+  fmt::print("jampack coord: N = {}, W = {}, {} frame{} -> {}\n", n, a.W, frames.size(), frames.size() == 1 ? "" : "s",
+             a.output);
   fmt::print("  time: count {:.3f} s ({}, {} threads), check {:.3f} s, total {:.3f} s; peak memory {:.3f} GB\n",
              t_count, a.method, threads, t_check,
              std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), ru.ru_maxrss * 1024e-9);
@@ -169,7 +191,8 @@ void add_coord_command(CLI::App& app, const Provenance& provenance) {
       ->check(positive_number);
   c->add_flag("--count-self", args->count_self, "count the centre itself in n_W");
   c->add_option("--slab", args->slab, "only rows for centres with Z0 <= z < Z1 (Z0:Z1), phi of that slab");
-  c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)");
+  c->add_option("--frame", args->frame,
+                "frame index (0-based; negative from the end), or all: every frame, with columns frame,step first");
   c->add_option("--method", args->method, "fast (cell rows, checked) or reference (all pairs, O(N^2))")
       ->check(CLI::IsMember({"fast", "reference"}));
   c->add_option("--check", args->check, "fast: particles the reference recounts before writing (default 256; 0: none)")

@@ -47,6 +47,9 @@ struct Snapshot {
   Box box;
   Particles particles;
   std::int64_t step = 0;
+  // Frames in the file it was read from, where the reader knew it (H5MD always; dump and extended
+  // XYZ when the last frame was read, as by default; 1 for a data file); 0 if not known.
+  std::size_t frames_in_file = 0;
   double time = 0.0;
   // Which directions are periodic (LAMMPS 'pp'); a poured bed is periodic in x and y only.
   std::array<bool, 3> periodic{true, true, true};

@@ -16,6 +16,7 @@
 #include "core/errors.hpp"
 #include "fast/window_counts.hpp"
 #include "reference/window_counts.hpp"
+#include "core/io/h5md_frames.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "tests/fixtures.hpp"
 
@@ -205,4 +206,37 @@ BOOST_AUTO_TEST_CASE(coord_command_writes_counts_and_normalised_fields) {
     BOOST_TEST(contains(e.output, message), args << ": " << e.output);
     BOOST_TEST(!fs::exists(tmp / "bad.csv"));
   }
+}
+
+// --frame all over a multi-frame H5MD (as jampack run's snapshots.h5): one table with frame,step
+// first, each frame's rows equal to that frame's own run, a summary per frame.
+BOOST_AUTO_TEST_CASE(coord_frame_all_writes_every_frame_with_frame_and_step) {
+  TempDir tmp("jampack_coord_frames");
+  const std::string h5 = tmp / "frames.h5";
+  for (int k = 0; k < 3; ++k) {
+    Snapshot s = compare::random_configuration(500, Box::from_lammps(0, 12, 0, 12, 0, 12), 40 + k);
+    s.step = 1000 * (k + 1);
+    for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.id[i] = static_cast<std::int64_t>(i + 1);
+    io::append_h5md_frame(h5, s, Provenance{}, {});
+  }
+  const auto all = run_jampack("coord " + h5 + " --W 4,8 --frame all -o " + (tmp / "all.csv"));
+  BOOST_REQUIRE_MESSAGE(all.status == 0, all.output);
+  const std::string text = read_bytes(tmp / "all.csv");
+  BOOST_TEST(contains(text, "\nframe,step,id,x,y,z,n_W4,c_W4,n_W8,c_W8\n"));
+  for (int k = 0; k < 3; ++k) {
+    BOOST_TEST(contains(text, fmt::format("# frame {} (step {}): W = 8: mean c ", k, 1000 * (k + 1))), k);
+    const auto one = run_jampack(fmt::format("coord {} --W 4,8 --frame {} -o {}", h5, k, tmp / "one.csv"));
+    BOOST_REQUIRE_MESSAGE(one.status == 0, one.output);
+    // Every row of frame k in the table is "k,step," + the row of the single-frame output.
+    std::istringstream rows(read_bytes(tmp / "one.csv"));
+    std::size_t matched = 0;
+    for (std::string line; std::getline(rows, line);) {
+      if (line.empty() || line[0] == '#' || line[0] == 'i') continue;
+      matched += contains(text, fmt::format("\n{},{},{}\n", k, 1000 * (k + 1), line));
+    }
+    BOOST_TEST(matched == 500u);
+  }
+  const auto bad = run_jampack("coord " + h5 + " --W 4 --frame some -o " + (tmp / "bad.csv"));
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(contains(bad.output, "--frame 'some': expected a frame index"), bad.output);
 }

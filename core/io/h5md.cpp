@@ -602,6 +602,7 @@ Snapshot read_h5md_in_process(const std::string& path, const ReadOptions& option
       static_cast<long>(frame_index(options.frame, dims[0], path + ": " + position + "/value"));
   const auto row = static_cast<std::size_t>(frame);
   s.step = r.series<std::int64_t>(position + "/step", dims[0], H5T_NATIVE_INT64)[row];
+  s.frames_in_file = dims[0];
   if (r.exists(position + "/time"))  // time is optional in H5MD
     s.time = r.series<double>(position + "/time", dims[0], H5T_NATIVE_DOUBLE)[row];
   r.read(position + "/value", frame, H5T_NATIVE_DOUBLE, coordinates);

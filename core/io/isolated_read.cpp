@@ -94,6 +94,7 @@ std::string encode(const Snapshot& s) {
   }
   o.pod(s.step);
   o.pod(s.time);
+  o.pod(s.frames_in_file);
   o.pod(s.periodic);
   o.pod(s.triclinic_box);
   const Particles& p = s.particles;
@@ -133,6 +134,7 @@ Snapshot decode(const std::string& bytes, const std::string& path) {
   s.box = Box::from_matrix(origin, H, path);
   s.step = in.pod<std::int64_t>();
   s.time = in.pod<double>();
+  s.frames_in_file = in.pod<std::size_t>();
   s.periodic = in.pod<std::array<bool, 3>>();
   s.triclinic_box = in.pod<bool>();
   Particles& p = s.particles;

@@ -343,7 +343,9 @@ Snapshot read_lammps_dump(const std::string& path, const ReadOptions& options) {
   const std::size_t index = frame_index(options.frame, frames.size(), path);
   lines.seek(frames[index]);
   read_frame_header(lines, header, index > 0);
-  return read_atoms(lines, header);
+  Snapshot s = read_atoms(lines, header);
+  if (options.frame < 0) s.frames_in_file = frames.size();  // the scan went to the end
+  return s;
 }
 
 void write_lammps_dump(TextFileWriter& out, const Snapshot& snapshot) {

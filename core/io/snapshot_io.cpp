@@ -119,6 +119,7 @@ Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions
         throw InputError(fmt::format("{}: a LAMMPS data file holds one frame; frame {} requested",
                                      path, options.frame));
       s = read_lammps_data(path);
+      s.frames_in_file = 1;
       break;
     case Format::h5md:
       s = options.h5md_in_process ? read_h5md_in_process(path, options) : read_h5md(path, options);

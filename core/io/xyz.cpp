@@ -485,6 +485,7 @@ Snapshot read_xyz(const std::string& path, const ReadOptions& options, XyzReadIn
   read_particles(lines, static_cast<std::size_t>(n), columns, s.particles, info);
   if (info.rotated) rotate_particles(info, s.particles);
   if (info_out) *info_out = std::move(info);
+  if (options.frame < 0) s.frames_in_file = frames.size();  // the scan went to the end
   return s;
 }
 
