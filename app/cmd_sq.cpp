@@ -31,6 +31,7 @@ namespace {
 struct SqArgs {
   std::string input, output, per_vector, plot, method = "fast", slab, from;
   long frame = -1;
+  bool all_frames = false;  // --frame all
   double q_max = 0, dq = 0, tol = 1e-6, max_memory_gb = 0;
   std::string upsampling = "auto";
   int fold = 1, threads = 0;
@@ -220,6 +221,47 @@ void run_sq(const SqArgs& a, Provenance prov) {
              t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
 }
 
+std::vector<std::string> read_binned_sq_lines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// --frame all: S(q) of every frame (as for one frame, each with its own gate), merged into one
+// table frame,step,q_mean,S_mean,S_sem,n_vectors; each frame's # lines prefixed by its frame.
+void run_sq_all_frames(const SqArgs& a, const Provenance& prov) {
+  if (!a.per_vector.empty() || !a.plot.empty())
+    throw UsageError("--frame all writes one table of every frame: --per-vector and --plot take one frame (--frame K)");
+  io::check_output_location(a.output, "-o");
+  io::ReadOptions ro;
+  ro.positions_only = true;
+  const Snapshot last = a.from.empty() ? io::read_snapshot(a.input, ro) : io::read_snapshot(a.input, io::parse_format(a.from), ro);
+  if (last.frames_in_file == 0) throw InputError(fmt::format("{}: cannot count its frames", a.input));
+  std::string comments, rows;
+  for (std::size_t k = 0; k < last.frames_in_file; ++k) {
+    ro.frame = static_cast<long>(k);
+    const std::int64_t step = (a.from.empty() ? io::read_snapshot(a.input, ro)
+                                              : io::read_snapshot(a.input, io::parse_format(a.from), ro)).step;
+    io::TemporaryOutput part(fmt::format("{}.frame{}", a.output, k));
+    SqArgs one = a;
+    one.all_frames = false;
+    one.frame = static_cast<long>(k);
+    one.output = part.temporary();
+    run_sq(one, prov);
+    for (const std::string& line : read_binned_sq_lines(part.temporary())) {
+      if (line.empty()) continue;
+      if (line[0] == '#') {
+        if (k == 0 || line.rfind("# command", 0) != 0) comments += fmt::format("# frame {} (step {}): {}\n", k, step, line.substr(2));
+      } else if (line != "q_mean,S_mean,S_sem,n_vectors") {
+        rows += fmt::format("{},{},{}\n", k, step, line);
+      }
+    }
+  }
+  write_text_file_atomically(a.output, prov.as_comment_lines() + comments + "frame,step,q_mean,S_mean,S_sem,n_vectors\n" + rows);
+  fmt::print("jampack sq: {} frames -> {}\n", last.frames_in_file, a.output);
+}
+
 }  // namespace
 
 void add_sq_command(CLI::App& app, const Provenance& provenance) {
@@ -238,9 +280,21 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
       ->required()
       ->check(CLI::ExistingFile);
   sq->add_option("-o,--output", args->output, "binned S(q), CSV")->required();
-  sq->add_option("--frame", args->frame, "frame index (0-based; negative from the end)")
-      ->default_str("-1 (last)")
-      ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
+  sq->add_option_function<std::string>(
+        "--frame",
+        [args](const std::string& v) {
+          if (v == "all") {
+            args->all_frames = true;
+            return;
+          }
+          std::int64_t k = 0;
+          if (!io::parse_int64(v, k))
+            throw CLI::ValidationError("--frame", fmt::format("'{}': expected a frame index (0-based; negative from "
+                                                              "the end) or all", v));
+          args->frame = static_cast<long>(k);
+        },
+        "frame index (0-based; negative from the end), or all: every frame in one table with frame,step first")
+      ->default_str("-1 (last)");
   sq->add_option("--from", args->from, "input format: dump, data, h5md, xyz (default: extension)");
   sq->add_option("--qmax", args->q_max,
                  "largest |q| (default: 3.2 pi rho^(1/3), past the primary peak and its first "
@@ -280,7 +334,10 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
   sq->add_option("--plot", args->plot, "also plot S(q) to this PNG (matplotlib)");
   sq->callback([args, provenance] {
     if (args->threads > 0) omp_set_num_threads(args->threads);
-    run_sq(*args, provenance);
+    if (args->all_frames)
+      run_sq_all_frames(*args, provenance);
+    else
+      run_sq(*args, provenance);
   });
 }
 

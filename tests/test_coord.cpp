@@ -1,4 +1,4 @@
-// Window counts (issue 19 §1, §6): the fast kernel and the reference give the same integers on the
+// Window counts (issue 19 §1, §6) and the time sequences of coord and sq (--frame all, §4): the fast kernel and the reference give the same integers on the
 // gate's suite (random centres, the most tilted boxes, crystals with sites on cell faces and shells
 // on the window surface); both give the known shell counts of simple-cubic and FCC crystals for
 // windows between shells; the mean of c(W) of random centres is (N-1)/N within its statistical
@@ -239,4 +239,38 @@ BOOST_AUTO_TEST_CASE(coord_frame_all_writes_every_frame_with_frame_and_step) {
   const auto bad = run_jampack("coord " + h5 + " --W 4 --frame some -o " + (tmp / "bad.csv"));
   BOOST_TEST(bad.status != 0);
   BOOST_TEST(contains(bad.output, "--frame 'some': expected a frame index"), bad.output);
+}
+
+// sq --frame all (issue 19 §4), the same way: one table frame,step,q_mean,S_mean,S_sem,n_vectors,
+// each frame's rows those of `sq --frame K`; --plot needs one frame.
+BOOST_AUTO_TEST_CASE(sq_frame_all_writes_every_frame_with_frame_and_step) {
+  TempDir tmp("jampack_sq_frames");
+  const std::string h5 = tmp / "frames.h5";
+  for (int k = 0; k < 3; ++k) {
+    Snapshot s = compare::random_configuration(400, Box::from_lammps(0, 9, 0, 9, 0, 9, 1.0, 0.0, 0.0), 50 + k);
+    s.step = 500 * (k + 1);
+    for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.id[i] = static_cast<std::int64_t>(i + 1);
+    io::append_h5md_frame(h5, s, Provenance{}, {});
+  }
+  const auto all = run_jampack("sq " + h5 + " --qmax 8 --frame all -o " + (tmp / "all.csv"));
+  BOOST_REQUIRE_MESSAGE(all.status == 0, all.output);
+  const std::string text = read_bytes(tmp / "all.csv");
+  BOOST_TEST(contains(text, "\nframe,step,q_mean,S_mean,S_sem,n_vectors\n"));
+  for (int k = 0; k < 3; ++k) {
+    const auto one = run_jampack(fmt::format("sq {} --qmax 8 --frame {} -o {}", h5, k, tmp / "one.csv"));
+    BOOST_REQUIRE_MESSAGE(one.status == 0, one.output);
+    std::istringstream rows(read_bytes(tmp / "one.csv"));
+    std::size_t matched = 0, total = 0;
+    for (std::string line; std::getline(rows, line);) {
+      if (line.empty() || line[0] == '#' || line[0] == 'q') continue;
+      ++total;
+      matched += contains(text, fmt::format("\n{},{},{}\n", k, 500 * (k + 1), line));
+    }
+    BOOST_TEST(total > 8u);
+    BOOST_TEST(matched == total);
+  }
+  const auto bad = run_jampack("sq " + h5 + " --frame all --plot " + (tmp / "p.png") + " -o " + (tmp / "b.csv"));
+  BOOST_TEST(bad.status != 0);
+  BOOST_TEST(contains(bad.output, "--per-vector and --plot take one frame"), bad.output);
+  BOOST_TEST(!fs::exists(tmp / "b.csv"));
 }
