@@ -18,6 +18,8 @@
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "core/io/text_writer.hpp"
+#include "core/io/xyz.hpp"
 #include "fast/window_counts.hpp"
 #include "reference/window_counts.hpp"
 
@@ -54,9 +56,22 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   const std::vector<double> W = parse_windows(a.W);
   double z0 = 0, z1 = 0;
   if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
-  if (a.output.size() < 4 || a.output.substr(a.output.size() - 4) != ".csv")
-    throw UsageError(fmt::format("-o {}: coord writes CSV (OUT.csv)", a.output));
+  const auto ends_with = [&](const char* e) {
+    const std::string x(e);
+    return a.output.size() > x.size() && a.output.compare(a.output.size() - x.size(), x.size(), x) == 0;
+  };
+  const bool xyz = ends_with(".xyz") || ends_with(".extxyz");
+  if (!ends_with(".csv") && !xyz)
+    throw UsageError(fmt::format("-o {}: coord writes CSV (OUT.csv) or extended XYZ (OUT.xyz, one frame per input frame, "
+                                 "the rows' particles with properties n_W<W>:I:1 and c_W<W>:R:1 for OVITO)", a.output));
   io::check_output_location(a.output, "-o");
+  // Extended XYZ: written frame by frame to its temporary, renamed when complete.
+  std::unique_ptr<io::TemporaryOutput> xyz_file;
+  std::unique_ptr<io::TextFileWriter> xyz_out;
+  if (xyz) {
+    xyz_file = std::make_unique<io::TemporaryOutput>(a.output);
+    xyz_out = std::make_unique<io::TextFileWriter>(xyz_file->temporary(), a.output, false);
+  }
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
 
   // The frames: one (--frame K), or every frame of the file (--frame all).
@@ -153,6 +168,30 @@ void run_coord(const CoordArgs& a, Provenance prov) {
       table += fmt::format(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
     table += "\n";
   }
+  if (xyz) {  // the rows' particles, with their counts and fields as properties
+    Snapshot rows_snapshot;
+    rows_snapshot.box = s.box;
+    rows_snapshot.periodic = s.periodic;
+    rows_snapshot.step = s.step;
+    rows_snapshot.time = s.time;
+    Particles& q = rows_snapshot.particles;
+    q.resize(rows.size());
+    if (p.has_radius()) q.radius.resize(rows.size());
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      q.id[r] = p.id[rows[r]];
+      q.type[r] = p.type[rows[r]];
+      for (int c3 = 0; c3 < 3; ++c3) q.position[3 * r + c3] = p.position[3 * rows[r] + c3];
+      if (p.has_radius()) q.radius[r] = p.radius[rows[r]];
+    }
+    std::vector<io::XyzColumn> columns;
+    for (std::size_t k = 0; k < W.size(); ++k) {
+      io::XyzColumn nk{fmt::format("n_W{}", label(W[k])), true, {}}, ck{fmt::format("c_W{}", label(W[k])), false, c[k]};
+      for (std::size_t r = 0; r < rows.size(); ++r) nk.values.push_back(counts.count[k][rows[r]] + self);
+      columns.push_back(std::move(nk));
+      columns.push_back(std::move(ck));
+    }
+    io::write_xyz(*xyz_out, rows_snapshot, prov, columns);
+  }
   }  // frames
   std::string text = prov.as_comment_lines();
   text += fmt::format("# coordination in spherical windows: n_W = number of {}particle centres j with |r_ij| < W sigma / 2 "
@@ -162,7 +201,12 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   text += all ? "frame,step,id,x,y,z" : "id,x,y,z";
   for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
   text += "\n" + table;
-  write_text_file_atomically(a.output, text);
+  if (xyz) {
+    xyz_out->close();
+    xyz_file->commit();
+  } else {
+    write_text_file_atomically(a.output, text);
+  }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   fmt::print("jampack coord: N = {}, W = {}, {} frame{} -> {}\n", n, a.W, frames.size(), frames.size() == 1 ? "" : "s",

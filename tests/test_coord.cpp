@@ -274,3 +274,28 @@ BOOST_AUTO_TEST_CASE(sq_frame_all_writes_every_frame_with_frame_and_step) {
   BOOST_TEST(contains(bad.output, "--per-vector and --plot take one frame"), bad.output);
   BOOST_TEST(!fs::exists(tmp / "b.csv"));
 }
+
+// -o OUT.xyz: extended XYZ with the counts and fields as particle properties (OVITO, ASE): read
+// back by ASE with the FCC crystal's shell counts; the slab's rows only.
+BOOST_AUTO_TEST_CASE(coord_writes_extended_xyz_properties_that_ase_reads) {
+  TempDir tmp("jampack_coord_xyz");
+  io::write_snapshot(tmp / "fcc.data", compare::fcc(8, 1.0), Provenance{});
+  const double sigma = std::sqrt(2.0) / 2;
+  const std::string w = fmt::format("{},{}", 1.6 / sigma, 2.6 / sigma);
+  const auto r = run_jampack("coord " + (tmp / "fcc.data") + " --W " + w + " --slab 2:4 -o " + (tmp / "c.xyz"));
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  write_bytes(tmp / "read.py", fmt::format(R"(import ase.io
+a = ase.io.read('{}')
+keys = sorted(k for k in a.arrays if k.startswith('n_W') or k.startswith('c_W'))
+print(len(a), len(keys), sorted(set(a.arrays[keys[2]].tolist())), sorted(set(a.arrays[keys[3]].tolist())))
+print(min(a.positions[:, 2]) >= 2.0, max(a.positions[:, 2]) < 4.0)
+)", tmp / "c.xyz"));
+  std::string output;
+  const int status = run_command(fmt::format("'{}' '{}'", JAMPACK_PYTHON, tmp / "read.py"), &output, false);
+  if (status != 0 && contains(output, "No module named 'ase'")) {
+    BOOST_TEST_MESSAGE("ASE is not installed: the extended XYZ was not read back");
+    return;
+  }
+  BOOST_REQUIRE_MESSAGE(status == 0, output);
+  BOOST_TEST(contains(output, "512 4 [12] [42]\nTrue True\n"), output);
+}

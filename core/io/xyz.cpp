@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "core/errors.hpp"
@@ -490,7 +491,16 @@ Snapshot read_xyz(const std::string& path, const ReadOptions& options, XyzReadIn
 }
 
 void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& provenance) {
+  write_xyz(out, snapshot, provenance, {});
+}
+
+void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& provenance,
+               const std::vector<XyzColumn>& extra) {
   const Particles& p = snapshot.particles;
+  for (const XyzColumn& c : extra)
+    if (c.values.size() != p.size())
+      throw std::logic_error(fmt::format("write_xyz: column {} has {} values for {} particles", c.name,
+                                         c.values.size(), p.size()));
   const Eigen::Matrix3d& H = snapshot.box.matrix();
   const Eigen::Vector3d& o = snapshot.box.origin();
   std::string properties = "species:S:1:pos:R:3";
@@ -500,6 +510,7 @@ void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& 
   if (p.has_omega()) properties += ":omega:R:3";
   if (p.has_image()) properties += ":image:I:3";
   if (p.has_density()) properties += ":density:R:1";
+  for (const XyzColumn& c : extra) properties += fmt::format(":{}:{}:1", c.name, c.integer ? 'I' : 'R');
   const auto flag = [](bool b) { return b ? 'T' : 'F'; };
   out.print(
       "{}\nLattice=\"{} {} {} {} {} {} {} {} {}\" Origin=\"{} {} {}\" Properties={} Time={} "
@@ -525,6 +536,12 @@ void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& 
     if (p.has_image())
       out.print(" {} {} {}", p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]);
     if (p.has_density()) out.print(" {}", p.density[i]);
+    for (const XyzColumn& c : extra) {
+      if (c.integer)
+        out.print(" {}", static_cast<long long>(c.values[i]));
+      else
+        out.print(" {}", c.values[i]);
+    }
     out.write("\n");
   }
 }

@@ -72,4 +72,15 @@ Snapshot read_xyz(const std::string& path, const ReadOptions& options = {},
 
 void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& provenance);
 
+// Extra per-particle columns after the standard ones (e.g. jampack coord's n_W8:I:1, c_W8:R:1,
+// which OVITO and ASE read as particle properties): one value per particle, integers written as
+// such when `integer`.
+struct XyzColumn {
+  std::string name;
+  bool integer = false;
+  std::vector<double> values;
+};
+void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& provenance,
+               const std::vector<XyzColumn>& extra);
+
 }  // namespace jampack::io
