@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <numeric>
 #include <omp.h>
@@ -50,6 +51,7 @@ struct RunArgs {
   double skin = 0, max_overlap = 0.5;
   int threads = 0;
   bool no_check = false;
+  long audit_contacts = 0;
 };
 
 std::string read_text(const std::string& path) {
@@ -117,7 +119,27 @@ class FileObserver : public sim::RunObserver {
   }
   // After every step: a checkpoint every checkpoint_every_steps steps of the run and every
   // checkpoint_every_minutes, and on a deferred signal (then the run stops).
-  bool keep_going(const sim::RunState& s, const sim::ProtocolPosition&) override {
+  // --audit-contacts N: every N steps of a stage, all pairs recounted with the exact minimum image
+  // against the fast kernel's contact count of the same positions (compare::count_touching_pairs).
+  void set_audit(long every) { audit_every_ = every; }
+  std::string audit_summary() const {
+    return audit_every_ > 0 ? fmt::format("contact audit (--audit-contacts {}): {} recounts of all pairs, each equal to "
+                                          "the kernel's contact count", audit_every_, audits_)
+                            : std::string();
+  }
+  bool keep_going(const sim::RunState& s, const sim::ProtocolPosition& pos) override {
+    if (audit_every_ > 0 && pos.stage_step % audit_every_ == 0) {
+      const compare::TouchingPairs t = compare::count_touching_pairs(s.snapshot.box, s.snapshot.particles);
+      const std::size_t kernel = s.forces.n_contacts;
+      const std::size_t diff = t.touching > kernel ? t.touching - kernel : kernel - t.touching;
+      if (diff > t.ambiguous) {
+        log_.push_back(fmt::format("contact audit FAILED at stage {}, step {}: all pairs give {} touching, the kernel {} "
+                                   "({} within 1e-12 of touching)", pos.stage + 1, pos.stage_step, t.touching, kernel,
+                                   t.ambiguous));
+        throw CheckFailed(log_.back());
+      }
+      ++audits_;
+    }
     const OutputSpec& o = protocol_.output;
     const auto now = std::chrono::steady_clock::now();
     const bool by_steps = o.checkpoint_every_steps > 0 && s.snapshot.step % o.checkpoint_every_steps == 0;
@@ -177,6 +199,7 @@ class FileObserver : public sim::RunObserver {
   std::function<void()> checkpoint_;
   int signal_ = 0;
   std::FILE* thermo_ = nullptr;
+  long audit_every_ = 0, audits_ = 0;
 };
 
 // Keeps the comment lines, the header and the rows up to (stage, step) of thermo.csv: the rows an
@@ -314,6 +337,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   io::install_deferred_signals();
   FileObserver observer(dir.string(), prov, protocol, log, restart, write_checkpoint);
   observer.set_particles(state.snapshot.particles.size());
+  observer.set_audit(a.audit_contacts);
   sim::ProtocolResult result;
   try {
     result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
@@ -356,6 +380,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                             "rattlers {:.4f}, P = {:.6g}, KE_trans/N = {:.3e}",
                             p.size(), last.phi, last.z_mean, last.z_nonrattler,
                             last.rattler_fraction, P, last.ke_trans));
+  if (const std::string audit = observer.audit_summary(); !audit.empty()) log.push_back(audit);
   log.push_back(fmt::format("wall time {:.3f} s, {} steps, {:.4g} particle-steps/s", seconds,
                             result.steps, seconds > 0 ? p.size() * static_cast<double>(result.steps) / seconds : 0.0));
   write_log(dir, log, a.case_file);
@@ -390,6 +415,10 @@ void add_run_command(CLI::App& app, const Provenance& provenance) {
       ->default_val(0.5)
       ->check(positive_number);
   c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
+  c->add_option("--audit-contacts", args->audit_contacts,
+                "every N steps, recount the touching pairs of the whole packing over all pairs (O(N^2)) and stop with\n"
+                "exit 5 if the kernel's count differs (an audit of the neighbour list; default 0: off)")
+      ->check(integer_in(0, std::numeric_limits<int>::max()));
   c->add_option("--restart", args->restart,
                 "continue the run of -o DIR from its checkpoint (DIR/checkpoint.h5), bit for bit")
       ->check(CLI::ExistingFile);

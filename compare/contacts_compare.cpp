@@ -1,3 +1,4 @@
+#include <omp.h>
 #include "compare/contacts_compare.hpp"
 
 #include <algorithm>
@@ -499,6 +500,27 @@ KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleP
         "scene: {}; not using it",
         n, what));
   return k;
+}
+
+TouchingPairs count_touching_pairs(const Box& box, const Particles& p, int threads) {
+  const long n = static_cast<long>(p.size());
+  std::size_t touching = 0, ambiguous = 0;
+  const double w_min = box.perpendicular_widths().minCoeff();
+#pragma omp parallel for num_threads(threads > 0 ? threads : omp_get_max_threads()) schedule(dynamic, 16) \
+    reduction(+ : touching, ambiguous)
+  for (long i = 0; i < n; ++i)
+    for (long j = i + 1; j < n; ++j) {
+      const Eigen::Vector3d d(p.position[3 * i] - p.position[3 * j], p.position[3 * i + 1] - p.position[3 * j + 1],
+                              p.position[3 * i + 2] - p.position[3 * j + 2]);
+      const double touch = p.radius[i] + p.radius[j];
+      if (d.cwiseAbs().maxCoeff() > 2 * touch && w_min > 4 * touch &&
+          (box.inverse() * d).cwiseAbs().maxCoeff() < 0.25)
+        continue;  // far apart inside the cell: no image can touch
+      const double r = box.minimum_image(d).norm();
+      touching += r < touch;
+      ambiguous += std::abs(r - touch) <= 1e-12 * touch;
+    }
+  return {touching, ambiguous};
 }
 
 }  // namespace jampack::compare

@@ -138,6 +138,14 @@ KernelCheck check_contact_kernel(const sim::SceneLaw& law, const ParticleParams&
                                  double dt, std::size_t n = 300, long steps = 1000,
                                  int threads = 0, bool moving_box = false);
 
+// The audit of a run's contact list (jampack run --audit-contacts N): every pair of a periodic
+// packing tested with the exact minimum image (Box::minimum_image), |r_ij| < R_i + R_j. `ambiguous`
+// counts the pairs within 1e-12 of touching, which two correct codes may decide differently.
+struct TouchingPairs {
+  std::size_t touching = 0, ambiguous = 0;
+};
+TouchingPairs count_touching_pairs(const Box& box, const Particles& particles, int threads = 0);
+
 // Time-step error against run time: the fast kernel integrates the same state to the same time T
 // with dt = t_c / f for each factor f, and the error is the largest position difference
 // (diameters) from a run at the smallest dt / 16. On a damped relaxation (dense random spheres at

@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "compare/contacts_compare.hpp"
+#include "compare/test_configurations.hpp"
 #include "core/errors.hpp"
 #include "core/io/lammps_deck.hpp"
 #include "core/io/snapshot_io.hpp"
@@ -588,4 +589,27 @@ BOOST_AUTO_TEST_CASE(gate_compares_the_kernels_under_a_moving_box) {
                                      k.moving_box.box_error));
     }
   }
+}
+
+// --audit-contacts N: the whole packing's touching pairs recounted over all pairs every N steps
+// against the kernel's count (a jammed packing under nph tri, where contacts open and close); and
+// the recount itself on lattices of known contact numbers.
+BOOST_AUTO_TEST_CASE(contact_audit_recounts_all_pairs_during_a_run) {
+  const Snapshot sc = compare::simple_cubic(6, 1.0);
+  Particles touching = sc.particles, apart = sc.particles;
+  touching.radius.assign(touching.size(), 0.5005);  // each site touches its 6 neighbours
+  apart.radius.assign(apart.size(), 0.4995);
+  BOOST_TEST(compare::count_touching_pairs(sc.box, touching).touching == 3 * sc.particles.size());
+  BOOST_TEST(compare::count_touching_pairs(sc.box, apart).touching == 0u);
+  BOOST_TEST(compare::count_touching_pairs(sc.box, apart).ambiguous == 0u);
+  TempDir tmp("jampack_run_audit");
+  write_bytes(tmp / "case.toml",
+              std::string(kFrictional) +
+                  "[initial]\nfile = \"" JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data\"\n" +
+                  compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\ndrag = 0.2\n", 2000) +
+                  "[output]\nthermo_every = 1000\n");
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check --audit-contacts 250");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  BOOST_TEST(contains(read_bytes(tmp / "out/run.log"), "contact audit (--audit-contacts 250): 8 recounts of all pairs"),
+             read_bytes(tmp / "out/run.log"));
 }
