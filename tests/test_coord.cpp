@@ -299,3 +299,21 @@ print(min(a.positions[:, 2]) >= 2.0, max(a.positions[:, 2]) < 4.0)
   BOOST_REQUIRE_MESSAGE(status == 0, output);
   BOOST_TEST(contains(output, "512 4 [12] [42]\nTrue True\n"), output);
 }
+
+// tools/plot_coord.py: the slab of a coord CSV coloured by c_W (a 900 x 780 PNG at 150 dpi); a
+// missing window is refused naming the columns there are.
+BOOST_AUTO_TEST_CASE(plot_coord_draws_a_slice_and_refuses_a_missing_window) {
+  TempDir tmp("jampack_coord_plot");
+  io::write_snapshot(tmp / "fcc.data", compare::fcc(8, 1.0), Provenance{});
+  BOOST_REQUIRE(run_jampack("coord " + (tmp / "fcc.data") + " --W 4,8 -o " + (tmp / "c.csv")).status == 0);
+  const std::string tool = JAMPACK_SOURCE_DIR "/tools/plot_coord.py";
+  std::string output;
+  BOOST_REQUIRE_MESSAGE(run_command(fmt::format("'{}' '{}' '{}' --W 8 --center 4 --thickness 0.6 -o '{}'", JAMPACK_PYTHON,
+                                                tool, tmp / "c.csv", tmp / "s.png"), &output) == 0, output);
+  BOOST_REQUIRE(run_command(fmt::format("'{}' -c \"import matplotlib.image as m; print(m.imread('{}').shape)\"",
+                                        JAMPACK_PYTHON, tmp / "s.png"), &output) == 0);
+  BOOST_TEST(contains(output, "(780, 900, 4)"), output);
+  BOOST_TEST(run_command(fmt::format("'{}' '{}' '{}' --W 16 -o '{}'", JAMPACK_PYTHON, tool, tmp / "c.csv", tmp / "x.png"),
+                         &output) != 0);
+  BOOST_TEST(contains(output, "no column c_W16; the table has c_W4, c_W8"), output);
+}

@@ -92,3 +92,21 @@ BOOST_AUTO_TEST_CASE(rdf_command_writes_g_and_refuses_a_long_rmax) {
   BOOST_TEST(contains(e.output, "reaches half the smallest perpendicular width"), e.output);
   BOOST_TEST(!fs::exists(tmp / "bad.csv"));
 }
+
+// tools/plot_rdf.py draws the CSV (a 900 x 600 PNG at 150 dpi) and refuses another table.
+BOOST_AUTO_TEST_CASE(plot_rdf_draws_the_table_and_refuses_another) {
+  TempDir tmp("jampack_rdf_plot");
+  io::write_snapshot(tmp / "fcc.data", compare::fcc(6, 1.0), Provenance{});
+  BOOST_REQUIRE(run_jampack("rdf " + (tmp / "fcc.data") + " --rmax 2.5 -o " + (tmp / "g.csv")).status == 0);
+  const std::string tool = JAMPACK_SOURCE_DIR "/tools/plot_rdf.py";
+  std::string output;
+  BOOST_REQUIRE_MESSAGE(run_command(fmt::format("'{}' '{}' '{}' -o '{}'", JAMPACK_PYTHON, tool, tmp / "g.csv", tmp / "g.png"),
+                                    &output) == 0, output);
+  BOOST_REQUIRE(run_command(fmt::format("'{}' -c \"import matplotlib.image as m; print(m.imread('{}').shape)\"",
+                                        JAMPACK_PYTHON, tmp / "g.png"), &output) == 0);
+  BOOST_TEST(contains(output, "(600, 900, 4)"), output);
+  write_bytes(tmp / "sq.csv", "q_mean,S_mean,S_sem,n_vectors\n0.1,1,0.1,2\n0.2,1,0.1,2\n");
+  BOOST_TEST(run_command(fmt::format("'{}' '{}' '{}' -o '{}'", JAMPACK_PYTHON, tool, tmp / "sq.csv", tmp / "x.png"),
+                         &output) != 0);
+  BOOST_TEST(contains(output, "expected the CSV of jampack rdf"), output);
+}
