@@ -1,4 +1,5 @@
 // jampack compare sq: the gate between the reference (direct sum) and fast (NUFFT) S(q).
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -12,6 +13,7 @@
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
 #include "compare/contacts_compare.hpp"
+#include "compare/coord_compare.hpp"
 #include "compare/error_sweep.hpp"
 #include "core/binning.hpp"
 #include "core/contact_params.hpp"
@@ -212,6 +214,20 @@ void run_contacts_gate(const CompareContactsArgs& a) {
   fmt::print("all contact comparisons within tolerance\n");
 }
 
+// jampack compare coord: the window-count suite (compare/coord_compare.hpp), fast and reference
+// counts of every particle and radius identical, and the pair-histogram gate on the same inputs.
+void run_coord_gate(int threads) {
+  std::size_t failures = 0;
+  for (const compare::CoordSuiteRow& row : compare::coord_suite(threads)) {
+    fmt::print("  {:<44} N = {:>5}, {} radii (up to {:.4g}): {} counts differ  ref {:.3f} s fast {:.3f} s  {}\n", row.name,
+               row.particles, row.radii.size(), row.radii.empty() ? 0.0 : *std::max_element(row.radii.begin(), row.radii.end()),
+               row.mismatches, row.reference_seconds, row.fast_seconds, row.mismatches == 0 ? "ok" : "FAILED");
+    failures += row.mismatches > 0;
+  }
+  if (failures) throw CheckFailed(fmt::format("{} window-count comparison(s) found differing counts", failures));
+  fmt::print("all window counts identical in both kernels\n");
+}
+
 }  // namespace
 
 void add_compare_command(CLI::App& app, const Provenance& provenance) {
@@ -269,6 +285,15 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
   contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (default: all)")
       ->check(integer_in(1, max_threads));
   contacts->callback([cargs] { run_contacts_gate(*cargs); });
+  auto coord_threads = std::make_shared<int>(0);
+  CLI::App* coord = cmp->add_subcommand(
+      "coord",
+      "Window counts: fast (cell rows, bulk prefix sums) against reference (all pairs) on random\n"
+      "centres in a cube and in the most tilted box, simple-cubic and FCC crystals with sites on cell\n"
+      "faces and shells on the window surface, and a re-tilted crystal: every count identical, or\n"
+      "exit 5.");
+  coord->add_option("--threads", *coord_threads, "threads of both kernels (default: all)")->check(integer_in(1, max_threads));
+  coord->callback([coord_threads] { run_coord_gate(*coord_threads); });
 }
 
 }  // namespace jampack::app

@@ -317,3 +317,12 @@ BOOST_AUTO_TEST_CASE(plot_coord_draws_a_slice_and_refuses_a_missing_window) {
                          &output) != 0);
   BOOST_TEST(contains(output, "no column c_W16; the table has c_W4, c_W8"), output);
 }
+
+// jampack compare coord: the suite on the command line, every configuration "ok", exit 0.
+BOOST_AUTO_TEST_CASE(compare_coord_command_runs_the_suite) {
+  const auto r = run_jampack("compare coord --threads 2");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  BOOST_TEST(contains(r.output, "all window counts identical in both kernels"), r.output);
+  BOOST_TEST(contains(r.output, "simple cubic 10^3, shells on the surface"), r.output);
+  BOOST_TEST(!contains(r.output, "FAILED"), r.output);
+}
