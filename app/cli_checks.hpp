@@ -12,8 +12,10 @@
 #include <fmt/format.h>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "app/exit_codes.hpp"
+#include "core/errors.hpp"
 #include "core/io/text_reader.hpp"
 
 namespace jampack::app {
@@ -61,5 +63,42 @@ inline std::pair<double, double> parse_range(const std::string& s, const std::st
   return {lo, hi};
 }
 inline std::pair<double, double> parse_slab(const std::string& s) { return parse_range(s, "--slab", "Z0:Z1"); }
+
+// --frame K | all: a frame index (0-based; negative from the end) or every frame of the input.
+struct FrameChoice {
+  long index = -1;
+  bool all = false;
+};
+inline CLI::Option* add_frame_option(CLI::App* app, FrameChoice& choice, const std::string& all_help) {
+  return app
+      ->add_option_function<std::string>(
+          "--frame",
+          [&choice](const std::string& v) {
+            if (v == "all") {
+              choice.all = true;
+              return;
+            }
+            std::int64_t k = 0;
+            if (!io::parse_int64(v, k))
+              throw CLI::ValidationError(
+                  fmt::format("--frame '{}': expected a frame index (0-based; negative from the end) or all", v));
+            choice.index = static_cast<long>(k);
+          },
+          "frame index (0-based; negative from the end), or all: " + all_help)
+      ->default_str("-1 (last)");
+}
+
+// The frames a command reads: the one chosen, or 0 .. F-1 for --frame all, F counted by
+// `read_frame` of the last frame (Snapshot::frames_in_file); InputError naming `input` if the
+// reader could not count them.
+template <typename ReadFrame>
+std::vector<long> frames_to_read(const FrameChoice& choice, const std::string& input, ReadFrame read_frame) {
+  if (!choice.all) return {choice.index};
+  const std::size_t count = read_frame(-1).frames_in_file;
+  if (count == 0) throw InputError(fmt::format("{}: cannot count its frames", input));
+  std::vector<long> frames;
+  for (std::size_t k = 0; k < count; ++k) frames.push_back(static_cast<long>(k));
+  return frames;
+}
 
 }  // namespace jampack::app

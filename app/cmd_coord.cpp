@@ -28,7 +28,7 @@ namespace {
 
 struct CoordArgs {
   std::string input, output, method = "fast", slab, W = "8,16,32";
-  std::string frame = "-1";
+  FrameChoice frame;
   double sigma = 0, phi = 0;
   bool count_self = false;
   int threads = 0, check = 256;
@@ -75,18 +75,13 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
 
   // The frames: one (--frame K), or every frame of the file (--frame all).
-  const bool all = a.frame == "all";
-  std::vector<long> frames;
-  if (all) {
-    const Snapshot last = io::read_snapshot(a.input);
-    if (last.frames_in_file == 0) throw InputError(fmt::format("{}: cannot count its frames", a.input));
-    for (std::size_t k = 0; k < last.frames_in_file; ++k) frames.push_back(static_cast<long>(k));
-  } else {
-    std::int64_t k = 0;
-    if (!io::parse_int64(a.frame, k))
-      throw UsageError(fmt::format("--frame '{}': expected a frame index (0-based; negative from the end) or all", a.frame));
-    frames.push_back(static_cast<long>(k));
-  }
+  const bool all = a.frame.all;
+  const std::vector<long> frames = frames_to_read(a.frame, a.input, [&](long k) {
+    io::ReadOptions count;
+    count.frame = k;
+    count.positions_only = true;
+    return io::read_snapshot(a.input, count);
+  });
   prov.set_input(a.input);
   std::string summaries, table;
   double t_count = 0, t_check = 0;
@@ -235,8 +230,7 @@ void add_coord_command(CLI::App& app, const Provenance& provenance) {
       ->check(positive_number);
   c->add_flag("--count-self", args->count_self, "count the centre itself in n_W");
   c->add_option("--slab", args->slab, "only rows for centres with Z0 <= z < Z1 (Z0:Z1), phi of that slab");
-  c->add_option("--frame", args->frame,
-                "frame index (0-based; negative from the end), or all: every frame, with columns frame,step first");
+  add_frame_option(c, args->frame, "every frame, with columns frame,step first");
   c->add_option("--method", args->method, "fast (cell rows, checked) or reference (all pairs, O(N^2))")
       ->check(CLI::IsMember({"fast", "reference"}));
   c->add_option("--check", args->check, "fast: particles the reference recounts before writing (default 256; 0: none)")

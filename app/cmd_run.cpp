@@ -22,7 +22,6 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <numeric>
 #include <omp.h>
 #include <sstream>
 
@@ -104,10 +103,7 @@ class FileObserver : public sim::RunObserver {
     Snapshot frame = s.snapshot;
     std::vector<double> mass = s.mass;
     Particles& p = frame.particles;
-    std::vector<std::size_t> by_id(p.size());
-    std::iota(by_id.begin(), by_id.end(), std::size_t{0});
-    std::sort(by_id.begin(), by_id.end(), [&](std::size_t i, std::size_t j) { return p.id[i] < p.id[j]; });
-    sim::permute(p, mass, by_id);
+    sim::permute(p, mass, sim::id_order(p));
     io::append_h5md_frame((fs::path(dir_) / "snapshots.h5").string(), frame, prov_,
                           {{"stage", r.stage}, {"stage_step", r.step}});
   }
@@ -363,10 +359,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                               position.stage_step, protocol.output.rattler_min_contacts);
   // The final files in id order (the run re-orders particles by cell; springs are keyed by id).
   Particles& p = state.snapshot.particles;
-  std::vector<std::size_t> by_id(p.size());
-  std::iota(by_id.begin(), by_id.end(), std::size_t{0});
-  std::sort(by_id.begin(), by_id.end(), [&](std::size_t i, std::size_t j) { return p.id[i] < p.id[j]; });
-  sim::permute(p, state.mass, by_id);
+  sim::permute(p, state.mass, sim::id_order(p));
   prov.extra.push_back(fmt::format("run: {} steps, {} stages, kernel {}", result.steps,
                                    protocol.stages.size(), kernel));
   io::write_snapshot((dir / "final.h5").string(), io::Format::h5md, state.snapshot, prov);

@@ -30,8 +30,7 @@ namespace {
 
 struct SqArgs {
   std::string input, output, per_vector, plot, method = "fast", slab, from;
-  long frame = -1;
-  bool all_frames = false;  // --frame all
+  FrameChoice frame;
   double q_max = 0, dq = 0, tol = 1e-6, max_memory_gb = 0;
   std::string upsampling = "auto";
   int fold = 1, threads = 0;
@@ -59,7 +58,8 @@ double parse_upsampling(const std::string& s) {
   }
 }
 
-void run_sq(const SqArgs& a, Provenance prov) {
+// Returns the step of the frame read.
+std::int64_t run_sq(const SqArgs& a, Provenance prov) {
   // Everything the command line can get wrong is refused before any work (values out of range
   // are refused by the option validators).
   const double upsampling = parse_upsampling(a.upsampling);
@@ -80,7 +80,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
   auto t0 = Clock::now();
   progress(fmt::format("reading {}", a.input));
   io::ReadOptions ro;
-  ro.frame = a.frame;
+  ro.frame = a.frame.index;
   ro.positions_only = true;
   Snapshot snap = a.from.empty() ? io::read_snapshot(a.input, ro)
                                  : io::read_snapshot(a.input, io::parse_format(a.from), ro);
@@ -219,6 +219,7 @@ void run_sq(const SqArgs& a, Provenance prov) {
              attempts > 1 ? fmt::format(" in {} attempts, the last", attempts) : "",
              rep.seconds_sort, rep.seconds_spread, rep.seconds_fft, rep.seconds_deconvolve,
              t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
+  return snap.step;
 }
 
 std::vector<std::string> read_binned_sq_lines(const std::string& path) {
@@ -234,21 +235,19 @@ void run_sq_all_frames(const SqArgs& a, const Provenance& prov) {
   if (!a.per_vector.empty() || !a.plot.empty())
     throw UsageError("--frame all writes one table of every frame: --per-vector and --plot take one frame (--frame K)");
   io::check_output_location(a.output, "-o");
-  io::ReadOptions ro;
-  ro.positions_only = true;
-  const Snapshot last = a.from.empty() ? io::read_snapshot(a.input, ro) : io::read_snapshot(a.input, io::parse_format(a.from), ro);
-  if (last.frames_in_file == 0) throw InputError(fmt::format("{}: cannot count its frames", a.input));
+  const std::vector<long> frames = frames_to_read(a.frame, a.input, [&](long k) {
+    io::ReadOptions count;
+    count.frame = k;
+    count.positions_only = true;
+    return a.from.empty() ? io::read_snapshot(a.input, count) : io::read_snapshot(a.input, io::parse_format(a.from), count);
+  });
   std::string comments, rows;
-  for (std::size_t k = 0; k < last.frames_in_file; ++k) {
-    ro.frame = static_cast<long>(k);
-    const std::int64_t step = (a.from.empty() ? io::read_snapshot(a.input, ro)
-                                              : io::read_snapshot(a.input, io::parse_format(a.from), ro)).step;
+  for (const long k : frames) {
     io::TemporaryOutput part(fmt::format("{}.frame{}", a.output, k));
     SqArgs one = a;
-    one.all_frames = false;
-    one.frame = static_cast<long>(k);
+    one.frame = FrameChoice{k, false};
     one.output = part.temporary();
-    run_sq(one, prov);
+    const std::int64_t step = run_sq(one, prov);
     for (const std::string& line : read_binned_sq_lines(part.temporary())) {
       if (line.empty()) continue;
       if (line[0] == '#') {
@@ -259,7 +258,7 @@ void run_sq_all_frames(const SqArgs& a, const Provenance& prov) {
     }
   }
   write_text_file_atomically(a.output, prov.as_comment_lines() + comments + "frame,step,q_mean,S_mean,S_sem,n_vectors\n" + rows);
-  fmt::print("jampack sq: {} frames -> {}\n", last.frames_in_file, a.output);
+  fmt::print("jampack sq: {} frames -> {}\n", frames.size(), a.output);
 }
 
 }  // namespace
@@ -280,21 +279,7 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
       ->required()
       ->check(CLI::ExistingFile);
   sq->add_option("-o,--output", args->output, "binned S(q), CSV")->required();
-  sq->add_option_function<std::string>(
-        "--frame",
-        [args](const std::string& v) {
-          if (v == "all") {
-            args->all_frames = true;
-            return;
-          }
-          std::int64_t k = 0;
-          if (!io::parse_int64(v, k))
-            throw CLI::ValidationError("--frame", fmt::format("'{}': expected a frame index (0-based; negative from "
-                                                              "the end) or all", v));
-          args->frame = static_cast<long>(k);
-        },
-        "frame index (0-based; negative from the end), or all: every frame in one table with frame,step first")
-      ->default_str("-1 (last)");
+  add_frame_option(sq, args->frame, "every frame in one table with frame,step first");
   sq->add_option("--from", args->from, "input format: dump, data, h5md, xyz (default: extension)");
   sq->add_option("--qmax", args->q_max,
                  "largest |q| (default: 3.2 pi rho^(1/3), past the primary peak and its first "
@@ -334,7 +319,7 @@ void add_sq_command(CLI::App& app, const Provenance& provenance) {
   sq->add_option("--plot", args->plot, "also plot S(q) to this PNG (matplotlib)");
   sq->callback([args, provenance] {
     if (args->threads > 0) omp_set_num_threads(args->threads);
-    if (args->all_frames)
+    if (args->frame.all)
       run_sq_all_frames(*args, provenance);
     else
       run_sq(*args, provenance);

@@ -19,6 +19,13 @@ struct CellGrid {
   std::vector<double> wrap;        // integers as doubles (they enter the image shift m)
 };
 
+// The wrapped cell index of an unwrapped one, k = wrapped + n M, for k in [-n, 2n) (the pair
+// kernels never reach further: their windows are shorter than half a period); M is the period.
+inline long wrap_index(long k, long n, long& M) {
+  M = k < 0 ? -1 : (k >= n ? 1 : 0);
+  return k - M * n;
+}
+
 // Cells of edge at least `cell` in every perpendicular width (at least 1 cell per axis).
 CellGrid make_cell_grid(const Box& box, const Particles& particles, double cell, int threads);
 

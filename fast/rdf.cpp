@@ -32,11 +32,14 @@ PairHistogram pair_histogram(const Box& box, const Particles& p, double dr, std:
       for (int a = 0; a < 3; ++a)
         k[a] = std::min(g.nc[a] - 1, static_cast<long>(g.u[3 * b + a] * static_cast<double>(g.nc[a])));
       for (long d2 = -1; d2 <= 1; ++d2) {
-        const long r2i = k[2] + d2, M2 = r2i < 0 ? -1 : (r2i >= n2 ? 1 : 0), c2 = r2i - M2 * n2;
+        long M2 = 0;
+        const long c2 = wrap_index(k[2] + d2, n2, M2);
         for (long d1 = -1; d1 <= 1; ++d1) {
-          const long r1i = k[1] + d1, M1 = r1i < 0 ? -1 : (r1i >= n1 ? 1 : 0), c1 = r1i - M1 * n1;
+          long M1 = 0;
+          const long c1 = wrap_index(k[1] + d1, n1, M1);
           for (long d0 = -1; d0 <= 1; ++d0) {
-            const long r0i = k[0] + d0, M0 = r0i < 0 ? -1 : (r0i >= n0 ? 1 : 0), c0 = r0i - M0 * n0;
+            long M0 = 0;
+            const long c0 = wrap_index(k[0] + d0, n0, M0);
             const std::size_t c = static_cast<std::size_t>(c0 + n0 * (c1 + n1 * c2));
             // m = w_i + (the periods of the visited cell) - w_j.
             const double t0 = wi[0] + static_cast<double>(M0), t1 = wi[1] + static_cast<double>(M1),

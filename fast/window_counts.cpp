@@ -29,11 +29,6 @@ inline void line_interval(double A, double inv_A, const Vec& a, const Vec& q, do
   hi = (-B + root) * inv_A;
 }
 
-// k = wrapped + n M for k in [-n, 2n): the geometry never spans more (2R < w).
-inline long wrap_index(long k, long n, long& M) {
-  M = k < 0 ? -1 : (k >= n ? 1 : 0);
-  return k - M * n;
-}
 
 }  // namespace
 

@@ -50,6 +50,13 @@ void apply(std::vector<T>& v, const std::vector<std::size_t>& order, std::size_t
 }
 }  // namespace
 
+std::vector<std::size_t> id_order(const Particles& p) {
+  std::vector<std::size_t> order(p.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return p.id[i] < p.id[j]; });
+  return order;
+}
+
 void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order) {
   apply(p.id, order, 1);
   apply(p.type, order, 1);

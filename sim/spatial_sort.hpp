@@ -14,6 +14,9 @@ namespace jampack::sim {
 // The permutation: new index k holds old particle order[k].
 std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size);
 
+// The permutation that sorts the particles by id (the order of the files a run writes).
+std::vector<std::size_t> id_order(const Particles& p);
+
 // Applies `order` to every per-particle array of p (those present) and to `mass`.
 void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order);
 
