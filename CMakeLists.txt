@@ -23,6 +23,7 @@ find_package(ZLIB REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost REQUIRED COMPONENTS unit_test_framework)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
@@ -95,9 +96,9 @@ target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/report_index.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
-target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
+target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 
 # ---- tests (Boost.Test, one executable per suite, registered in CTest) ----
@@ -134,6 +135,7 @@ jampack_test(test_extreme extreme)
 jampack_test(test_coord compare)
 jampack_test(test_rdf compare)
 jampack_test(test_fit unit)
+jampack_test(test_report unit)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 add_dependencies(test_io_malformed jampack)
@@ -143,7 +145,7 @@ add_dependencies(test_run jampack)
 add_dependencies(test_extreme jampack)
 add_dependencies(test_coord jampack)
 add_dependencies(test_rdf jampack)
-add_dependencies(test_fit jampack)
+add_dependencies(test_report jampack)
 
 # ---- benchmarks (not tests: they time, they do not assert) ----
 add_executable(make_sq_input compare/bench/make_sq_input.cpp)

@@ -18,5 +18,6 @@ void add_coord_command(CLI::App& app, const Provenance& provenance);
 void add_rdf_command(CLI::App& app, const Provenance& provenance);
 void add_fit_command(CLI::App& app, const Provenance& provenance);
 void add_prepeak_command(CLI::App& app, const Provenance& provenance);
+void add_report_command(CLI::App& app, const Provenance& provenance);
 
 }  // namespace jampack::app

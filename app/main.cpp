@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   app::add_rdf_command(app, provenance);
   app::add_fit_command(app, provenance);
   app::add_prepeak_command(app, provenance);
+  app::add_report_command(app, provenance);
   io::install_signal_cleanup();
   const auto fail = [](const char* kind, const char* what, int status) {
     std::fprintf(stderr, "jampack: %s: %s\n", kind, what);

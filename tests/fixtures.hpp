@@ -106,4 +106,26 @@ inline CommandResult run_jampack(const std::string& args) {
 }
 #endif
 
+// The frictional scene of the run tests (Hooke, mass-velocity damping gamma_n 0.5, linear history
+// tangential spring, sliding friction mu_s; diameter 1, mass 1; seed 7) as case-file text, to
+// which a test adds its [initial], [[stage]] and [output] tables.
+inline std::string frictional_scene(double mu_s = 0.3, double dt = 0.03) {
+  return fmt::format(R"([interaction]
+kn = 1.0
+damping = "mass_velocity"
+gamma_n = 0.5
+tangential = "linear_history"
+kt = 0.2857142857142857
+xgamma_t = 0.5
+mu_s = {}
+[particles]
+diameter = 1.0
+density = 1.909859317102744
+[run]
+dt = {}
+seed = 7
+)",
+                     mu_s, dt);
+}
+
 }  // namespace jampack::testing

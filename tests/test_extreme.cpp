@@ -23,24 +23,7 @@ using namespace jampack::testing;
 
 namespace {
 
-std::string law(double mu_s, double dt = 0.03) {
-  return fmt::format(R"([interaction]
-kn = 1.0
-damping = "mass_velocity"
-gamma_n = 0.5
-tangential = "linear_history"
-kt = 0.2857142857142857
-xgamma_t = 0.5
-mu_s = {}
-[particles]
-diameter = 1.0
-density = 1.909859317102744
-[run]
-dt = {}
-seed = 7
-)",
-                     mu_s, dt);
-}
+std::string law(double mu_s, double dt = 0.03) { return frictional_scene(mu_s, dt); }
 
 const std::string kDilute300 = "[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n"
                                "[[stage]]\nkind = \"relax\"\ngamma = 0.5\nsteps = 2000\nzero_velocities = true\n";

@@ -38,21 +38,7 @@ namespace {
 
 bool have_lmp() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
 
-const char* kFrictional = R"([interaction]
-kn = 1.0
-damping = "mass_velocity"
-gamma_n = 0.5
-tangential = "linear_history"
-kt = 0.2857142857142857
-xgamma_t = 0.5
-mu_s = 0.3
-[particles]
-diameter = 1.0
-density = 1.909859317102744
-[run]
-dt = 0.03
-seed = 7
-)";
+const std::string kFrictional = frictional_scene();
 
 const char* kRelax = R"([[stage]]
 kind = "relax"

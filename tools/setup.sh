@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev libfftw3-dev libgsl-dev libhdf5-dev hdf5-tools
-  libboost-test-dev libtomlplusplus-dev libcli11-dev libfmt-dev zlib1g-dev
+  libboost-test-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev zlib1g-dev
   python3-numpy python3-matplotlib python3-h5py
   python3-ase  # ASE, the reference reader and writer of extended XYZ (tests/test_xyz.cpp)
 )

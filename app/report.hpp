@@ -1,0 +1,62 @@
+// jampack report: the analysis of a folder of packings (or of a `jampack run` output) as a list
+// of ordinary jampack commands and plotting tools, run one after another in the report folder.
+// Every number in index.html comes from a file one of those commands wrote, and commands.sh
+// runs the same commands again (app/cmd_report.cpp plans and runs them, app/report_index.cpp
+// writes the page).
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace jampack::app {
+
+// One command of the report: argv[0] is the program (the jampack executable, or python3).
+struct ReportStep {
+  ReportStep(std::string title_, std::vector<std::string> argv_, std::string log_, std::vector<std::string> products_,
+             bool optional_ = false, std::vector<std::size_t> needs_ = {})
+      : title(std::move(title_)), argv(std::move(argv_)), log(std::move(log_)), products(std::move(products_)),
+        optional(optional_), needs(std::move(needs_)) {}
+  std::string title;                  // what it makes, for the page ("S(q)", "fit A + B q", ...)
+  std::vector<std::string> argv;
+  std::string log;                    // its stdout and stderr, relative to the report folder
+  std::vector<std::string> products;  // files it writes, relative to the report folder
+  bool optional = false;              // a refusal is a finding (no prepeak), not a failure
+  std::vector<std::size_t> needs;     // steps (indices) whose products it reads
+  int status = -1;                    // exit status; -1: not run (a step it needs failed)
+  std::string last_line;              // the last line of its log
+};
+
+// One packing of the report and what is known of it before any command runs.
+struct ReportPacking {
+  std::string name;   // its subfolder in the report
+  std::string input;  // absolute path of the packing file
+  std::size_t n = 0;
+  double sigma = 0, phi = 0;
+  bool periodic = true;               // in all three directions
+  double min_width = 0;               // smallest perpendicular box width
+  std::vector<double> windows, windows_dropped;  // W legal in this box, and those too large
+  double fit_min = 0, fit_max = 0, prepeak_min = 0, prepeak_max = 0;
+  std::string note;                   // why an analysis was left out
+  // Steps of this packing (indices into the report's list), -1 where left out.
+  long sq = -1, fit = -1, prepeak = -1, coord = -1, rdf = -1;
+  std::vector<std::pair<std::string, std::string>> figures;  // (caption, PNG path)
+};
+
+struct Report {
+  std::string source;                 // the folder reported on (absolute)
+  std::string command_line;           // how this report was made
+  bool run_output = false;            // a `jampack run` folder (thermo.csv)
+  std::vector<ReportPacking> packings;
+  std::vector<ReportStep> steps;
+  std::vector<std::pair<std::string, std::string>> figures;  // of the whole report
+  std::string trajectory_table;       // sq --frame all of snapshots.h5, if any
+};
+
+// The HTML page of a report whose steps have run (statuses set), with a table of the numbers
+// read back from the steps' products and links to every file.
+std::string report_index_html(const Report& report, const std::string& folder);
+
+// The shell script that runs the steps again from the report folder.
+std::string report_commands_script(const Report& report);
+
+}  // namespace jampack::app
