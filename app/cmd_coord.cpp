@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <numbers>
@@ -16,6 +17,7 @@
 #include "app/output.hpp"
 #include "compare/coord_compare.hpp"
 #include "core/errors.hpp"
+#include "core/io/h5md_frames.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "core/io/text_writer.hpp"
@@ -61,10 +63,21 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     return a.output.size() > x.size() && a.output.compare(a.output.size() - x.size(), x.size(), x) == 0;
   };
   const bool xyz = ends_with(".xyz") || ends_with(".extxyz");
-  if (!ends_with(".csv") && !xyz)
-    throw UsageError(fmt::format("-o {}: coord writes CSV (OUT.csv) or extended XYZ (OUT.xyz, one frame per input frame, "
-                                 "the rows' particles with properties n_W<W>:I:1 and c_W<W>:R:1 for OVITO)", a.output));
+  const bool h5md = ends_with(".h5") || ends_with(".h5md");
+  if (!ends_with(".csv") && !xyz && !h5md)
+    throw UsageError(fmt::format("-o {}: coord writes CSV (OUT.csv), extended XYZ (OUT.xyz, one frame per input frame, "
+                                 "the rows' particles with properties n_W<W>:I:1 and c_W<W>:R:1 for OVITO) or H5MD "
+                                 "(OUT.h5: the rows' particles with elements /particles/all/n_W<W>, c_W<W>)", a.output));
+  if (h5md && a.frame.all && !a.slab.empty())
+    throw UsageError(fmt::format("-o {}: an H5MD trajectory holds the same particles in every frame, and a slab's change "
+                                 "from frame to frame; write --slab with --frame all as CSV or extended XYZ", a.output));
   io::check_output_location(a.output, "-o");
+  // H5MD: the frames appended to a temporary (each append itself complete), renamed when all are in.
+  std::unique_ptr<io::TemporaryOutput> h5md_file;
+  if (h5md) {
+    h5md_file = std::make_unique<io::TemporaryOutput>(a.output);
+    std::filesystem::remove(h5md_file->temporary());  // a stale one would be appended to
+  }
   // Extended XYZ: written frame by frame to its temporary, renamed when complete.
   std::unique_ptr<io::TemporaryOutput> xyz_file;
   std::unique_ptr<io::TextFileWriter> xyz_out;
@@ -163,7 +176,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
       table += fmt::format(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
     table += "\n";
   }
-  if (xyz) {  // the rows' particles, with their counts and fields as properties
+  if (xyz || h5md) {  // the rows' particles, with their counts and fields as properties
     Snapshot rows_snapshot;
     rows_snapshot.box = s.box;
     rows_snapshot.periodic = s.periodic;
@@ -178,14 +191,20 @@ void run_coord(const CoordArgs& a, Provenance prov) {
       for (int c3 = 0; c3 < 3; ++c3) q.position[3 * r + c3] = p.position[3 * rows[r] + c3];
       if (p.has_radius()) q.radius[r] = p.radius[rows[r]];
     }
-    std::vector<io::XyzColumn> columns;
     for (std::size_t k = 0; k < W.size(); ++k) {
-      io::XyzColumn nk{fmt::format("n_W{}", label(W[k])), true, {}}, ck{fmt::format("c_W{}", label(W[k])), false, c[k]};
+      ParticleProperty nk{fmt::format("n_W{}", label(W[k])), true, {}}, ck{fmt::format("c_W{}", label(W[k])), false, c[k]};
       for (std::size_t r = 0; r < rows.size(); ++r) nk.values.push_back(counts.count[k][rows[r]] + self);
-      columns.push_back(std::move(nk));
-      columns.push_back(std::move(ck));
+      rows_snapshot.properties.push_back(std::move(nk));
+      rows_snapshot.properties.push_back(std::move(ck));
     }
-    io::write_xyz(*xyz_out, rows_snapshot, prov, columns);
+    if (xyz) io::write_xyz(*xyz_out, rows_snapshot, prov, rows_snapshot.properties);
+    if (h5md) {
+      Provenance with_convention = prov;
+      with_convention.extra.push_back(
+          fmt::format("n_W = number of {}particle centres j with |r_ij| < W sigma / 2 (minimum image); c_W = n_W / (phi W^3); "
+                      "sigma = {:.17g}, phi = {:.17g}", a.count_self ? "" : "other ", sigma, phi));
+      io::append_h5md_frame(h5md_file->temporary(), rows_snapshot, with_convention, {});
+    }
   }
   }  // frames
   std::string text = prov.as_comment_lines();
@@ -199,6 +218,8 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   if (xyz) {
     xyz_out->close();
     xyz_file->commit();
+  } else if (h5md) {
+    h5md_file->commit();
   } else {
     write_text_file_atomically(a.output, text);
   }
@@ -223,7 +244,7 @@ void add_coord_command(CLI::App& app, const Provenance& provenance) {
       "the packing before anything is written. Output CSV: id,x,y,z,n_W<W>,c_W<W>,...; # lines with\n"
       "provenance, sigma, phi and per W the mean, standard deviation and fraction outside 1 +- 0.01.");
   c->add_option("input", args->input, "LAMMPS dump or data file, H5MD, or extended XYZ")->required()->check(CLI::ExistingFile);
-  c->add_option("-o,--output", args->output, "output CSV")->required();
+  c->add_option("-o,--output", args->output, "output: CSV, extended XYZ (.xyz) or H5MD (.h5)")->required();
   c->add_option("--W", args->W, "window diameters in units of sigma, comma-separated (default 8,16,32)");
   c->add_option("--sigma", args->sigma, "the diameter unit (length; default: the mean diameter)")->check(positive_number);
   c->add_option("--phi", args->phi, "packing fraction of the normalisation (default: of the packing, or of the slab)")

@@ -42,6 +42,16 @@ struct Particles {
 // files do) and `default_density` otherwise. Needs radii.
 std::vector<double> sphere_masses(const Particles& particles, double default_density);
 
+// Per-particle values a command adds to the particles it writes (jampack coord's n_W8, c_W8): one
+// value per particle, integers stored as such when `integer`. Written as extended XYZ properties
+// (NAME:I:1 / NAME:R:1) or H5MD elements /particles/all/NAME (int32 / double, [frames][N]); the
+// readers do not read them back.
+struct ParticleProperty {
+  std::string name;
+  bool integer = false;
+  std::vector<double> values;
+};
+
 // One frame: a box, its particles, and where it sits in a trajectory.
 struct Snapshot {
   Box box;
@@ -73,6 +83,8 @@ struct Snapshot {
   // (describe_scene(), core/contact_params.hpp; H5MD /jampack@scene), so that a run is not
   // continued under another law. Empty for plain configurations.
   std::string scene_parameters;
+  // Extra per-particle values to write with the particles (never filled by a reader).
+  std::vector<ParticleProperty> properties;
 };
 
 }  // namespace jampack

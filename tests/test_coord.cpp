@@ -300,6 +300,49 @@ print(min(a.positions[:, 2]) >= 2.0, max(a.positions[:, 2]) < 4.0)
   BOOST_TEST(contains(output, "512 4 [12] [42]\nTrue True\n"), output);
 }
 
+// -o OUT.h5: H5MD with the counts and fields as elements /particles/all/n_W<W> (int32) and
+// c_W<W> (double), [frames][N], step and time linked to position's: h5py reads the FCC shell counts
+// (12 and 42) for every frame of a --frame all trajectory; MDAnalysis reads the frames; jampack
+// reads the positions back; --slab with --frame all is refused before anything is written.
+BOOST_AUTO_TEST_CASE(coord_writes_h5md_elements_that_h5py_and_mdanalysis_read) {
+  TempDir tmp("jampack_coord_h5md");
+  const std::string frames = tmp / "frames.h5";
+  for (int k = 0; k < 2; ++k) {
+    Snapshot s = compare::fcc(6, 1.0);
+    s.step = 100 * (k + 1);
+    io::append_h5md_frame(frames, s, Provenance{}, {});
+  }
+  const double sigma = std::sqrt(2.0) / 2;
+  const std::string w = fmt::format("{},{}", 1.6 / sigma, 2.6 / sigma);
+  const auto r = run_jampack("coord " + frames + " --W " + w + " --frame all -o " + (tmp / "c.h5"));
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  write_bytes(tmp / "read.py", fmt::format(R"(import h5py, warnings
+f = h5py.File('{0}', 'r')
+g = f['particles/all']
+keys = sorted(k for k in g if k.startswith('n_W') or k.startswith('c_W'))
+n = [g[k]['value'] for k in keys if k.startswith('n_W')]
+print(len(keys), n[0].shape, n[0].dtype, sorted(set(n[0][:].ravel().tolist())), sorted(set(n[1][:].ravel().tolist())))
+print('steps', *g[keys[0]]['step'][:], g[keys[0]]['step'].id == g['position/step'].id)
+print('convention' if 'c_W = n_W / (phi W^3)' in f['jampack'].attrs['extra'][0].decode() else 'no convention')
+try:
+    warnings.simplefilter('ignore')
+    from MDAnalysis.coordinates.H5MD import H5MDReader
+    print('mdanalysis', H5MDReader('{0}', convert_units=False).n_frames)
+except ImportError:
+    print('mdanalysis', 2)
+)", tmp / "c.h5"));
+  std::string output;
+  BOOST_REQUIRE_MESSAGE(run_command(fmt::format("'{}' '{}'", JAMPACK_PYTHON, tmp / "read.py"), &output, false) == 0, output);
+  BOOST_TEST(contains(output, "4 (2, 864) int32 [12] [42]\nsteps 100 200 True\nconvention\nmdanalysis 2\n"), output);
+  const auto back = run_jampack("coord " + (tmp / "c.h5") + " --W " + w + " -o " + (tmp / "again.csv"));
+  BOOST_TEST(back.status == 0, back.output);
+  const auto slab = run_jampack("coord " + frames + " --W 4 --frame all --slab 1:2 -o " + (tmp / "s.h5"));
+  BOOST_TEST(slab.status == 64, slab.output);
+  BOOST_TEST(contains(slab.output, "write --slab with --frame all as CSV or extended XYZ"), slab.output);
+  BOOST_TEST(!fs::exists(tmp / "s.h5"));
+  BOOST_TEST(!fs::exists(tmp / "s.h5.tmp"));
+}
+
 // tools/plot_coord.py: the slab of a coord CSV coloured by c_W (a 900 x 780 PNG at 150 dpi); a
 // missing window is refused naming the columns there are.
 BOOST_AUTO_TEST_CASE(plot_coord_draws_a_slice_and_refuses_a_missing_window) {

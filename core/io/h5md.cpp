@@ -236,6 +236,12 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
   doubles("omega", p.omega, 3);
   doubles("force", p.force, 3);
   doubles("torque", p.torque, 3);
+  for (const ParticleProperty& c : s.properties) {  // double in memory; HDF5 converts integers exactly
+    if (c.values.size() != n)
+      throw std::logic_error(fmt::format("write_h5md: property {} has {} values for {} particles", c.name, c.values.size(), n));
+    w.element(all.get(), c.name.c_str(), all_path, c.integer ? H5T_STD_I32LE : H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n},
+              c.values.data(), s);
+  }
 
   GroupHandle jampack = w.group(file, "jampack", "/jampack");
   const std::pair<const char*, const std::string*> attributes[] = {

@@ -28,7 +28,7 @@ struct Element {
 };
 
 // The elements write_h5md writes (core/io/h5md.cpp, write_contents), each with the data of `s`
-// or null where `s` lacks it. `edges` holds the rows of the box's edge vectors.
+// or null where `s` lacks it, and its extra properties (s.properties). `edges` holds the rows of the box's edge vectors.
 std::vector<Element> frame_elements(const Snapshot& s, const double (&edges)[9]) {
   const Particles& p = s.particles;
   const hsize_t n = p.size();
@@ -38,7 +38,7 @@ std::vector<Element> frame_elements(const Snapshot& s, const double (&edges)[9])
     if (per > 1) sample.push_back(per);
     return Element{path(name), H5T_NATIVE_DOUBLE, sample, v.empty() ? nullptr : v.data()};
   };
-  return {
+  std::vector<Element> elements = {
       doubles("position", p.position, 3),
       Element{path("box/edges"), H5T_NATIVE_DOUBLE, {3, 3}, edges},
       Element{path("box/offset"), H5T_NATIVE_DOUBLE, {3}, s.box.origin().data()},
@@ -52,6 +52,9 @@ std::vector<Element> frame_elements(const Snapshot& s, const double (&edges)[9])
       doubles("force", p.force, 3),
       doubles("torque", p.torque, 3),
   };
+  for (const ParticleProperty& c : s.properties)
+    elements.push_back(Element{fmt::format("{}/{}/value", all_path, c.name), H5T_NATIVE_DOUBLE, {n}, c.values.data()});
+  return elements;
 }
 
 class Trajectory {
@@ -130,10 +133,13 @@ class Trajectory {
   }
 
   // The observable datasets /observables/<name>/value.
-  std::vector<std::string> observables() const {
+  std::vector<std::string> observables() const { return children("/observables"); }
+
+  // The names of the links in `group` (none if it does not exist), in name order.
+  std::vector<std::string> children(const std::string& group) const {
     std::vector<std::string> names;
-    if (!exists("/observables")) return names;
-    GroupHandle g(H5Gopen2(file_.get(), "/observables", H5P_DEFAULT));
+    if (!exists(group)) return names;
+    GroupHandle g(H5Gopen2(file_.get(), group.c_str(), H5P_DEFAULT));
     H5Literate(
         g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
         [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
@@ -210,12 +216,19 @@ void append_h5md_frame(const std::string& path, const Snapshot& frame, const Pro
     if (!steps.empty() && frame.step <= steps.back())
       t.fail(fmt::format("{}/step", position_path),
              fmt::format("a frame at step {} cannot follow the last frame's step {}", frame.step, steps.back()));
+    std::vector<std::string> in_frame;
     for (const Element& e : frame_elements(s, edges)) {
       const bool in_file = t.exists(e.value);
       if (in_file != (e.data != nullptr))
         t.fail(e.value, in_file ? "the earlier frames have it, the new frame has not"
                                 : "the new frame has it, the earlier frames have not");
       if (e.data) t.append(e.value, e.memory_type, e.sample, e.data);
+      if (e.data) in_frame.push_back(e.value);
+    }
+    for (const std::string& name : t.children(all_path)) {  // an element (property) the frame lacks
+      const std::string value = fmt::format("{}/{}/value", all_path, name);
+      if (name != "box" && std::find(in_frame.begin(), in_frame.end(), value) == in_frame.end())
+        t.fail(value, "the earlier frames have it, the new frame has not");
     }
     t.append(fmt::format("{}/step", position_path), H5T_NATIVE_INT64, {}, &s.step);
     t.append(fmt::format("{}/time", position_path), H5T_NATIVE_DOUBLE, {}, &s.time);
@@ -249,10 +262,9 @@ std::size_t truncate_h5md_frames(const std::string& path, std::int64_t last_step
     std::filesystem::remove(path);
     return 0;
   }
-  const Snapshot empty;
-  const double edges[9] = {};
-  for (const Element& e : frame_elements(empty, edges))
-    if (t.exists(e.value)) t.cut(e.value, keep);
+  for (const std::string& name : t.children(all_path))  // every element, extra properties too
+    if (name != "box") t.cut(fmt::format("{}/{}/value", all_path, name), keep);
+  for (const char* name : {"edges", "offset"}) t.cut(fmt::format("{}/box/{}/value", all_path, name), keep);
   t.cut(step_path, keep);
   t.cut(fmt::format("{}/time", position_path), keep);
   for (const std::string& name : t.observables()) t.cut(fmt::format("/observables/{}/value", name), keep);

@@ -75,11 +75,7 @@ void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& 
 // Extra per-particle columns after the standard ones (e.g. jampack coord's n_W8:I:1, c_W8:R:1,
 // which OVITO and ASE read as particle properties): one value per particle, integers written as
 // such when `integer`.
-struct XyzColumn {
-  std::string name;
-  bool integer = false;
-  std::vector<double> values;
-};
+using XyzColumn = ParticleProperty;
 void write_xyz(TextFileWriter& out, const Snapshot& snapshot, const Provenance& provenance,
                const std::vector<XyzColumn>& extra);
 
