@@ -41,12 +41,27 @@ class WindowSeparation {
   // kernel the shift of the image it is visiting: where that image is the one inside, the two
   // shifts are the same integers, and so the two distances the same bits.
   double squared(const double* xi, const double* xj, const double* m) const {
-    const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
-    const double rx = dx - (H_[0] * m[0] + H_[1] * m[1] + H_[2] * m[2]);
-    const double ry = dy - (H_[3] * m[0] + H_[4] * m[1] + H_[5] * m[2]);
-    const double rz = dz - (H_[6] * m[0] + H_[7] * m[1] + H_[8] * m[2]);
+    return squared(H_, xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2], m[0], m[1], m[2]);
+  }
+  // The same expression on the differences d = x_i - x_j and the shift m given one by one (H in
+  // row-major order, matrix()): for kernels that loop over j in structure-of-arrays form.
+  static double squared(const double* H, double dx, double dy, double dz, double m0, double m1, double m2) {
+    const double rx = dx - (H[0] * m0 + H[1] * m1 + H[2] * m2);
+    const double ry = dy - (H[3] * m0 + H[4] * m1 + H[5] * m2);
+    const double rz = dz - (H[6] * m0 + H[7] * m1 + H[8] * m2);
     return rx * rx + ry * ry + rz * rz;
   }
+  // The same bits for an upper-triangular H (every Box: LAMMPS's restricted form), without the
+  // products by the zeros below the diagonal: H_k * m is +-0 there, and adding +-0 to a sum
+  // changes at most the sign of a zero sum, which changes at most the sign of a zero component
+  // r_a = d_a - sum (when d_a is a zero), and not its square.
+  static double squared_upper(const double* H, double dx, double dy, double dz, double m0, double m1, double m2) {
+    const double rx = dx - (H[0] * m0 + H[1] * m1 + H[2] * m2);
+    const double ry = dy - (H[4] * m1 + H[5] * m2);
+    const double rz = dz - H[8] * m2;
+    return rx * rx + ry * ry + rz * rz;
+  }
+  const double* matrix() const { return H_; }
   double squared(const double* xi, const double* xj) const {
     const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
     const double m[3] = {std::nearbyint(Hinv_[0] * dx + Hinv_[1] * dy + Hinv_[2] * dz),
