@@ -59,6 +59,9 @@ std::vector<CoordSuiteRow> coord_suite(int threads) {
   cases.push_back({"random, cube 12^3", random_configuration(2000, cube, 3), {1.0, 2.5, 4.0, 5.9}});
   const Box tilted = Box::from_lammps(0, 14, 0, 13, 0, 15, 7, -7, 6.5);
   cases.push_back({"random, tilts xy xz yz at +-1/2", random_configuration(2400, tilted, 4), {1.5, 3.0, 4.5}});
+  // The same with cells below the mean spacing (many rows, most cells in bulk, empty cells).
+  cases.push_back({"random, cube 12^3, cells of 0.7", random_configuration(2000, cube, 3), {1.0, 2.5, 4.0, 5.9}, 0.7});
+  cases.push_back({"random, tilts at +-1/2, cells of 0.8", random_configuration(2400, tilted, 4), {1.5, 3.0, 4.5}, 0.8});
   // Crystals: sites on cell faces (a grid of edge a/2 puts every site on a face) and shells on
   // the window surface (radius = a shell distance exactly: |r| < R excludes it in both).
   const Snapshot sc = simple_cubic(10, 1.0);

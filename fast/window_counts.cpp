@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 
 namespace jampack::fast {
 namespace {
@@ -30,6 +31,24 @@ inline void line_interval(double A, double inv_A, const Vec& a, const Vec& q, do
 }
 
 
+// The sorted particles in structure-of-arrays form: raw positions and integer wraps (as doubles).
+struct Columns {
+  std::vector<double> x, y, z, wx, wy, wz;
+};
+
+// The number of particles j in [first, last) within R of x_i at the image shift t - w_j (t = w_i +
+// M), by WindowSeparation's expression (squared_upper: the same bits as the reference's).
+inline std::uint64_t inside_count(const Columns& c, const double* H, const double* xi, double t0, double t1, double t2,
+                                  std::size_t first, std::size_t last, double R2) {
+  const double x0 = xi[0], x1 = xi[1], x2 = xi[2];
+  const double *x = c.x.data(), *y = c.y.data(), *z = c.z.data(), *wx = c.wx.data(), *wy = c.wy.data(), *wz = c.wz.data();
+  std::uint64_t inside = 0;
+#pragma omp simd reduction(+ : inside)
+  for (std::size_t j = first; j < last; ++j)
+    inside += WindowSeparation::squared_upper(H, x0 - x[j], x1 - y[j], x2 - z[j], t0 - wx[j], t1 - wy[j], t2 - wz[j]) < R2;
+  return inside;
+}
+
 }  // namespace
 
 WindowCounts window_counts(const Box& box, const Particles& p, const std::vector<double>& radii,
@@ -40,7 +59,7 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   out.radius = radii;
   out.count.assign(radii.size(), std::vector<std::uint32_t>(n, 0));
   if (n == 0) return out;
-  const double cell = cell_size > 0 ? cell_size : 0.8 * std::cbrt(box.volume() / static_cast<double>(n));
+  const double cell = cell_size > 0 ? cell_size : 3.0 * std::cbrt(box.volume() / static_cast<double>(n));
   const CellGrid g = make_cell_grid(box, p, cell, threads);
   const long n0 = g.nc[0], n1 = g.nc[1], n2 = g.nc[2];
   const Eigen::Matrix3d& H = box.matrix();
@@ -53,6 +72,19 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   // cell. Cells within it of the sphere's surface are tested particle by particle.
   const double margin = 1e-9 * (1.0 + H.cwiseAbs().maxCoeff());
   const WindowSeparation separation(box);
+  const double* Hm = separation.matrix();
+  if (Hm[3] != 0 || Hm[6] != 0 || Hm[7] != 0)
+    throw std::logic_error("fast::window_counts: the cell matrix is not upper triangular");
+  Columns c;
+  for (auto* v : {&c.x, &c.y, &c.z, &c.wx, &c.wy, &c.wz}) v->resize(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    c.x[b] = g.x[3 * b];
+    c.y[b] = g.x[3 * b + 1];
+    c.z[b] = g.x[3 * b + 2];
+    c.wx[b] = g.wrap[3 * b];
+    c.wy[b] = g.wrap[3 * b + 1];
+    c.wz[b] = g.wrap[3 * b + 2];
+  }
 
 #pragma omp parallel num_threads(threads)
   {
@@ -126,13 +158,7 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
                 const long lo = std::max(A, M0 * n0), hi = std::min(B, M0 * n0 + n0 - 1);
                 if (lo > hi) continue;
                 const std::size_t first = g.start[row + (lo - M0 * n0)], last = g.start[row + (hi - M0 * n0) + 1];
-                const double t0 = s0 + static_cast<double>(M0);
-                std::uint64_t inside = 0;
-                for (std::size_t j = first; j < last; ++j) {
-                  const double m[3] = {t0 - g.wrap[3 * j], s1 - g.wrap[3 * j + 1], s2 - g.wrap[3 * j + 2]};
-                  inside += separation.squared(xi, &g.x[3 * j], m) < R2;
-                }
-                total += inside;
+                total += inside_count(c, Hm, xi, s0 + static_cast<double>(M0), s1, s2, first, last, R2);
               }
             };
             if (f_lo <= f_hi) {
