@@ -4,6 +4,8 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -99,6 +101,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   std::string summaries, table;
   double t_count = 0, t_check = 0;
   std::size_t n = 0;
+  bool open_z_seen = false;
   for (const long frame : frames) {
   io::ReadOptions ro;
   ro.frame = frame;
@@ -120,6 +123,12 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   for (std::size_t i = 0; i < n; ++i)
     if (a.slab.empty() || (p.position[3 * i + 2] >= z0 && p.position[3 * i + 2] < z1)) rows.push_back(i);
   if (rows.empty()) throw InputError(fmt::format("{}: no particle centre in the slab {}", a.input, a.slab));
+  const bool open_z = !s.periodic[2];
+  open_z_seen = open_z_seen || open_z;
+  if (open_z && a.slab.empty() && a.phi == 0)
+    throw UsageError(fmt::format("{}: the box is open in z (a bed): its volume is not the packing's; give the slab "
+                                 "to normalise by (--slab Z0:Z1, e.g. 48:52 as the paper) or the packing fraction "
+                                 "(--phi)", a.input));
   double phi = a.phi;
   if (phi == 0) {
     if (!p.has_radius())
@@ -131,16 +140,19 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   }
   std::vector<double> radii;
   for (double w : W) radii.push_back(0.5 * w * sigma);
-  check_window_radii(s.box, s.periodic, radii, a.input);
+  // A bed open in z is counted in a box whose z period leaves no image within reach.
+  const Box box = open_z ? box_for_open_z(s.box, s.periodic, p, *std::max_element(radii.begin(), radii.end()), a.input)
+                         : s.box;
+  check_window_radii(box, open_z ? std::array<bool, 3>{true, true, true} : s.periodic, radii, a.input);
 
   auto t0 = std::chrono::steady_clock::now();
-  const WindowCounts counts = a.method == "fast" ? fast::window_counts(s.box, p, radii, threads)
-                                                 : reference::window_counts(s.box, p, radii, threads);
+  const WindowCounts counts = a.method == "fast" ? fast::window_counts(box, p, radii, threads)
+                                                 : reference::window_counts(box, p, radii, threads);
   t_count += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::string gate = "reference kernel: no check needed";
   if (a.method == "fast" && a.check > 0) {
     const auto t1 = std::chrono::steady_clock::now();
-    const compare::CoordComparison c = compare::check_window_counts(s.box, p, counts, static_cast<std::size_t>(a.check), threads);
+    const compare::CoordComparison c = compare::check_window_counts(box, p, counts, static_cast<std::size_t>(a.check), threads);
     t_check += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     gate = fmt::format("gate: the reference recounted {} particles against all {}: identical", c.queries, n);
   } else if (a.method == "fast") {
@@ -209,8 +221,9 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   }  // frames
   std::string text = prov.as_comment_lines();
   text += fmt::format("# coordination in spherical windows: n_W = number of {}particle centres j with |r_ij| < W sigma / 2 "
-                      "(minimum image){}; c_W = n_W / (phi W^3)\n",
-                      a.count_self ? "" : "other ", a.count_self ? ", the centre itself included (--count-self)" : "");
+                      "(minimum image{}){}; c_W = n_W / (phi W^3)\n",
+                      a.count_self ? "" : "other ", open_z_seen ? " in x and y; z open" : "",
+                      a.count_self ? ", the centre itself included (--count-self)" : "");
   text += summaries;
   text += all ? "frame,step,id,x,y,z" : "id,x,y,z";
   for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
@@ -239,7 +252,8 @@ void add_coord_command(CLI::App& app, const Provenance& provenance) {
   CLI::App* c = app.add_subcommand(
       "coord",
       "Coordination in spherical windows: for each particle the number n_W of other centres within\n"
-      "W sigma / 2 (minimum image, periodic box) and c_W = n_W / (phi W^3), exact integers.\n"
+      "W sigma / 2 (minimum image; a box periodic in x and y, z periodic or open as in a bed) and\n"
+      "c_W = n_W / (phi W^3), exact integers.\n"
       "The fast kernel (cell rows, bulk prefix sums) is checked against the reference on a sample of\n"
       "the packing before anything is written. Output CSV: id,x,y,z,n_W<W>,c_W<W>,...; # lines with\n"
       "provenance, sigma, phi and per W the mean, standard deviation and fraction outside 1 +- 0.01.");

@@ -95,7 +95,15 @@ ReportPacking describe(const std::string& path, const std::string& name, const s
   k.n = p.size();
   if (k.n < 2) throw InputError(fmt::format("{}: {} particle(s); a report needs a packing", path, k.n));
   k.periodic = s.periodic[0] && s.periodic[1] && s.periodic[2];
-  k.min_width = s.box.perpendicular_widths().minCoeff();
+  k.bed = s.periodic[0] && s.periodic[1] && !s.periodic[2] && s.box.xz() == 0 && s.box.yz() == 0;
+  const Eigen::Vector3d widths = s.box.perpendicular_widths();
+  k.min_width = k.bed ? std::min(widths(0), widths(1)) : widths.minCoeff();
+  double z_lo = p.position[2], z_hi = p.position[2];
+  for (std::size_t i = 0; i < k.n; ++i) {
+    z_lo = std::min(z_lo, p.position[3 * i + 2]);
+    z_hi = std::max(z_hi, p.position[3 * i + 2]);
+  }
+  k.z_mid = 0.5 * (z_lo + z_hi);
   if (p.has_radius()) {
     for (double r : p.radius) k.sigma += 2 * r;
     k.sigma /= static_cast<double>(k.n);
@@ -104,7 +112,8 @@ ReportPacking describe(const std::string& path, const std::string& name, const s
     k.sigma = 1;
     k.note += "no radii in the file: sigma = 1 length unit, phi unknown; ";
   }
-  for (double w : W) (0.5 * w * k.sigma < 0.5 * k.min_width && k.periodic ? k.windows : k.windows_dropped).push_back(w);
+  for (double w : W)
+    (0.5 * w * k.sigma < 0.5 * k.min_width && (k.periodic || k.bed) ? k.windows : k.windows_dropped).push_back(w);
   const auto [f0, f1] = parse_range(a.fit_range, "--fit-range", "QMIN:QMAX");
   const auto [p0, p1] = parse_range(a.prepeak_range, "--prepeak-range", "QMIN:QMAX");
   k.fit_min = f0 / k.sigma;
@@ -141,7 +150,10 @@ void plan_packing(Report& r, ReportPacking& k, const std::string& jampack, const
   std::vector<std::string> sq = {jampack, "sq", k.input, "-o", d + "sq.csv"};
   if (!k.periodic) {
     sq.push_back("--2d");
-    k.note += "not periodic in z (a bed): S(q) in 2D with q_z = 0; coordination and g(r) need a periodic box; ";
+    k.note += k.bed ? fmt::format("open in z (a bed): S(q) in 2D with q_z = 0; coordination in the slab {:.4g} <= z < "
+                                  "{:.4g} (the middle 4 sigma, normalised by its phi); g(r) needs a periodic box; ",
+                                  k.z_mid - 2 * k.sigma, k.z_mid + 2 * k.sigma)
+                    : "not periodic in x or y: S(q) in 2D with q_z = 0 only; ";
   }
   k.sq = add({"S(q)", with_threads(sq), log("sq"), {d + "sq.csv"}, false, {}});
   k.fit = add({"fit S = A + B q", {jampack, "fit", d + "sq.csv", "--q-range", range_fit, "-o", d + "fit.json"}, log("fit"),
@@ -175,9 +187,10 @@ void plan_packing(Report& r, ReportPacking& k, const std::string& jampack, const
        log("plot_sq_prepeak"), {d + "sq_prepeak.png"}, true, {static_cast<std::size_t>(full), static_cast<std::size_t>(k.prepeak)}});
   k.figures.push_back({"S(q) for q sigma < 2 pi with the prepeak (if found)", d + "sq_prepeak.png"});
 
-  if (k.periodic && !k.windows.empty()) {
-    k.coord = add({"coordination", with_threads({jampack, "coord", k.input, "--W", joined(k.windows), "-o", d + "coord.csv"}),
-                   log("coord"), {d + "coord.csv"}, false, {}});
+  if ((k.periodic || k.bed) && !k.windows.empty()) {
+    std::vector<std::string> coord = {jampack, "coord", k.input, "--W", joined(k.windows), "-o", d + "coord.csv"};
+    if (k.bed) coord.insert(coord.end(), {"--slab", number(k.z_mid - 2 * k.sigma) + ":" + number(k.z_mid + 2 * k.sigma)});
+    k.coord = add({"coordination", with_threads(coord), log("coord"), {d + "coord.csv"}, false, {}});
     for (double w : k.windows) {
       const std::string png = fmt::format("{}coord_W{:g}.png", d, w);
       add({fmt::format("coordination slice W = {:g}", w),
@@ -187,7 +200,7 @@ void plan_packing(Report& r, ReportPacking& k, const std::string& jampack, const
       k.figures.push_back({fmt::format("c(W = {:g}) in a slab 4 sigma thick, +-1 %", w), png});
     }
   }
-  if (!k.windows_dropped.empty() && k.periodic)
+  if (!k.windows_dropped.empty() && (k.periodic || k.bed))
     k.note += fmt::format("W = {} left out: W sigma / 2 reaches half the smallest box width {:.4g}; ",
                           joined(k.windows_dropped), k.min_width);
   if (k.periodic) {

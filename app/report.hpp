@@ -33,6 +33,8 @@ struct ReportPacking {
   std::size_t n = 0;
   double sigma = 0, phi = 0;
   bool periodic = true;               // in all three directions
+  bool bed = false;                   // periodic in x and y, open in z
+  double z_mid = 0;                   // the middle of the centres' z range (a bed's slab)
   double min_width = 0;               // smallest perpendicular box width
   std::vector<double> windows, windows_dropped;  // W legal in this box, and those too large
   double fit_min = 0, fit_max = 0, prepeak_min = 0, prepeak_max = 0;

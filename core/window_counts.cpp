@@ -2,15 +2,41 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/errors.hpp"
 
 namespace jampack {
+
+Box box_for_open_z(const Box& box, const std::array<bool, 3>& periodic, const Particles& p, double r_max,
+                   const std::string& where) {
+  if (!periodic[0] || !periodic[1])
+    throw InputError(fmt::format("{}: window counts need a box periodic in x and y (this one is '{}{}{}')", where,
+                                 periodic[0] ? 'p' : 'f', periodic[1] ? 'p' : 'f', periodic[2] ? 'p' : 'f'));
+  if (box.xz() != 0 || box.yz() != 0)
+    throw InputError(fmt::format("{}: a box open in z with xz or yz tilt ({}, {}); LAMMPS allows tilt into z only "
+                                 "with z periodic", where, box.xz(), box.yz()));
+  if (p.size() == 0) return box;
+  double lo = p.position[2], hi = p.position[2];
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    lo = std::min(lo, p.position[3 * i + 2]);
+    hi = std::max(hi, p.position[3 * i + 2]);
+  }
+  if (!std::isfinite(lo) || !std::isfinite(hi))
+    throw InputError(fmt::format("{}: a centre has a non-finite z", where));
+  const double pad = r_max + 1e-6 * (1 + (hi - lo) + r_max);  // images at least extent + 2 r_max + margin apart
+  Eigen::Matrix3d H = box.matrix();  // the x-y cell exactly as it is
+  H(2, 2) = (hi + pad) - (lo - pad);
+  const Eigen::Vector3d origin(box.origin()(0), box.origin()(1), lo - pad);
+  return Box::from_matrix(origin, H, where);
+}
 
 void check_window_radii(const Box& box, const std::array<bool, 3>& periodic,
                         const std::vector<double>& radii, const std::string& where) {
   if (!(periodic[0] && periodic[1] && periodic[2]))
     throw InputError(fmt::format("{}: window counts need a box periodic in x, y and z (this one is "
-                                 "'{}{}{}'); a bed between walls is not supported yet",
+                                 "'{}{}{}'); for a bed open in z, count in box_for_open_z",
                                  where, periodic[0] ? 'p' : 'f', periodic[1] ? 'p' : 'f', periodic[2] ? 'p' : 'f'));
   if (radii.empty()) throw InputError(fmt::format("{}: no window given", where));
   const Eigen::Vector3d w = box.perpendicular_widths();

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/box.hpp"
+#include "core/particles.hpp"
 
 namespace jampack {
 
@@ -80,6 +81,16 @@ struct WindowCounts {
   std::vector<double> radius;
   std::vector<std::vector<std::uint32_t>> count;
 };
+
+// A box in which the window counts of a configuration periodic in x and y only (a bed on a wall,
+// with a free surface or a second wall) are periodic counts: the same x-y cell, and along z a
+// period longer than the centres' extent plus twice r_max (plus a margin), so that every periodic
+// image of a centre is farther than r_max from every other centre. Counts in it are the counts
+// with z open, and both kernels count in the same box (the same integers). InputError naming
+// `where` if x or y is not periodic, or if z is open and the box is tilted in xz or yz (LAMMPS
+// allows neither).
+Box box_for_open_z(const Box& box, const std::array<bool, 3>& periodic, const Particles& particles, double r_max,
+                   const std::string& where);
 
 // Throws InputError naming `where` unless the box is periodic in all three directions and every
 // radius is positive, finite and below half the smallest perpendicular width.

@@ -132,6 +132,92 @@ BOOST_AUTO_TEST_CASE(illegal_windows_are_refused_with_the_widths) {
   BOOST_TEST(message({5.99}, {true, true, true}) == "accepted");
   BOOST_TEST(message({0.0}, {true, true, true}).find("must be positive") != std::string::npos);
   BOOST_TEST(message({1.0}, {true, true, false}).find("periodic in x, y and z") != std::string::npos);
+  BOOST_TEST(message({1.0}, {true, true, false}).find("box_for_open_z") != std::string::npos);
+}
+
+// A bed open in z (periodic in x and y): counted in box_for_open_z, where no image along z comes
+// within reach. A simple-cubic slab of 6 layers: the inner layers have the bulk shell counts, the
+// outer layers those of a half space (6 -> 5 within the first shell, 18 -> 13 within the second);
+// random centres in a tilted-in-xy open box: both kernels equal a brute-force count with the
+// minimum image in x and y only. A box open in x, or tilted into an open z, is refused.
+BOOST_AUTO_TEST_CASE(a_bed_open_in_z_is_counted_without_images_along_z) {
+  Snapshot sc = compare::simple_cubic(10, 1.0);
+  Snapshot slab;
+  slab.box = Box::from_lammps(0, 10, 0, 10, 0, 6);
+  slab.periodic = {true, true, false};
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < sc.particles.size(); ++i)
+    if (sc.particles.position[3 * i + 2] < 6) kept.push_back(i);  // the layers z = 0.5 ... 5.5
+  slab.particles.resize(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    for (int a = 0; a < 3; ++a) slab.particles.position[3 * k + a] = sc.particles.position[3 * kept[k] + a];
+    slab.particles.id[k] = static_cast<std::int64_t>(k + 1);
+    slab.particles.type[k] = 1;
+  }
+  BOOST_REQUIRE_EQUAL(slab.particles.size(), 600u);
+  const std::vector<double> radii = {1.2, 1.6};
+  const Box padded = box_for_open_z(slab.box, slab.periodic, slab.particles, 1.6, "slab");
+  BOOST_TEST(padded.lz() > 5.0 + 2 * 1.6);
+  BOOST_TEST(padded.lx() == slab.box.lx());
+  const WindowCounts ref = reference::window_counts(padded, slab.particles, radii, 2);
+  const WindowCounts fast = fast::window_counts(padded, slab.particles, radii, 2);
+  for (std::size_t i = 0; i < 600; ++i) {
+    const double z = slab.particles.position[3 * i + 2];
+    const bool outer = z < 1 || z > 5;
+    BOOST_TEST(ref.count[0][i] == (outer ? 5u : 6u), "z = " << z);
+    BOOST_TEST(ref.count[1][i] == (outer ? 13u : 18u), "z = " << z);
+    BOOST_TEST(fast.count[0][i] == ref.count[0][i]);
+    BOOST_TEST(fast.count[1][i] == ref.count[1][i]);
+  }
+  // Random centres: brute force with images in x and y only.
+  Snapshot bed = compare::random_configuration(1500, Box::from_lammps(0, 12, 0, 11, 0, 14, 3.0, 0, 0), 21);
+  bed.periodic = {true, true, false};
+  const std::vector<double> r2 = {1.0, 2.5, 4.5};
+  const Box pb = box_for_open_z(bed.box, bed.periodic, bed.particles, 4.5, "bed");
+  const WindowCounts rb = reference::window_counts(pb, bed.particles, r2, 2);
+  const WindowCounts fb = fast::window_counts(pb, bed.particles, r2, 2);
+  const Particles& q = bed.particles;
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < q.size(); ++i)
+    for (std::size_t k = 0; k < r2.size(); ++k) {
+      std::uint32_t brute = 0;
+      for (std::size_t j = 0; j < q.size(); ++j) {
+        if (j == i) continue;
+        double best = 1e300;
+        for (int my = -1; my <= 1; ++my)
+          for (int mx = -1; mx <= 1; ++mx) {
+            const double dx = q.position[3 * i] - q.position[3 * j] - mx * 12.0 - my * 3.0;
+            const double dy = q.position[3 * i + 1] - q.position[3 * j + 1] - my * 11.0;
+            const double dz = q.position[3 * i + 2] - q.position[3 * j + 2];
+            best = std::min(best, dx * dx + dy * dy + dz * dz);
+          }
+        brute += best < r2[k] * r2[k];
+      }
+      differ += (rb.count[k][i] != brute) + (fb.count[k][i] != rb.count[k][i]);
+    }
+  BOOST_TEST(differ == 0u);
+  const auto refused = [](const Box& box, std::array<bool, 3> periodic) {
+    try {
+      box_for_open_z(box, periodic, Particles{}, 1.0, "x.dump");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  BOOST_TEST(refused(Box::from_lammps(0, 5, 0, 5, 0, 5), {false, true, false}).find("periodic in x and y") != std::string::npos);
+  BOOST_TEST(refused(Box::from_lammps(0, 5, 0, 5, 0, 5, 0, 1.0, 0), {true, true, false}).find("xz or yz tilt") != std::string::npos);
+
+  // The command on the slab as H5MD (boundary pp pp none): a slab of rows, or --phi, is required.
+  TempDir tmp("jampack_coord_bed");
+  io::write_snapshot(tmp / "bed.h5", slab, Provenance{});
+  const auto no_norm = run_jampack("coord " + (tmp / "bed.h5") + " --W 2.4 --sigma 1 -o " + (tmp / "c.csv"));
+  BOOST_TEST(no_norm.status == 64, no_norm.output);
+  BOOST_TEST(contains(no_norm.output, "open in z (a bed)"), no_norm.output);
+  const auto r = run_jampack("coord " + (tmp / "bed.h5") + " --W 2.4,3.2 --sigma 1 --phi 0.5 --slab 2:3 -o " + (tmp / "c.csv"));
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const std::string text = read_bytes(tmp / "c.csv");
+  BOOST_TEST(contains(text, "(minimum image in x and y; z open)"), text);
+  BOOST_TEST(contains(text, ",2.5,6,0.86805555555555558,18,"), text);  // 6 / (0.5 2.4^3), the layer z = 2.5
 }
 
 // jampack coord on an FCC crystal written as a LAMMPS data file: sigma = the mean diameter,
