@@ -39,7 +39,7 @@ add_library(jampack_core STATIC
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
 target_link_libraries(jampack_core PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES}
-  tomlplusplus::tomlplusplus GSL::gsl
+  tomlplusplus::tomlplusplus GSL::gsl nlohmann_json::nlohmann_json
   OpenMP::OpenMP_CXX)
 
 # ---- reference: the definitions (direct sums, all pairs) ----
@@ -98,7 +98,7 @@ target_link_libraries(jampack_compare PUBLIC jampack_sim)
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
   app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/report_index.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
-target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
 
 
 # ---- tests (Boost.Test, one executable per suite, registered in CTest) ----

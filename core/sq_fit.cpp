@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <gsl/gsl_fit.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -84,29 +86,33 @@ LinearFit fit_linear(const std::vector<SqBin>& bins, double q_min, double q_max,
 }
 
 namespace {
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      out += fmt::format("\\u{:04x}", static_cast<int>(c));
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
+// The provenance keys every JSON output of jampack ends with.
+void add_provenance(nlohmann::ordered_json& j, const Provenance& p) {
+  j["program"] = p.program;
+  j["version"] = p.version;
+  j["command_line"] = p.command_line;
+  j["input"] = p.input_path;
+  j["input_checksum"] = p.input_checksum;
 }
 }  // namespace
 
+// Numbers are written as the shortest decimal that reads back the same double (nlohmann::json).
 std::string fit_json(const LinearFit& f, const Provenance& p) {
-  return fmt::format(
-      "{{\n  \"A\": {},\n  \"A_err\": {},\n  \"B\": {},\n  \"B_err\": {},\n  \"cov_AB\": {},\n"
-      "  \"chi2_dof\": {},\n  \"q_min\": {},\n  \"q_max\": {},\n  \"n_bins\": {},\n  \"n_vectors\": {},\n"
-      "  \"skipped_bins\": {},\n  \"model\": \"S = A + B q, weights 1 / S_sem^2 (gsl_fit_wlinear)\",\n"
-      "  \"program\": {}, \"version\": {}, \"command_line\": {}, \"input\": {}, \"input_checksum\": {}\n}}\n",
-      f.A, f.A_err, f.B, f.B_err, f.cov_AB, f.chi2_dof, f.q_min, f.q_max, f.n_bins, f.n_vectors, f.skipped,
-      json_string(p.program), json_string(p.version), json_string(p.command_line), json_string(p.input_path),
-      json_string(p.input_checksum));
+  nlohmann::ordered_json j;
+  j["A"] = f.A;
+  j["A_err"] = f.A_err;
+  j["B"] = f.B;
+  j["B_err"] = f.B_err;
+  j["cov_AB"] = f.cov_AB;
+  j["chi2_dof"] = f.chi2_dof;
+  j["q_min"] = f.q_min;
+  j["q_max"] = f.q_max;
+  j["n_bins"] = f.n_bins;
+  j["n_vectors"] = f.n_vectors;
+  j["skipped_bins"] = f.skipped;
+  j["model"] = "S = A + B q, weights 1 / S_sem^2 (gsl_fit_wlinear)";
+  add_provenance(j, p);
+  return j.dump(2) + "\n";
 }
 
 namespace {
@@ -225,34 +231,34 @@ Prepeak find_prepeak(const std::vector<SqBin>& bins, const Baseline& baseline, d
 }
 
 std::string prepeak_json(const Prepeak& p, const Baseline& b, const Provenance& prov) {
-  return fmt::format(
-      "{{\n  \"q_peak\": {},\n  \"q_peak_err\": {},\n  \"height\": {},\n  \"height_err\": {},\n"
-      "  \"fwhm\": {},\n  \"fwhm_err\": {},\n  \"excess\": {},\n  \"excess_err\": {},\n"
-      "  \"q_min\": {},\n  \"q_max\": {},\n  \"baseline\": {},\n  \"n_bins\": {},\n"
-      "  \"program\": {}, \"version\": {}, \"command_line\": {}, \"input\": {}, \"input_checksum\": {}\n}}\n",
-      p.q_peak, p.q_peak_err, p.height, p.height_err, p.fwhm, p.fwhm_err, p.excess, p.excess_err, p.q_min, p.q_max,
-      json_string(b.description), p.n_bins, json_string(prov.program), json_string(prov.version),
-      json_string(prov.command_line), json_string(prov.input_path), json_string(prov.input_checksum));
+  nlohmann::ordered_json j;
+  j["q_peak"] = p.q_peak;
+  j["q_peak_err"] = p.q_peak_err;
+  j["height"] = p.height;
+  j["height_err"] = p.height_err;
+  j["fwhm"] = p.fwhm;
+  j["fwhm_err"] = p.fwhm_err;
+  j["excess"] = p.excess;
+  j["excess_err"] = p.excess_err;
+  j["q_min"] = p.q_min;
+  j["q_max"] = p.q_max;
+  j["baseline"] = b.description;
+  j["n_bins"] = p.n_bins;
+  add_provenance(j, prov);
+  return j.dump(2) + "\n";
 }
 
 LinearFit read_fit_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open for reading", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw InputError(fmt::format("{}: not a JSON object (expected the JSON of jampack fit)", path));
   const auto value = [&](const char* key) {
-    const std::string k = fmt::format("\"{}\":", key);
-    const std::size_t at = text.find(k);
-    double v = 0;
-    if (at == std::string::npos)
-      throw InputError(fmt::format("{}: no key \"{}\" (expected the JSON of jampack fit)", path, key));
-    std::size_t end = at + k.size();
-    while (end < text.size() && text[end] == ' ') ++end;
-    const std::size_t stop = text.find_first_of(",\n}", end);
-    if (!io::parse_double(text.substr(end, stop - end), v) || !std::isfinite(v))
+    if (!j.contains(key)) throw InputError(fmt::format("{}: no key \"{}\" (expected the JSON of jampack fit)", path, key));
+    if (!j[key].is_number() || !std::isfinite(j[key].get<double>()))
       throw InputError(fmt::format("{}: \"{}\" is not a finite number", path, key));
-    return v;
+    return j[key].get<double>();
   };
   LinearFit f;
   f.A = value("A");

@@ -87,7 +87,7 @@ BOOST_AUTO_TEST_CASE(fit_command_writes_the_json_contract_and_refuses_bad_input)
   BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
   const std::string json = read_bytes(tmp / "fit.json");
   for (const char* key : {"\"A\": ", "\"A_err\": ", "\"B\": ", "\"B_err\": ", "\"cov_AB\": ", "\"chi2_dof\": ",
-                          "\"q_min\": 0,", "\"q_max\": 3,", "\"n_bins\": 40,", "\"n_vectors\": 8200,", "\"skipped_bins\": 1,"})
+                          "\"q_min\": 0.0,", "\"q_max\": 3.0,", "\"n_bins\": 40,", "\"n_vectors\": 8200,", "\"skipped_bins\": 1,"})
     BOOST_TEST(contains(json, key), key << " in " << json);
   BOOST_TEST(std::stod(json.substr(json.find("\"A\": ") + 5)) == 0.002, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(std::stod(json.substr(json.find("\"B\": ") + 5)) == 0.05, boost::test_tools::tolerance(1e-11));

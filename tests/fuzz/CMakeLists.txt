@@ -23,6 +23,7 @@ find_package(ZLIB REQUIRED)
 find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(GSL REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # UBSan findings abort (-fno-sanitize-recover) so that libFuzzer records them as crashes.
 set(JAMPACK_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all)
@@ -46,7 +47,7 @@ target_compile_options(jampack_core_fuzz PUBLIC ${JAMPACK_FUZZ_COMPILE}
   PRIVATE -fsanitize=fuzzer-no-link)
 target_link_options(jampack_core_fuzz PUBLIC ${JAMPACK_FUZZ_SANITIZE})
 target_link_libraries(jampack_core_fuzz PUBLIC Eigen3::Eigen fmt::fmt ZLIB::ZLIB ${HDF5_C_LIBRARIES}
-  tomlplusplus::tomlplusplus GSL::gsl OpenMP::OpenMP_CXX)
+  tomlplusplus::tomlplusplus GSL::gsl nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
 foreach(reader dump data xyz h5md case)
   string(TOUPPER ${reader} READER)
