@@ -35,10 +35,12 @@ for rep in $reps; do
     check=$(echo "$out" | sed -n 's/.*check \([0-9.]*\) s.*/\1/p')
     rss=$(echo "$out" | sed -n 's/^maxrss_kb //p')
     ref=$(awk -v c=$check -v n=$n 'BEGIN { printf "%.0f", c / 256 * n }')
-    echo "coord  N=$n threads=$t W=8,16,32: fast ${count} s (peak RSS $((rss / 1024)) MB); reference ~${ref} s (the gate's 256 particles x N/256) | (cd $work && $cmd)"
+    total=$(echo "$out" | sed -n 's/.*total \([0-9.]*\) s.*/\1/p')
+    echo "coord  N=$n threads=$t W=8,16,32: fast ${count} s, total ${total} s with reading, gate and writing (peak RSS $((rss / 1024)) MB); reference ~${ref} s (the gate's 256 particles x N/256) | (cd $work && $cmd)"
     cmd="$jp rdf $in --rmax 10 --dr 0.02 --threads $t -o rdf.csv"
-    out=$($cmd 2>&1)
-    echo "rdf    N=$n threads=$t r_max=10: $(echo "$out" | sed -n 's/.*histogram \([0-9.]*\) s.*/\1/p') s | (cd $work && $cmd)"
+    out=$(/usr/bin/time -f 'maxrss_kb %M' $cmd 2>&1)
+    rss=$(echo "$out" | sed -n 's/^maxrss_kb //p')
+    echo "rdf    N=$n threads=$t r_max=10: histogram $(echo "$out" | sed -n 's/.*histogram \([0-9.]*\) s.*/\1/p') s, total $(echo "$out" | sed -n 's/.*total \([0-9.]*\) s.*/\1/p') s (peak RSS $((rss / 1024)) MB) | (cd $work && $cmd)"
   done
   if [ "$scipy" = 1 ]; then
     for t in $threads_list; do

@@ -305,13 +305,7 @@ class Reader {
   }
 
   // Whether `object` exists (every link along its path).
-  bool exists(const std::string& object) const {
-    for (std::size_t slash = object.find('/', 1);; slash = object.find('/', slash + 1)) {
-      const std::string prefix = object.substr(0, slash);
-      if (H5Lexists(file_.get(), prefix.c_str(), H5P_DEFAULT) <= 0) return false;
-      if (slash == std::string::npos) return true;
-    }
-  }
+  bool exists(const std::string& object) const { return path_exists(file_.get(), object); }
   bool is_group(const std::string& object) const {
     ObjectHandle o(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT));
     return o.valid() && H5Iget_type(o.get()) == H5I_GROUP;
@@ -326,12 +320,7 @@ class Reader {
     return d;
   }
 
-  static std::vector<hsize_t> dims_of(hid_t space) {
-    const int rank = H5Sget_simple_extent_ndims(space);
-    std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
-    if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-    return dims;
-  }
+  static std::vector<hsize_t> dims_of(hid_t space) { return extent_of(space); }
 
   // What HDF5 1.10 would read without checking (fuzzing, RELIABILITY.md F3-F8): the file's element
   // type must be a number of 1-8 bytes, and a compact or contiguous dataset must store at least its

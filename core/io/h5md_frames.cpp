@@ -64,24 +64,13 @@ class Trajectory {
   [[noreturn]] void fail(const std::string& object, std::string_view message) const {
     throw InputError(fmt::format("{}: {}: {}", path_, object, message));
   }
-  bool exists(const std::string& object) const {
-    for (std::size_t slash = object.find('/', 1);; slash = object.find('/', slash + 1)) {
-      if (H5Lexists(file_.get(), object.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;
-      if (slash == std::string::npos) return true;
-    }
-  }
+  bool exists(const std::string& object) const { return path_exists(file_.get(), object); }
   DatasetHandle open(const std::string& object) const {
     DatasetHandle d(exists(object) ? H5Dopen2(file_.get(), object.c_str(), H5P_DEFAULT) : -1);
     if (!d.valid()) fail(object, "missing dataset (not a jampack trajectory)");
     return d;
   }
-  std::vector<hsize_t> dims(const DatasetHandle& d) const {
-    SpaceHandle space(H5Dget_space(d.get()));
-    const int rank = H5Sget_simple_extent_ndims(space.get());
-    std::vector<hsize_t> out(static_cast<std::size_t>(std::max(rank, 0)));
-    if (rank > 0) H5Sget_simple_extent_dims(space.get(), out.data(), nullptr);
-    return out;
-  }
+  std::vector<hsize_t> dims(const DatasetHandle& d) const { return extent_of(SpaceHandle(H5Dget_space(d.get())).get()); }
   // The number of samples along the time axis of `object`.
   hsize_t samples(const std::string& object) const {
     const std::vector<hsize_t> d = dims(open(object));

@@ -3,7 +3,10 @@
 #pragma once
 #include <hdf5.h>
 
+#include <algorithm>
+#include <string>
 #include <utility>
+#include <vector>
 
 namespace jampack::io::hdf5 {
 
@@ -39,5 +42,22 @@ using SpaceHandle = Handle<H5Sclose>;
 using TypeHandle = Handle<H5Tclose>;
 using PropertyHandle = Handle<H5Pclose>;
 using ObjectHandle = Handle<H5Oclose>;
+
+// Whether the object at the absolute path `object` exists in `file`: every link along the path
+// (H5Lexists on a path whose parent is missing is an error, not "no").
+inline bool path_exists(hid_t file, const std::string& object) {
+  for (std::size_t slash = object.find('/', 1);; slash = object.find('/', slash + 1)) {
+    if (H5Lexists(file, object.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;
+    if (slash == std::string::npos) return true;
+  }
+}
+
+// The dimensions of a simple dataspace (empty for a scalar).
+inline std::vector<hsize_t> extent_of(hid_t space) {
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  return dims;
+}
 
 }  // namespace jampack::io::hdf5
