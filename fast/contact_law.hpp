@@ -170,6 +170,16 @@ struct ContactKinematics {
 struct ContactSprings {
   double ex = 0, ey = 0, ez = 0, rx = 0, ry = 0, rz = 0, twist = 0;
 };
+// The springs of contact q from the arrays of the models in use: sliding and rolling 3 per contact,
+// twist 1 (the others are not read and may be null). Into `s` rather than returned: GCC 12
+// vectorises the batch loop below only in this form (not for a ContactSprings returned by value).
+template <Tangential T, bool Rolling, Twisting Tw>
+inline void load_springs(const double* sliding, const double* rolling, const double* twist, std::size_t q,
+                         ContactSprings& s) {
+  if constexpr (T == Tangential::linear_history) s.ex = sliding[3 * q], s.ey = sliding[3 * q + 1], s.ez = sliding[3 * q + 2];
+  if constexpr (Rolling) s.rx = rolling[3 * q], s.ry = rolling[3 * q + 1], s.rz = rolling[3 * q + 2];
+  if constexpr (Tw != Twisting::none) s.twist = twist[q];
+}
 // The force on i (j gets minus it) and the torques on i and j.
 struct ContactResponse {
   double Fx, Fy, Fz, Tix, Tiy, Tiz, Tjx, Tjy, Tjz;
@@ -340,11 +350,7 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
       k.dwx = wix - wjx, k.dwy = wiy - wjy, k.dwz = wiz - wjz;
     }
     ContactSprings spring;
-    if constexpr (T == Tangential::linear_history)
-      spring.ex = xi_s[3 * q], spring.ey = xi_s[3 * q + 1], spring.ez = xi_s[3 * q + 2];
-    if constexpr (Rolling)
-      spring.rx = xi_r[3 * q], spring.ry = xi_r[3 * q + 1], spring.rz = xi_r[3 * q + 2];
-    if constexpr (Tw != Twisting::none) spring.twist = xi_tw[q];
+    load_springs<T, Rolling, Tw>(xi_s, xi_r, xi_tw, q, spring);
     const ContactResponse f = contact_response<T, Rolling, Tw>(c, k, spring);
     // The springs after this step (unchanged without update_history: every select kept them).
     if constexpr (T == Tangential::linear_history) xs_x[t] = spring.ex, xs_y[t] = spring.ey, xs_z[t] = spring.ez;

@@ -130,11 +130,7 @@ void WallKernel::forces(const Particles& p, const std::vector<double>& mass, dou
         kin.dwx = w[3 * i], kin.dwy = w[3 * i + 1], kin.dwz = w[3 * i + 2];
       }
       ContactSprings spring;
-      if constexpr (T == Tangential::linear_history)
-        spring.ex = xi_[3 * i], spring.ey = xi_[3 * i + 1], spring.ez = xi_[3 * i + 2];
-      if constexpr (Rolling)
-        spring.rx = xi_roll_[3 * i], spring.ry = xi_roll_[3 * i + 1], spring.rz = xi_roll_[3 * i + 2];
-      if constexpr (Tw != Twisting::none) spring.twist = xi_twist_[i];
+      load_springs<T, Rolling, Tw>(xi_.data(), xi_roll_.data(), xi_twist_.data(), i, spring);
       const ContactResponse f = contact_response<T, Rolling, Tw>(c, kin, spring);
       if (update_history) {
         if constexpr (T == Tangential::linear_history) store3(xi_.data(), i, Vec(spring.ex, spring.ey, spring.ez));
