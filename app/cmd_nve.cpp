@@ -23,11 +23,9 @@ namespace jampack::app {
 namespace {
 
 struct NveArgs {
-  std::string input, case_file, output, kernel = "fast";
+  std::string input, case_file, output;
   long frame = -1, steps = 0;
-  double skin = 0, max_overlap = 0.5;
-  int threads = 0;
-  bool no_check = false;
+  KernelOptions k;
 };
 
 void run_nve(const NveArgs& a, Provenance prov) {
@@ -43,10 +41,10 @@ void run_nve(const NveArgs& a, Provenance prov) {
   prov.set_input(a.input);
   const std::size_t n = d.snapshot.particles.size();
   const double dt = d.scene.dt;
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = a.k.threads > 0 ? a.k.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
-  const double skin = a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter;
-  if (a.kernel == "fast" && !a.no_check) {
+  const double skin = a.k.skin > 0 ? a.k.skin : 0.1 * d.scene.particles.diameter;
+  if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     const auto k = compare::check_contact_kernel(sim::SceneLaw(d.scene), d.scene.particles, dt,
                                                  300, 1000, threads);
@@ -57,7 +55,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   }
   const bool restart = !d.snapshot.contact_history.empty() || !d.snapshot.wall_history.empty();
   sim::RunState state{std::move(d.snapshot), std::move(d.mass), {}};
-  sim::Run run(sim::SceneLaw(d.scene), dt, a.kernel, skin, threads, state);
+  sim::Run run(sim::SceneLaw(d.scene), dt, a.k.kernel, skin, threads, state);
   // LAMMPS's setup: forces of the current state, springs not advanced. A state written by jampack
   // nve carries its forces and springs: then the setup is skipped so that a continued run equals
   // an uninterrupted one bit for bit.
@@ -67,7 +65,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   const auto t0 = std::chrono::steady_clock::now();
   for (long step = 1; step <= a.steps; ++step) {
     run.step();
-    sim::check_blow_up(state.snapshot, state.forces, a.max_overlap, step, dt, "--max-overlap");
+    sim::check_blow_up(state.snapshot, state.forces, a.k.max_overlap, step, dt, "--max-overlap");
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   state.snapshot.time += a.steps * dt;
@@ -117,20 +115,9 @@ void add_nve_command(CLI::App& app, const Provenance& provenance) {
       ->required()
       ->check(integer_in(0, 1'000'000'000'000'000));
   c->add_option("-o,--output", args->output, "final state (.h5 keeps the springs)")->required();
-  c->add_option("--kernel", args->kernel, "fast (cell + Verlet list) or reference (all pairs)")
-      ->default_val("fast")
-      ->check(CLI::IsMember({"fast", "reference"}));
-  c->add_option("--threads", args->threads, "OpenMP threads (default: all)")
-      ->check(integer_in(1, max_threads));
-  c->add_option("--skin", args->skin, "neighbour-list skin (length; default 0.1 diameter)")
-      ->check(positive_number);
-  c->add_option("--max-overlap", args->max_overlap,
-                "stop if an overlap exceeds this fraction of the smaller radius")
-      ->default_val(0.5)
-      ->check(positive_number);
+  add_kernel_options(c, args->k, "stop if an overlap exceeds this fraction of the smaller radius");
   c->add_option("--frame", args->frame, "frame index of INPUT (0-based; negative from the end)")
       ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
-  c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
   c->callback([args, provenance] { run_nve(*args, provenance); });
 }
 

@@ -46,10 +46,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunArgs {
-  std::string case_file, output_dir, kernel = "fast", restart;
-  double skin = 0, max_overlap = 0.5;
-  int threads = 0;
-  bool no_check = false;
+  std::string case_file, output_dir, restart;
+  KernelOptions k;
   long audit_contacts = 0;
 };
 
@@ -255,10 +253,10 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   io::make_output_directory(a.output_dir, "-o");
   for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log", "snapshots.h5"})
     io::check_output_location((dir / name).string(), "-o");
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = a.k.threads > 0 ? a.k.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
   const Scene& scene = protocol.scene;
-  const double skin = a.skin > 0 ? a.skin : 0.1 * scene.particles.diameter;
+  const double skin = a.k.skin > 0 ? a.k.skin : 0.1 * scene.particles.diameter;
   std::string initial_text, input;
   sim::RunState state;
   sim::ProtocolPosition position;
@@ -288,13 +286,13 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     state = make_initial_state(protocol, a.case_file, initial_text, input);
     if (!input.empty()) prov.set_input(input);
     log.push_back(fmt::format("jampack {} run, host {}, {} threads, kernel {}", prov.version,
-                              host_name(), threads, a.kernel));
+                              host_name(), threads, a.k.kernel));
     log.push_back("command: " + prov.command_line);
     log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
     log.push_back("initial state: " + initial_text);
   }
   const sim::SceneLaw law(scene);
-  if (a.kernel == "fast" && !a.no_check) {
+  if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     try {
       const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true);
@@ -311,13 +309,13 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     }
     fmt::print(stderr, "{}\n", log.back());
   } else {
-    log.push_back(a.kernel == "fast" ? "contact-kernel check skipped (--no-check)"
+    log.push_back(a.k.kernel == "fast" ? "contact-kernel check skipped (--no-check)"
                                      : "reference kernel: no check needed");
   }
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   if (!restart) fs::remove(dir / "snapshots.h5");  // an earlier run's frames: this run writes its own
   const auto t0 = std::chrono::steady_clock::now();
-  sim::Run run(law, scene.dt, a.kernel, skin, threads, state);
+  sim::Run run(law, scene.dt, a.k.kernel, skin, threads, state);
   const std::string checkpoint_path = (dir / "checkpoint.h5").string();
   // The checkpoint: the state in the run's particle order (the order the list was built in).
   auto write_checkpoint = [&] {
@@ -336,7 +334,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   observer.set_audit(a.audit_contacts);
   sim::ProtocolResult result;
   try {
-    result = sim::run_protocol(protocol, run, position, observer, a.max_overlap);
+    result = sim::run_protocol(protocol, run, position, observer, a.k.max_overlap);
   } catch (const InputError& e) {  // a stage the state does not fit: name the case file
     throw InputError(fmt::format("{}: {}", a.case_file, e.what()));
   }
@@ -396,18 +394,7 @@ void add_run_command(CLI::App& app, const Provenance& provenance) {
       ->required()
       ->check(CLI::ExistingFile);
   c->add_option("-o,--output", args->output_dir, "output directory (created if missing)")->required();
-  c->add_option("--kernel", args->kernel, "fast (cell + Verlet list) or reference (all pairs)")
-      ->default_val("fast")
-      ->check(CLI::IsMember({"fast", "reference"}));
-  c->add_option("--threads", args->threads, "OpenMP threads (default: all)")
-      ->check(integer_in(1, max_threads));
-  c->add_option("--skin", args->skin, "neighbour-list skin (length; default 0.1 diameter)")
-      ->check(positive_number);
-  c->add_option("--max-overlap", args->max_overlap,
-                "stop a compress stage if an overlap exceeds this fraction of the smaller radius")
-      ->default_val(0.5)
-      ->check(positive_number);
-  c->add_flag("--no-check", args->no_check, "skip the fast-vs-reference check on a sample");
+  add_kernel_options(c, args->k, "stop a compress stage if an overlap exceeds this fraction of the smaller radius");
   c->add_option("--audit-contacts", args->audit_contacts,
                 "every N steps, recount the touching pairs of the whole packing over all pairs (O(N^2)) and stop with\n"
                 "exit 5 if the kernel's count differs (an audit of the neighbour list; default 0: off)")

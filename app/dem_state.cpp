@@ -1,5 +1,7 @@
 #include "app/dem_state.hpp"
 
+#include "app/cli_checks.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -156,6 +158,16 @@ sim::RunState make_initial_state(const Protocol& protocol, const std::string& ca
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,
                                 const Eigen::Matrix3d& virial) {
   return sim::stress_tensor(s.box, sim::kinetic_sums(s.particles, mass, true).tensor, virial);
+}
+
+void add_kernel_options(CLI::App* c, KernelOptions& o, const std::string& max_overlap_help) {
+  c->add_option("--kernel", o.kernel, "fast (cell + Verlet list) or reference (all pairs)")
+      ->default_val("fast")
+      ->check(CLI::IsMember({"fast", "reference"}));
+  c->add_option("--threads", o.threads, "OpenMP threads (default: all)")->check(integer_in(1, max_threads));
+  c->add_option("--skin", o.skin, "neighbour-list skin (length; default 0.1 diameter)")->check(positive_number);
+  c->add_option("--max-overlap", o.max_overlap, max_overlap_help)->default_val(0.5)->check(positive_number);
+  c->add_flag("--no-check", o.no_check, "skip the fast-vs-reference check on a sample");
 }
 
 }  // namespace jampack::app

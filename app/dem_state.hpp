@@ -2,6 +2,7 @@
 // file (radii, velocities, spins defaulted where the file has none; masses; the time-step limit
 // for the file's smallest sphere), and the contact kernel chosen on the command line.
 #pragma once
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +15,16 @@
 #include "sim/scene_forces.hpp"
 
 namespace jampack::app {
+
+// The command-line options of the contact kernel that `jampack nve` and `jampack run` share.
+struct KernelOptions {
+  std::string kernel = "fast";
+  double skin = 0, max_overlap = 0.5;
+  int threads = 0;
+  bool no_check = false;
+};
+// Registers --kernel, --threads, --skin, --max-overlap (with `max_overlap_help`) and --no-check.
+void add_kernel_options(CLI::App* command, KernelOptions& options, const std::string& max_overlap_help);
 
 struct DemState {
   Scene scene;
