@@ -9,6 +9,7 @@
 
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
+#include "app/output.hpp"
 #include "app/dem_state.hpp"
 #include "core/errors.hpp"
 #include "core/io/lammps_deck.hpp"
@@ -46,14 +47,7 @@ void run_export(const ExportArgs& a, Provenance prov) {
     io::write_snapshot(data_path, io::Format::lammps_data, state.snapshot, prov);
     n = state.snapshot.particles.size();
   }
-  io::TemporaryOutput t(deck_path);
-  {
-    std::ofstream out(t.temporary());
-    out << deck;
-    out.close();
-    if (!out) throw OutputError(fmt::format("{}: writing failed", deck_path));
-  }
-  t.commit();
+  write_text_file_atomically(deck_path, deck);
   if (a.create_atoms)
     fmt::print("jampack export lammps: {} stages, N = {} placed by LAMMPS (create_atoms) -> {}\n",
                protocol.stages.size(), n, deck_path);

@@ -28,6 +28,7 @@
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/dem_state.hpp"
+#include "app/output.hpp"
 #include "app/exit_codes.hpp"
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
@@ -220,12 +221,7 @@ void cut_thermo(const std::string& path, int stage, std::int64_t step) {
     if (row_stage > stage || (row_stage == stage && row_step > step)) break;
     kept += line + "\n";
   }
-  io::TemporaryOutput t(path);
-  std::ofstream out(t.temporary());
-  out << kept;
-  out.close();
-  if (!out) throw OutputError(fmt::format("{}: writing failed", path));
-  t.commit();
+  write_text_file_atomically(path, kept);
 }
 
 // The lines of an earlier run.log before its case-file copy.
@@ -239,12 +235,7 @@ std::vector<std::string> earlier_log(const std::string& path) {
 void write_log(const fs::path& dir, std::vector<std::string> log, const std::string& case_file) {
   log.push_back("---- case file ----");
   log.push_back(read_text(case_file));
-  io::TemporaryOutput t((dir / "run.log").string());
-  std::ofstream out(t.temporary());
-  out << fmt::format("{}\n", fmt::join(log, "\n"));
-  out.close();
-  if (!out) throw OutputError(fmt::format("{}: writing failed", t.final_path()));
-  t.commit();
+  write_text_file_atomically((dir / "run.log").string(), fmt::format("{}\n", fmt::join(log, "\n")));
 }
 
 void run_protocol_command(const RunArgs& a, Provenance prov) {
