@@ -24,7 +24,7 @@ void run_convert(const ConvertArgs& a, Provenance provenance) {
   io::ReadOptions options;
   options.frame = a.frame;
   const Snapshot snapshot = io::read_snapshot(a.input, from, options);
-  provenance.set_input(a.input);
+  provenance.set_input(a.input, snapshot.reader_notes);
   io::write_snapshot(a.output, to, snapshot, provenance);
   std::printf("jampack convert: %s (%s) -> %s (%s): %zu particles, step %lld\n", a.input.c_str(),
               io::format_name(from).c_str(), a.output.c_str(), io::format_name(to).c_str(),

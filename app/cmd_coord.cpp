@@ -106,6 +106,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   io::ReadOptions ro;
   ro.frame = frame;
   const Snapshot s = io::read_snapshot(a.input, ro);
+  prov.add_notes(s.reader_notes);
   const std::string prefix = all ? fmt::format("{},{},", frame, s.step) : std::string();
   const std::string where = all ? fmt::format("# frame {} (step {}): ", frame, s.step) : std::string("# ");
   const Particles& p = s.particles;

@@ -28,7 +28,7 @@ struct ForcesArgs {
 void run_forces(const ForcesArgs& a, Provenance prov) {
   io::check_output_location(a.output, "-o");
   DemState d = load_dem_state(a.input, a.frame, a.case_file);
-  prov.set_input(a.input);
+  prov.set_input(a.input, d.snapshot.reader_notes);
   const Snapshot& s = d.snapshot;
   const Particles& p = s.particles;
   const std::size_t n = p.size();

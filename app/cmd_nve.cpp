@@ -38,7 +38,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
         "-o {}: the scene of {} has contact springs, which only H5MD (.h5) keeps; use an .h5 "
         "output (jampack convert can make any other format from it)",
         a.output, a.case_file));
-  prov.set_input(a.input);
+  prov.set_input(a.input, d.snapshot.reader_notes);
   const std::size_t n = d.snapshot.particles.size();
   const double dt = d.scene.dt;
   const int threads = a.k.threads > 0 ? a.k.threads : omp_get_max_threads();

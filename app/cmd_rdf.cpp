@@ -37,7 +37,7 @@ void run_rdf(const RdfArgs& a, Provenance prov) {
   ro.frame = a.frame;
   ro.positions_only = true;
   const Snapshot s = io::read_snapshot(a.input, ro);
-  prov.set_input(a.input);
+  prov.set_input(a.input, s.reader_notes);
   const std::size_t n = s.particles.size();
   if (n < 2) throw InputError(fmt::format("{}: {} particle(s); g(r) needs at least 2", a.input, n));
   // Defaults: r_max = 10 length units or just below half the smallest width; dr = r_max / 500.

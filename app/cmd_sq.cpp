@@ -84,7 +84,7 @@ std::int64_t run_sq(const SqArgs& a, Provenance prov) {
   ro.positions_only = true;
   Snapshot snap = a.from.empty() ? io::read_snapshot(a.input, ro)
                                  : io::read_snapshot(a.input, io::parse_format(a.from), ro);
-  prov.set_input(a.input);
+  prov.set_input(a.input, snap.reader_notes);
   const double t_read = since(t0);
 
   const int dims = a.two_d ? 2 : 3;

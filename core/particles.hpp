@@ -85,6 +85,10 @@ struct Snapshot {
   std::string scene_parameters;
   // Extra per-particle values to write with the particles (never filled by a reader).
   std::vector<ParticleProperty> properties;
+  // "key = value" lines of what the reader did beyond filling the fields above (extended XYZ: a
+  // Lattice rotated into LAMMPS form, the species symbol of each type), for the provenance of
+  // whatever is computed from it (Provenance::set_input).
+  std::vector<std::string> reader_notes;
 };
 
 }  // namespace jampack

@@ -1,5 +1,7 @@
 #include "core/provenance.hpp"
 
+#include <algorithm>
+
 #include <cstdio>
 #include <fmt/format.h>
 #include <memory>
@@ -16,6 +18,16 @@ Provenance Provenance::from_command_line(int argc, char** argv) {
     p.command_line += argv[i];
   }
   return p;
+}
+
+void Provenance::set_input(const std::string& path, const std::vector<std::string>& reader_notes) {
+  set_input(path);
+  add_notes(reader_notes);
+}
+
+void Provenance::add_notes(const std::vector<std::string>& reader_notes) {
+  for (const std::string& line : reader_notes)
+    if (std::find(extra.begin(), extra.end(), line) == extra.end()) extra.push_back(line);
 }
 
 void Provenance::set_input(const std::string& path) {

@@ -16,6 +16,10 @@ struct Provenance {
 
   static Provenance from_command_line(int argc, char** argv);
   void set_input(const std::string& path);  // fills input_path and input_checksum
+  // The same, and the reader's notes on what it did to the input (Snapshot::reader_notes) as
+  // extra lines.
+  void set_input(const std::string& path, const std::vector<std::string>& reader_notes);
+  void add_notes(const std::vector<std::string>& reader_notes);  // each line once
   // "# key: value" lines for CSV and text headers.
   std::string as_comment_lines() const;
 };

@@ -36,7 +36,7 @@ void check_window_radii(const Box& box, const std::array<bool, 3>& periodic,
                         const std::vector<double>& radii, const std::string& where) {
   if (!(periodic[0] && periodic[1] && periodic[2]))
     throw InputError(fmt::format("{}: window counts need a box periodic in x, y and z (this one is "
-                                 "'{}{}{}'); for a bed open in z, count in box_for_open_z",
+                                 "'{}{}{}'); jampack coord also counts a bed periodic in x and y only",
                                  where, periodic[0] ? 'p' : 'f', periodic[1] ? 'p' : 'f', periodic[2] ? 'p' : 'f'));
   if (radii.empty()) throw InputError(fmt::format("{}: no window given", where));
   const Eigen::Vector3d w = box.perpendicular_widths();

@@ -132,7 +132,7 @@ BOOST_AUTO_TEST_CASE(illegal_windows_are_refused_with_the_widths) {
   BOOST_TEST(message({5.99}, {true, true, true}) == "accepted");
   BOOST_TEST(message({0.0}, {true, true, true}).find("must be positive") != std::string::npos);
   BOOST_TEST(message({1.0}, {true, true, false}).find("periodic in x, y and z") != std::string::npos);
-  BOOST_TEST(message({1.0}, {true, true, false}).find("box_for_open_z") != std::string::npos);
+  BOOST_TEST(message({1.0}, {true, true, false}).find("a bed periodic in x and y only") != std::string::npos);
 }
 
 // A bed open in z (periodic in x and y): counted in box_for_open_z, where no image along z comes

@@ -287,12 +287,15 @@ with open('{}', 'w') as f:
   const std::string notes = fmt::format("{}", fmt::join(info.notes(), "\n"));
   BOOST_TEST(contains(notes, "xyz_rotation = [["));
   BOOST_TEST(contains(notes, "xyz_lattice = [["));
-  // And the command line converts the file.
+  // And the command line converts the file, recording the rotation in what it writes (the data
+  // file's # provenance lines; sq, coord, rdf, nve and forces too: Snapshot::reader_notes).
   std::string output;
   BOOST_CHECK_MESSAGE(
       run(fmt::format("'{}' convert '{}' '{}'", JAMPACK_BINARY, turned, dir.file("turned.data")),
           &output) == 0,
       output);
+  const std::string written = read_bytes(dir.file("turned.data"));
+  BOOST_TEST(contains(written, "xyz_rotation = [["), written.substr(0, 600));
 }
 
 // (d) A left-handed lattice (the same box mirrored through the x-y plane by ASE) is refused: no

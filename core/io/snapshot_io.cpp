@@ -124,9 +124,12 @@ Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions
     case Format::h5md:
       s = options.h5md_in_process ? read_h5md_in_process(path, options) : read_h5md(path, options);
       break;
-    case Format::xyz:
-      s = read_xyz(path, options);
+    case Format::xyz: {
+      XyzReadInfo info;
+      s = read_xyz(path, options, &info);
+      s.reader_notes = info.notes();
       break;
+    }
   }
   s.particles.validate(path);
   validate_against_box(s, path);
