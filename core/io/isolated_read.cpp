@@ -38,7 +38,7 @@ class Out {
   template <class T>
   void vec(const std::vector<T>& v) {
     pod(static_cast<std::uint64_t>(v.size()));
-    bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void str(const std::string& s) {
     pod(static_cast<std::uint64_t>(s.size()));
@@ -78,7 +78,7 @@ class In {
  private:
   void take(void* p, std::size_t n) {
     if (n > b_.size() - at_) throw std::logic_error("isolated read: truncated message");
-    std::memcpy(p, b_.data() + at_, n);
+    if (n > 0) std::memcpy(p, b_.data() + at_, n);  // an empty vector's data() may be null (UBSan)
     at_ += n;
   }
   const std::string& b_;
