@@ -175,9 +175,8 @@ std::string report_index_html(const Report& r, const std::string& folder) {
   for (const ReportPacking& k : r.packings)
     if (!k.note.empty()) h += "<p><b>" + html(k.name) + "</b>: " + html(k.note) + "</p>\n";
   h += "<p>Fit: weighted least squares S = A + B q over the bins in the q range (jampack fit). Prepeak: the largest "
-       "excess of S(q) over " + std::string(r.packings.empty() ? "" : "the baseline") +
-       " in the prepeak range (jampack prepeak); &ldquo;none&rdquo; is its refusal (no excess, or a bump cut by the "
-       "range). c(W) = n(W) / (&phi; W&sup3;) over every particle (jampack coord).</p>\n";
+       "excess of S(q) over the baseline in the prepeak range (jampack prepeak); &ldquo;none&rdquo; is its refusal "
+       "(no excess, or a bump cut by the range). c(W) = n(W) / (&phi; W&sup3;) over the rows (jampack coord).</p>\n";
 
   // The figures.
   auto figure = [&](const std::string& caption, const std::string& png) {

@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,13 @@ class WindowSeparation {
     return rx * rx + ry * ry + rz * rz;
   }
   const double* matrix() const { return H_; }
+  // matrix() for the kernels that use squared_upper; std::logic_error if H is not upper
+  // triangular (every Box is).
+  const double* upper_matrix() const {
+    if (H_[3] != 0 || H_[6] != 0 || H_[7] != 0)
+      throw std::logic_error("WindowSeparation: the cell matrix is not upper triangular");
+    return H_;
+  }
   double squared(const double* xi, const double* xj) const {
     const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
     const double m[3] = {std::nearbyint(Hinv_[0] * dx + Hinv_[1] * dy + Hinv_[2] * dz),

@@ -54,4 +54,19 @@ CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int thr
 }
 
 
+GridColumns grid_columns(const CellGrid& g) {
+  const std::size_t n = g.order.size();
+  GridColumns c;
+  for (auto* v : {&c.x, &c.y, &c.z, &c.wx, &c.wy, &c.wz}) v->resize(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    c.x[b] = g.x[3 * b];
+    c.y[b] = g.x[3 * b + 1];
+    c.z[b] = g.x[3 * b + 2];
+    c.wx[b] = g.wrap[3 * b];
+    c.wy[b] = g.wrap[3 * b + 1];
+    c.wz[b] = g.wrap[3 * b + 2];
+  }
+  return c;
+}
+
 }  // namespace jampack::fast

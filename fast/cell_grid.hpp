@@ -26,6 +26,13 @@ inline long wrap_index(long k, long n, long& M) {
   return k - M * n;
 }
 
+// The sorted particles in structure-of-arrays form, for the vectorised pair loops of the window
+// counts and g(r): raw positions and integer wraps (as doubles), grid order.
+struct GridColumns {
+  std::vector<double> x, y, z, wx, wy, wz;
+};
+GridColumns grid_columns(const CellGrid& g);
+
 // Cells of edge at least `cell` in every perpendicular width (at least 1 cell per axis).
 CellGrid make_cell_grid(const Box& box, const Particles& particles, double cell, int threads);
 

@@ -5,7 +5,6 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 #include "core/window_counts.hpp"
 #include "fast/cell_grid.hpp"
@@ -21,10 +20,10 @@ constexpr std::size_t kSpareSlots = 8;
 // Candidates binned at a time (the per-thread buffer of bin indices).
 constexpr std::size_t kChunk = 512;
 
-// The sorted particles in structure-of-arrays form: raw positions, integer wraps (as doubles) and
-// wrapped fractional positions u in [0, 1).
-struct Columns {
-  std::vector<double> x, y, z, wx, wy, wz, u0, u1, u2;
+// The sorted particles in structure-of-arrays form (GridColumns) and their wrapped fractional
+// positions u in [0, 1).
+struct Columns : GridColumns {
+  std::vector<double> u0, u1, u2;
 };
 
 // Bins of the pairs (i, j), j in [j0, j1), at the image shift t - w_j (t = w_i + M, the periods of
@@ -87,14 +86,9 @@ PairHistogram pair_histogram(const Box& box, const Particles& p, double dr, std:
     const CellGrid g = make_cell_grid(box, p, r_max / kCellsPerRange, threads);
     for (int a = 0; a < 3; ++a) nc[a] = g.nc[a];
     start = g.start;
-    for (auto* v : {&c.x, &c.y, &c.z, &c.wx, &c.wy, &c.wz, &c.u0, &c.u1, &c.u2}) v->resize(n);
+    static_cast<GridColumns&>(c) = grid_columns(g);
+    for (auto* v : {&c.u0, &c.u1, &c.u2}) v->resize(n);
     for (std::size_t b = 0; b < n; ++b) {
-      c.x[b] = g.x[3 * b];
-      c.y[b] = g.x[3 * b + 1];
-      c.z[b] = g.x[3 * b + 2];
-      c.wx[b] = g.wrap[3 * b];
-      c.wy[b] = g.wrap[3 * b + 1];
-      c.wz[b] = g.wrap[3 * b + 2];
       c.u0[b] = g.u[3 * b];
       c.u1[b] = g.u[3 * b + 1];
       c.u2[b] = g.u[3 * b + 2];
@@ -108,9 +102,7 @@ PairHistogram pair_histogram(const Box& box, const Particles& p, double dr, std:
   long reach[3];
   for (int a = 0; a < 3; ++a) reach[a] = std::min(nc[a], static_cast<long>(r_max / (w(a) / nc[a])) + 1);
   const WindowSeparation separation(box);
-  const double* H = separation.matrix();
-  if (H[3] != 0 || H[6] != 0 || H[7] != 0)
-    throw std::logic_error("fast::pair_histogram: the cell matrix is not upper triangular");
+  const double* H = separation.upper_matrix();
   const long cells = nc[0] * nc[1] * nc[2];
   std::vector<std::uint64_t> total(n_bins, 0);
 #pragma omp parallel num_threads(threads)

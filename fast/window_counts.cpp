@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <stdexcept>
 
 namespace jampack::fast {
 namespace {
@@ -31,14 +30,9 @@ inline void line_interval(double A, double inv_A, const Vec& a, const Vec& q, do
 }
 
 
-// The sorted particles in structure-of-arrays form: raw positions and integer wraps (as doubles).
-struct Columns {
-  std::vector<double> x, y, z, wx, wy, wz;
-};
-
 // The number of particles j in [first, last) within R of x_i at the image shift t - w_j (t = w_i +
 // M), by WindowSeparation's expression (squared_upper: the same bits as the reference's).
-inline std::uint64_t inside_count(const Columns& c, const double* H, const double* xi, double t0, double t1, double t2,
+inline std::uint64_t inside_count(const GridColumns& c, const double* H, const double* xi, double t0, double t1, double t2,
                                   std::size_t first, std::size_t last, double R2) {
   const double x0 = xi[0], x1 = xi[1], x2 = xi[2];
   const double *x = c.x.data(), *y = c.y.data(), *z = c.z.data(), *wx = c.wx.data(), *wy = c.wy.data(), *wz = c.wz.data();
@@ -72,19 +66,8 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   // cell. Cells within it of the sphere's surface are tested particle by particle.
   const double margin = 1e-9 * (1.0 + H.cwiseAbs().maxCoeff());
   const WindowSeparation separation(box);
-  const double* Hm = separation.matrix();
-  if (Hm[3] != 0 || Hm[6] != 0 || Hm[7] != 0)
-    throw std::logic_error("fast::window_counts: the cell matrix is not upper triangular");
-  Columns c;
-  for (auto* v : {&c.x, &c.y, &c.z, &c.wx, &c.wy, &c.wz}) v->resize(n);
-  for (std::size_t b = 0; b < n; ++b) {
-    c.x[b] = g.x[3 * b];
-    c.y[b] = g.x[3 * b + 1];
-    c.z[b] = g.x[3 * b + 2];
-    c.wx[b] = g.wrap[3 * b];
-    c.wy[b] = g.wrap[3 * b + 1];
-    c.wz[b] = g.wrap[3 * b + 2];
-  }
+  const double* Hm = separation.upper_matrix();
+  const GridColumns c = grid_columns(g);
 
 #pragma omp parallel num_threads(threads)
   {
