@@ -180,6 +180,18 @@ bool ContactKernel::needs_build(const Box& box, const Particles& p, double* move
          max_displacement(box, p, moved_since_near) > 0.5 * effective_skin(box, built_H_, skin_);
 }
 
+bool ContactKernel::will_rebuild(const Box& box, const Particles& p) const {
+  BuildDecision d;
+  d.moved_since_near = INFINITY;
+  d.build = needs_build(box, p, &d.moved_since_near);
+  d.valid = true;
+  d.n = p.size();
+  d.H = box.matrix();
+  d.origin = box.origin();
+  decision_ = d;
+  return d.build;
+}
+
 void ContactKernel::build(const Box& current_box, const Particles& p) {
   // A list rebuilt from a checkpoint is built in the box of that build (a barostat has moved the
   // box since), so that cells, slabs, pair order and shifts are those of the uninterrupted run.
@@ -655,7 +667,12 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
       mass.size() != n)
     throw InputError("the fast contact kernel needs radius, velocity, omega and mass for every particle");
   moved_since_near_ = INFINITY;
-  if (needs_build(box, p, &moved_since_near_)) {
+  const BuildDecision& d = decision_;
+  const bool decided = d.valid && d.n == n && d.H == box.matrix() && d.origin == box.origin();
+  if (decided) moved_since_near_ = d.moved_since_near;
+  const bool build_now = decided ? d.build : needs_build(box, p, &moved_since_near_);
+  decision_.valid = false;
+  if (build_now) {
     const bool from_reference = !reference_positions_.empty();
     build(box, p);
     // A list rebuilt from a checkpoint's reference positions: if the uninterrupted run would

@@ -71,7 +71,10 @@ class ContactKernel {
   // Also compute ContactForces::particle_virial (off by default: the dynamics do not need it).
   void set_per_particle_virial(bool on) { per_particle_virial_ = on; }
   // Whether the next compute on this state rebuilds the list (the moment to re-sort particles).
-  bool will_rebuild(const Box& box, const Particles& p) const { return needs_build(box, p); }
+  // The decision (and the displacement test behind it) is kept for that compute, which must come
+  // next, on this box and these positions (re-ordered by the caller only if this returned true);
+  // a compute on another box or particle count decides afresh.
+  bool will_rebuild(const Box& box, const Particles& p) const;
   // Positions at the last list build, and the skin: with the springs, what a checkpoint needs so
   // that a restarted run rebuilds the identical list (same cells, slabs and pair order) and
   // continues bit for bit. set_list_reference makes the next build use these positions.
@@ -165,6 +168,15 @@ class ContactKernel {
   // list holds ~1.5 entries per contact against ~3 for the full list.
   double near_skin_ = 0;          // skin / 4 (set in the constructor)
   double moved_since_near_ = 0;   // of the current compute
+  // will_rebuild's decision for the next compute (one displacement test per step, not two).
+  struct BuildDecision {
+    bool valid = false, build = false;
+    double moved_since_near = 0;
+    std::size_t n = 0;
+    Eigen::Matrix3d H;
+    Eigen::Vector3d origin;
+  };
+  mutable BuildDecision decision_;
   bool near_valid_ = false;
   std::size_t near_steps_ = 0;
   std::vector<double> near_position_;

@@ -10,6 +10,8 @@
 // box, so a thread-dependent rounding would make runs differ).
 #pragma once
 #include <Eigen/Dense>
+#include <algorithm>
+#include <array>
 #include <vector>
 
 #include "core/box.hpp"
@@ -25,6 +27,38 @@ struct KineticSums {
 
 // Needs velocities; spins and radii when rotation is true (else the spins are taken as zero).
 KineticSums kinetic_sums(const Particles& p, const std::vector<double>& mass, bool rotation = true);
+
+// kinetic_sums of the state that update(i) leaves, update(i) changing the velocity (and spin) of
+// particle i only (a half-kick, a barostat's velocity scaling), in the same pass over the
+// particles: each block runs update over its particles, then sums them. The same values summed in
+// the same order as update over all particles followed by kinetic_sums.
+template <class Update>
+KineticSums kinetic_sums_after(Particles& p, const std::vector<double>& mass, bool rotation,
+                               Update&& update);
+
+namespace detail {
+constexpr long kinetic_block = 2048;  // particles per partial sum (fixed: the reduction order)
+// Per block: K_xx K_yy K_zz K_xy K_xz K_yz (translation + rotation), sum m v^2, sum I w^2.
+using KineticPartial = std::array<double, 8>;
+KineticPartial kinetic_block_sums(const Particles& p, const std::vector<double>& mass,
+                                  bool rotation, long begin, long end);
+KineticSums combine(const std::vector<KineticPartial>& parts);
+}  // namespace detail
+
+template <class Update>
+KineticSums kinetic_sums_after(Particles& p, const std::vector<double>& mass, bool rotation,
+                               Update&& update) {
+  const long n = static_cast<long>(p.size());
+  const long blocks = (n + detail::kinetic_block - 1) / detail::kinetic_block;
+  std::vector<detail::KineticPartial> part(blocks);
+#pragma omp parallel for schedule(static) if (n > 20000)
+  for (long b = 0; b < blocks; ++b) {
+    const long begin = b * detail::kinetic_block, end = std::min(n, begin + detail::kinetic_block);
+    for (long i = begin; i < end; ++i) update(i);
+    part[b] = detail::kinetic_block_sums(p, mass, rotation, begin, end);
+  }
+  return detail::combine(part);
+}
 
 // sigma = (K + W) / V.
 inline Eigen::Matrix3d stress_tensor(const Box& box, const Eigen::Matrix3d& kinetic,

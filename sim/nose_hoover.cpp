@@ -80,29 +80,24 @@ void NoseHooverBarostat::omega_dot_update(NoseHooverState& s, const Box& box,
     }
 }
 
+NoseHooverBarostat::VelocityScaling NoseHooverBarostat::velocity_scaling(const NoseHooverState& s) const {
+  const double dt4 = 0.25 * dt_;
+  VelocityScaling f;
+  for (int a = 0; a < 3; ++a) f.f[a] = std::exp(-dt4 * (s.omega_dot[a] + s.mtk_term2));
+  f.tri = stage_.couple == Couple::tri;
+  f.dthalf = 0.5 * dt_;
+  f.od3 = s.omega_dot[3];
+  f.od4 = s.omega_dot[4];
+  f.od5 = s.omega_dot[5];
+  return f;
+}
+
 void NoseHooverBarostat::scale_velocities(const NoseHooverState& s, Particles& p) const {
-  const double dt4 = 0.25 * dt_, dthalf = 0.5 * dt_;
-  const double f0 = std::exp(-dt4 * (s.omega_dot[0] + s.mtk_term2));
-  const double f1 = std::exp(-dt4 * (s.omega_dot[1] + s.mtk_term2));
-  const double f2 = std::exp(-dt4 * (s.omega_dot[2] + s.mtk_term2));
-  const bool tri = stage_.couple == Couple::tri;
-  const double od3 = s.omega_dot[3], od4 = s.omega_dot[4], od5 = s.omega_dot[5];
+  const VelocityScaling f = velocity_scaling(s);
   const long n = static_cast<long>(p.size());
   double* v = p.velocity.data();
 #pragma omp parallel for schedule(static) if (n > 20000)
-  for (long i = 0; i < n; ++i) {
-    double* vi = v + 3 * i;
-    vi[0] *= f0;
-    vi[1] *= f1;
-    vi[2] *= f2;
-    if (tri) {
-      vi[0] += -dthalf * (vi[1] * od5 + vi[2] * od4);
-      vi[1] += -dthalf * vi[2] * od3;
-    }
-    vi[0] *= f0;
-    vi[1] *= f1;
-    vi[2] *= f2;
-  }
+  for (long i = 0; i < n; ++i) f.apply(v + 3 * i);
 }
 
 // The barostat's thermostat chain (FixNH::nhc_press_integrate), ploop sub-cycles.
@@ -161,6 +156,52 @@ void NoseHooverBarostat::first_half(NoseHooverState& s, const Box& box, Particle
   scale_velocities(s, p);
 }
 
+void NoseHooverBarostat::first_half_and_kick(NoseHooverState& s, const Box& box, Particles& p,
+                                             const std::vector<double>& mass,
+                                             const Eigen::Matrix3d& kinetic,
+                                             const Eigen::Matrix3d& virial, Rotation rotation) const {
+  chain_update(s);
+  omega_dot_update(s, box, (kinetic + virial) / box.volume(), kinetic.trace(), p.size());
+  const VelocityScaling f = velocity_scaling(s);
+  const long n = static_cast<long>(p.size());
+  double* v = p.velocity.data();
+  if (rotation == Rotation::on) {
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (long i = 0; i < n; ++i) {
+      f.apply(v + 3 * i);
+      half_kick_particle<Rotation::on>(p, mass, dt_, i);
+    }
+  } else {
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (long i = 0; i < n; ++i) {
+      f.apply(v + 3 * i);
+      half_kick_particle<Rotation::off>(p, mass, dt_, i);
+    }
+  }
+}
+
+Eigen::Matrix3d NoseHooverBarostat::kick_and_second_half(NoseHooverState& s, const Box& box,
+                                                         Particles& p,
+                                                         const std::vector<double>& mass,
+                                                         const Eigen::Matrix3d& virial,
+                                                         Rotation rotation) const {
+  const VelocityScaling f = velocity_scaling(s);
+  double* v = p.velocity.data();
+  const KineticSums k =
+      rotation == Rotation::on
+          ? kinetic_sums_after(p, mass, true, [&](long i) {
+              half_kick_particle<Rotation::on>(p, mass, dt_, i);
+              f.apply(v + 3 * i);
+            })
+          : kinetic_sums_after(p, mass, true, [&](long i) {
+              half_kick_particle<Rotation::off>(p, mass, dt_, i);
+              f.apply(v + 3 * i);
+            });
+  omega_dot_update(s, box, (k.tensor + virial) / box.volume(), k.tensor.trace(), p.size());
+  chain_update(s);
+  return k.tensor;
+}
+
 Eigen::Matrix3d NoseHooverBarostat::second_half(NoseHooverState& s, const Box& box, Particles& p,
                                                 const std::vector<double>& mass,
                                                 const Eigen::Matrix3d& virial) const {
@@ -171,7 +212,7 @@ Eigen::Matrix3d NoseHooverBarostat::second_half(NoseHooverState& s, const Box& b
   return k.tensor;
 }
 
-void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) const {
+Box NoseHooverBarostat::half_step_box(NoseHooverState& s, const Box& box) const {
   const double dto = 0.5 * dt_;
   for (int a = 0; a < 6; ++a) s.omega[a] += dto * s.omega_dot[a];
   const double* od = s.omega_dot.data();
@@ -209,23 +250,69 @@ void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) 
     if (a == 2 && s.scale_tilt[0]) h[3] *= e;
   }
   if (tri) tilt_pass();
-  const Box next = Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], h[5], h[4], h[3],
-                                    "the barostat's box");
+  return Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], h[5], h[4], h[3],
+                          "the barostat's box");
+}
+
+void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) const {
+  const Box next = half_step_box(s, box);
   map_affinely(box, next, p);
   box = next;
 }
 
-void map_affinely(const Box& from, const Box& to, Particles& p) {
-  const Eigen::Matrix3d M = to.matrix() * from.inverse();
-  const Eigen::Vector3d o = from.origin(), o2 = to.origin();
+namespace {
+
+// y = o' + M (x - o) of one particle, M = H' H^-1 row-major: the arithmetic of map_affinely, in
+// one place so that the fused drift rounds as the separate passes do.
+struct AffineMap {
+  double m[9], from[3], to[3];
+  AffineMap(const Box& a, const Box& b) {
+    const Eigen::Matrix3d M = b.matrix() * a.inverse();
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) m[3 * r + k] = M(r, k);
+      from[r] = a.origin()(r);
+      to[r] = b.origin()(r);
+    }
+  }
+  void apply(const double* x, double* y) const {
+    const double d0 = x[0] - from[0], d1 = x[1] - from[1], d2 = x[2] - from[2];
+    const double y0 = to[0] + (m[0] * d0 + m[1] * d1 + m[2] * d2);
+    const double y1 = to[1] + (m[3] * d0 + m[4] * d1 + m[5] * d2);
+    const double y2 = to[2] + (m[6] * d0 + m[7] * d1 + m[8] * d2);
+    y[0] = y0;
+    y[1] = y1;
+    y[2] = y2;
+  }
+};
+
+}  // namespace
+
+void NoseHooverBarostat::remap_drift_remap(NoseHooverState& s, Box& box, Particles& p,
+                                           double dt) const {
+  // The two boxes depend on eps_dot and the box only, so both are known before the particles
+  // move; each particle then takes the three updates in turn, as the three passes would.
+  const Box mid = half_step_box(s, box);
+  const Box next = half_step_box(s, mid);
+  const AffineMap first(box, mid), second(mid, next);
   const long n = static_cast<long>(p.size());
   double* x = p.position.data();
-#pragma omp parallel for schedule(static) if (n > 20000)
+  const double* v = p.velocity.data();
+#pragma omp parallel for simd schedule(static) if (n > 20000)
   for (long i = 0; i < n; ++i) {
-    const Eigen::Vector3d d(x[3 * i] - o(0), x[3 * i + 1] - o(1), x[3 * i + 2] - o(2));
-    const Eigen::Vector3d y = o2 + M * d;
-    for (int c = 0; c < 3; ++c) x[3 * i + c] = y(c);
+    double y[3];
+    first.apply(x + 3 * i, y);                                 // remap_half
+    for (int c = 0; c < 3; ++c) y[c] += dt * v[3 * i + c];     // drift
+    second.apply(y, x + 3 * i);                                // remap_half
   }
+  box = next;
+}
+
+void map_affinely(const Box& from, const Box& to, Particles& p) {
+  const AffineMap map(from, to);
+  const long n = static_cast<long>(p.size());
+  double* x = p.position.data();
+#pragma omp parallel for simd schedule(static) if (n > 20000)
+  for (long i = 0; i < n; ++i) map.apply(x + 3 * i, x + 3 * i);
 }
 
 void flip_box_if_needed(Box& box, Particles& p) {

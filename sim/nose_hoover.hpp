@@ -17,7 +17,7 @@
 // One step, as FixNH::initial_integrate / final_integrate order it (the hooks of sim/run.hpp):
 //   first_half(): chain; sigma(K now, W of the last force call); eps_dot half-step; v scaling
 //   (the run does the first half-kick)
-//   remap_half() twice: before and after the drift
+//   remap_half() twice: before and after the drift (remap_drift_remap: all three in one pass)
 //   (the run computes forces and does the second half-kick)
 //   second_half(): v scaling; sigma(K now, W now); eps_dot half-step; chain.
 #pragma once
@@ -29,6 +29,7 @@
 #include "core/particles.hpp"
 #include "core/protocol.hpp"
 #include "sim/kinetic.hpp"
+#include "sim/verlet.hpp"
 
 namespace jampack::sim {
 
@@ -57,16 +58,48 @@ class NoseHooverBarostat {
   // changes the velocities in between), so a run computes it once per step.
   Eigen::Matrix3d second_half(NoseHooverState& s, const Box& box, Particles& p,
                               const std::vector<double>& mass, const Eigen::Matrix3d& virial) const;
+  // first_half, then the run's first half-kick, in one pass over the particles (the same bits).
+  void first_half_and_kick(NoseHooverState& s, const Box& box, Particles& p,
+                           const std::vector<double>& mass, const Eigen::Matrix3d& kinetic,
+                           const Eigen::Matrix3d& virial, Rotation rotation) const;
+  // The run's second half-kick, then second_half, in one pass over the particles (the same bits).
+  Eigen::Matrix3d kick_and_second_half(NoseHooverState& s, const Box& box, Particles& p,
+                                       const std::vector<double>& mass,
+                                       const Eigen::Matrix3d& virial, Rotation rotation) const;
   // Half-step box change h_dot = eps_dot h (symmetric split of the tilts, exp of the lengths),
   // particles mapped affinely with it. The box afterwards is LAMMPS-legal again if a tilt went
   // beyond 0.6 of its length (a flip, as LAMMPS's pre_exchange; image flags follow).
   void remap_half(NoseHooverState& s, Box& box, Particles& p) const;
+  // remap_half, the drift x += dt v, remap_half: the same bits as the three calls in turn, in
+  // one pass over the particles (the step's drift under this barostat).
+  void remap_drift_remap(NoseHooverState& s, Box& box, Particles& p, double dt) const;
 
  private:
   void omega_dot_update(NoseHooverState& s, const Box& box, const Eigen::Matrix3d& sigma,
                         double k_trace, std::size_t n) const;
+  // v_a *= exp(-dt/4 (eps_dot_a + mtk2)), the triclinic coupling, and the same factor again.
+  struct VelocityScaling {
+    double f[3];
+    bool tri;
+    double dthalf, od3, od4, od5;
+    void apply(double* v) const {
+      v[0] *= f[0];
+      v[1] *= f[1];
+      v[2] *= f[2];
+      if (tri) {
+        v[0] += -dthalf * (v[1] * od5 + v[2] * od4);
+        v[1] += -dthalf * v[2] * od3;
+      }
+      v[0] *= f[0];
+      v[1] *= f[1];
+      v[2] *= f[2];
+    }
+  };
+  VelocityScaling velocity_scaling(const NoseHooverState& s) const;
   void scale_velocities(const NoseHooverState& s, Particles& p) const;
   void chain_update(NoseHooverState& s) const;
+  // The box half a step on (s.omega advanced with it); the particles are not touched.
+  Box half_step_box(NoseHooverState& s, const Box& box) const;
   StageSpec stage_;
   double dt_;
   bool flag_[6];    // which Voigt components the barostat moves

@@ -29,6 +29,14 @@ Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin,
   for (double r : s.particles.radius) r_max_ = std::max(r_max_, r);
 }
 
+void StepHooks::first_kick(RunState& s, double dt, Rotation rotation) {
+  half_kick(s.snapshot.particles, s.mass, dt, rotation);
+}
+void StepHooks::second_kick(RunState& s, double dt, Rotation rotation) {
+  half_kick(s.snapshot.particles, s.mass, dt, rotation);
+}
+void StepHooks::drift(RunState& s, double dt) { sim::drift(s.snapshot.particles, dt); }
+
 void Run::compute_forces(bool update) {
   Snapshot& s = state_.snapshot;
   Particles& p = s.particles;
@@ -50,14 +58,14 @@ void Run::setup(StepHooks* hooks) {
 void Run::step(StepHooks* hooks) {
   Particles& p = state_.snapshot.particles;
   const Rotation rotation = rotation_ ? Rotation::on : Rotation::off;
-  if (hooks) hooks->before_first_kick(state_);
-  half_kick(p, state_.mass, dt_, rotation);
-  if (hooks) hooks->before_drift(state_);
-  drift(p, dt_);
-  if (hooks) hooks->after_drift(state_);
+  if (hooks) hooks->first_kick(state_, dt_, rotation);
+  else half_kick(p, state_.mass, dt_, rotation);
+  if (hooks) hooks->drift(state_, dt_);
+  else drift(p, dt_);
   compute_forces(true);
   if (hooks) hooks->post_force(state_);
-  half_kick(p, state_.mass, dt_, rotation);
+  if (hooks) hooks->second_kick(state_, dt_, rotation);
+  else half_kick(p, state_.mass, dt_, rotation);
   if (hooks) hooks->end_of_step(state_);
   state_.snapshot.step += 1;  // the caller keeps the time (t0 + steps dt, not a running sum)
 }

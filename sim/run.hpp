@@ -3,16 +3,15 @@
 // and by the protocol stages of `jampack run` (sim/stages.hpp).
 //
 // One step, with the hooks where LAMMPS calls its fixes:
-//   before_first_kick   (fix nh: chain, eps_dot half-step, velocity scaling)
-//   v += dt/2 F/m, w += dt/2 tau/I
-//   before_drift        (fix nh: half-step box remap)
-//   x += dt v
-//   after_drift         (fix nh: second half-step remap)
+//   first_kick          v += dt/2 F/m, w += dt/2 tau/I (fix nh: chain, eps_dot half-step,
+//                       velocity scaling first, in the same pass)
+//   drift               x += dt v (fix nh wraps it in its half-step box remaps, one pass)
 //   forces of the new state (springs advance by dt); re-sort the particles by cell when the
 //   neighbour list is rebuilt from the current positions (springs follow by id)
 //   post_force          (fix viscous: F -= gamma v)
-//   v += dt/2 F/m, w += dt/2 tau/I
-//   end_of_step         (fix nh: velocity scaling, eps_dot half-step, chain; press/berendsen)
+//   second_kick         v += dt/2 F/m, w += dt/2 tau/I (fix nh: then velocity scaling and K in
+//                       the same pass, eps_dot half-step, chain)
+//   end_of_step         (fix nh: box flip; press/berendsen)
 // Every particle loop is element-wise and every sum an ordered reduction, so any thread count
 // gives the same bits.
 #pragma once
@@ -24,6 +23,7 @@
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
 #include "sim/scene_forces.hpp"
+#include "sim/verlet.hpp"
 
 namespace jampack::sim {
 
@@ -36,9 +36,11 @@ struct RunState {
 class StepHooks {
  public:
   virtual ~StepHooks() = default;
-  virtual void before_first_kick(RunState&) {}
-  virtual void before_drift(RunState&) {}
-  virtual void after_drift(RunState&) {}
+  // The half-kicks; a barostat fuses its velocity scaling with them.
+  virtual void first_kick(RunState& s, double dt, Rotation rotation);
+  virtual void second_kick(RunState& s, double dt, Rotation rotation);
+  // x += dt v; a barostat replaces it by its remap, the drift and its remap.
+  virtual void drift(RunState& s, double dt);
   virtual void post_force(RunState&) {}
   virtual void end_of_step(RunState&) {}
 };

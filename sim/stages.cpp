@@ -1,6 +1,7 @@
 #include "sim/stages.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
@@ -29,25 +30,37 @@ class ViscousHooks : public StepHooks {
 class NoseHooverHooks : public StepHooks {
  public:
   NoseHooverHooks(const StageSpec& stage, double dt, NoseHooverState& state)
-      : barostat_(stage, dt), state_(state) {}
+      : barostat_(stage, dt), state_(state), dt_(dt) {}
   void setup(const RunState& s) { barostat_.setup(state_, s.snapshot.box, s.snapshot.particles.size()); }
-  void before_first_kick(RunState& s) override {
+  void first_kick(RunState& s, double dt, Rotation rotation) override {
     // K of the velocities as the last step left them (computed there), or of the stage's start.
     if (!have_kinetic_) kinetic_ = kinetic_sums(s.snapshot.particles, s.mass, true).tensor;
-    barostat_.first_half(state_, s.snapshot.box, s.snapshot.particles, kinetic_, s.forces.virial);
+    check_dt(dt);
+    barostat_.first_half_and_kick(state_, s.snapshot.box, s.snapshot.particles, s.mass, kinetic_,
+                                  s.forces.virial, rotation);
     have_kinetic_ = false;
   }
-  void before_drift(RunState& s) override { barostat_.remap_half(state_, s.snapshot.box, s.snapshot.particles); }
-  void after_drift(RunState& s) override { barostat_.remap_half(state_, s.snapshot.box, s.snapshot.particles); }
-  void end_of_step(RunState& s) override {
-    kinetic_ = barostat_.second_half(state_, s.snapshot.box, s.snapshot.particles, s.mass, s.forces.virial);
+  void drift(RunState& s, double dt) override {
+    barostat_.remap_drift_remap(state_, s.snapshot.box, s.snapshot.particles, dt);
+  }
+  void second_kick(RunState& s, double dt, Rotation rotation) override {
+    check_dt(dt);
+    kinetic_ = barostat_.kick_and_second_half(state_, s.snapshot.box, s.snapshot.particles, s.mass,
+                                              s.forces.virial, rotation);
     have_kinetic_ = true;
+  }
+  void end_of_step(RunState& s) override {
     flip_box_if_needed(s.snapshot.box, s.snapshot.particles);
   }
 
  private:
+  // The barostat kicks with the dt it was made with: the run's.
+  void check_dt(double dt) const {
+    if (dt != dt_) throw std::logic_error("the barostat's time step differs from the run's");
+  }
   NoseHooverBarostat barostat_;
   NoseHooverState& state_;
+  double dt_;
   Eigen::Matrix3d kinetic_ = Eigen::Matrix3d::Zero();
   bool have_kinetic_ = false;  // kinetic_ is that of the current velocities
 };

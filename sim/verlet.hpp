@@ -18,26 +18,33 @@ namespace jampack::sim {
 // velocities are the same bits as with Rotation::on.
 enum class Rotation { on, off };
 
-// v += dt/2 F/m and, with Rotation::on, w += dt/2 tau/I (I = 2/5 m R^2).
-inline void half_kick(Particles& p, const std::vector<double>& mass, double dt, Rotation rotation) {
-  const long n = static_cast<long>(p.size());
-  if (rotation == Rotation::off) {
-#pragma omp parallel for schedule(static) if (n > 20000)
-    for (long i = 0; i < n; ++i) {
-      const double inv_m = 1.0 / mass[i];
-      for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
-    }
-    return;
-  }
-#pragma omp parallel for schedule(static) if (n > 20000)
-  for (long i = 0; i < n; ++i) {
-    const double inv_m = 1.0 / mass[i];
+// One particle's half-kick, v_i += dt/2 F_i/m_i and, with Rotation::on, w_i += dt/2 tau_i/I_i
+// (I = 2/5 m R^2): the body of half_kick, also of the barostat's passes that fuse a kick with
+// their velocity scaling (the same bits as the separate passes).
+template <Rotation rotation>
+inline void half_kick_particle(Particles& p, const std::vector<double>& mass, double dt, long i) {
+  const double inv_m = 1.0 / mass[i];
+  if constexpr (rotation == Rotation::off) {
+    for (int c = 0; c < 3; ++c) p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
+  } else {
     const double inv_I = 1.0 / (0.4 * mass[i] * p.radius[i] * p.radius[i]);
     for (int c = 0; c < 3; ++c) {
       p.velocity[3 * i + c] += 0.5 * dt * p.force[3 * i + c] * inv_m;
       p.omega[3 * i + c] += 0.5 * dt * p.torque[3 * i + c] * inv_I;
     }
   }
+}
+
+// v += dt/2 F/m and, with Rotation::on, w += dt/2 tau/I.
+inline void half_kick(Particles& p, const std::vector<double>& mass, double dt, Rotation rotation) {
+  const long n = static_cast<long>(p.size());
+  if (rotation == Rotation::off) {
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (long i = 0; i < n; ++i) half_kick_particle<Rotation::off>(p, mass, dt, i);
+    return;
+  }
+#pragma omp parallel for schedule(static) if (n > 20000)
+  for (long i = 0; i < n; ++i) half_kick_particle<Rotation::on>(p, mass, dt, i);
 }
 
 // x += dt v.

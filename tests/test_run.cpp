@@ -27,8 +27,10 @@
 #include "core/io/snapshot_io.hpp"
 #include "core/protocol.hpp"
 #include "sim/kinetic.hpp"
+#include "sim/nose_hoover.hpp"
 #include "sim/random_start.hpp"
 #include "sim/stages.hpp"
+#include "sim/verlet.hpp"
 #include "tests/fixtures.hpp"
 
 using namespace jampack;
@@ -598,4 +600,71 @@ BOOST_AUTO_TEST_CASE(contact_audit_recounts_all_pairs_during_a_run) {
   BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
   BOOST_TEST(contains(read_bytes(tmp / "out/run.log"), "contact audit (--audit-contacts 250): 8 recounts of all pairs"),
              read_bytes(tmp / "out/run.log"));
+}
+
+// The step's fused passes under nph are the separate passes in turn, bit for bit: the drift
+// (remap, x += dt v, remap) gives the same box, positions and strains; the first kick with the
+// velocity scaling before it, the second with the scaling and the kinetic tensor after it.
+BOOST_AUTO_TEST_CASE(fused_barostat_passes_are_the_separate_passes_bit_for_bit) {
+  const Box box = Box::from_lammps(-3.0, 9.5, 0.5, 11.0, -1.0, 10.0, 2.5, -1.7, 1.2, "test box");
+  Snapshot s = compare::random_configuration(3000, box, 41);
+  Particles& p = s.particles;
+  p.velocity.resize(3 * p.size());
+  std::uint64_t state = 7;
+  for (double& v : p.velocity) {  // deterministic velocities in [-0.5, 0.5)
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    v = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+  }
+  StageSpec stage;
+  stage.kind = StageKind::compress;
+  stage.couple = Couple::tri;
+  stage.pressure = 1e-5;
+  stage.pdamp = 12;
+  stage.ptemp = 0.01;
+  const double dt = 0.03;
+  const sim::NoseHooverBarostat barostat(stage, dt);
+  sim::NoseHooverState a;
+  barostat.setup(a, box, p.size());
+  a.omega_dot = {3e-3, -2e-3, 1.5e-3, 4e-3, -5e-3, 2.5e-3};  // every component moving
+  sim::NoseHooverState b = a;
+  Box box_a = box, box_b = box;
+  Particles pa = p, pb = p;
+  barostat.remap_half(a, box_a, pa);
+  sim::drift(pa, dt);
+  barostat.remap_half(a, box_a, pa);
+  barostat.remap_drift_remap(b, box_b, pb, dt);
+  BOOST_TEST((box_a.matrix() == box_b.matrix()));
+  BOOST_TEST((box_a.origin() == box_b.origin()));
+  BOOST_TEST((a.omega == b.omega));
+  BOOST_TEST((box_a.matrix() != box.matrix()));  // the box did move
+  BOOST_TEST((pa.position == pb.position));
+
+  // The kicks fused with the velocity scaling (and, after the second, the kinetic tensor): the
+  // separate passes, bit for bit, with and without spins.
+  for (const sim::Rotation rotation : {sim::Rotation::on, sim::Rotation::off}) {
+    Particles qa = pa, qb = pa;
+    qa.force = qa.velocity;  // any forces and torques
+    for (double& f : qa.force) f *= 0.3;
+    qa.omega.assign(3 * qa.size(), 0.01);
+    qa.torque = qa.force;
+    qb = qa;
+    const std::vector<double> mass(qa.size(), 1.0);
+    const Eigen::Matrix3d virial = 0.5 * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d kinetic = sim::kinetic_sums(qa, mass, true).tensor;
+    sim::NoseHooverState ca = a, cb = a;
+    barostat.first_half(ca, box_a, qa, kinetic, virial);
+    sim::half_kick(qa, mass, dt, rotation);
+    barostat.first_half_and_kick(cb, box_a, qb, mass, kinetic, virial, rotation);
+    BOOST_TEST((qa.velocity == qb.velocity));
+    BOOST_TEST((qa.omega == qb.omega));
+    BOOST_TEST((ca.omega_dot == cb.omega_dot));
+    sim::half_kick(qa, mass, dt, rotation);
+    const Eigen::Matrix3d ka = barostat.second_half(ca, box_a, qa, mass, virial);
+    const Eigen::Matrix3d kb = barostat.kick_and_second_half(cb, box_a, qb, mass, virial, rotation);
+    BOOST_TEST((qa.velocity == qb.velocity));
+    BOOST_TEST((qa.omega == qb.omega));
+    BOOST_TEST((ka == kb));
+    BOOST_TEST((ca.omega_dot == cb.omega_dot));
+    BOOST_TEST((ca.omega_dot != a.omega_dot));  // the barostat did move
+  }
 }
