@@ -9,9 +9,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
+#include <cstdint>
 #include <fstream>
+#include <map>
+#include <stdexcept>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace jampack::testing {
 
@@ -126,6 +130,35 @@ dt = {}
 seed = 7
 )",
                      mu_s, dt);
+}
+
+// The per-atom rows of a LAMMPS text dump whose first column is `id`, frame by frame:
+// frames[k][id] = the row's other columns in the order of its ITEM: ATOMS line. The oracle tests'
+// own parser, independent of core/io's dump reader (which those dumps also cross-check); a row
+// that does not parse as numbers throws, naming the file and line.
+using DumpFrame = std::map<std::int64_t, std::vector<double>>;
+inline std::vector<DumpFrame> read_dump_frames(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot open the dump");
+  std::vector<DumpFrame> frames;
+  std::string line;
+  bool atoms = false;
+  for (int number = 1; std::getline(f, line); ++number) {
+    if (line.rfind("ITEM:", 0) == 0) {
+      atoms = line.rfind("ITEM: ATOMS", 0) == 0;
+      if (atoms) frames.emplace_back();
+      continue;
+    }
+    if (!atoms) continue;
+    std::istringstream ss(line);
+    std::int64_t id;
+    std::vector<double> row;
+    if (!(ss >> id)) throw std::runtime_error(fmt::format("{}:{}: no atom id in '{}'", path, number, line));
+    for (double x; ss >> x;) row.push_back(x);
+    if (!ss.eof()) throw std::runtime_error(fmt::format("{}:{}: not a number in '{}'", path, number, line));
+    frames.back()[id] = std::move(row);
+  }
+  return frames;
 }
 
 }  // namespace jampack::testing

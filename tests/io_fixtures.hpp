@@ -23,6 +23,7 @@
 #include "core/io/lammps_box.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "tests/fixtures.hpp"
+#include "tests/random_snapshots.hpp"
 
 namespace fs = std::filesystem;
 
@@ -36,51 +37,8 @@ inline int run(const std::string& command, std::string* output = nullptr, bool w
   return jampack::testing::run_command(command, output, with_stderr);
 }
 
-// A box as a LAMMPS dump states it: bounding bounds and large legal tilts (|xy| up to lx/2).
-// Read the way LAMMPS readers read it, it is stated exactly by every format (lammps_box.hpp).
-inline Box random_lammps_box(std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0, 1);
-  const double lx = 8 + 4 * u(rng), ly = 8 + 4 * u(rng), lz = 8 + 4 * u(rng);
-  const double xy = 0.49 * lx * (2 * u(rng) - 1), xz = 0.49 * lx * (2 * u(rng) - 1),
-               yz = 0.49 * ly * (2 * u(rng) - 1);
-  const double xlo = -20 + 40 * u(rng), ylo = -20 + 40 * u(rng), zlo = -20 + 40 * u(rng);
-  const io::BoundingShift s = io::bounding_shift(xy, xz, yz);
-  const std::array<double, 6> bound{xlo + s.xlo, xlo + lx + s.xhi, ylo + s.ylo, ylo + ly + s.yhi,
-                                    zlo,         zlo + lz};
-  const std::array<double, 6> b = io::bounds_from_bounding(bound, xy, xz, yz);
-  return Box::from_lammps(b[0], b[1], b[2], b[3], b[4], b[5], xy, xz, yz);
-}
-
-// Polydisperse spheres with every optional array, non-sorted ids, a non-periodic z.
-inline Snapshot random_snapshot(std::size_t n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> g(0, 1);
-  Snapshot s;
-  s.box = random_lammps_box(rng);
-  s.step = 123456789012;
-  s.time = 3703.7037037037035 * u(rng);
-  s.periodic = {true, true, false};
-  Particles& p = s.particles;
-  p.resize(n);
-  std::vector<std::int64_t> ids(3 * n);
-  std::iota(ids.begin(), ids.end(), 1);
-  std::shuffle(ids.begin(), ids.end(), rng);
-  for (std::size_t i = 0; i < n; ++i) {
-    p.id[i] = ids[i];
-    p.type[i] = 1 + static_cast<int>(3 * u(rng));
-    const Eigen::Vector3d r = s.box.to_cartesian(Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    for (int k = 0; k < 3; ++k) p.position[3 * i + k] = r(k);
-    p.radius.push_back(0.4 + 0.2 * u(rng));
-    p.density.push_back(1.9 + 0.1 * g(rng));
-    for (int k = 0; k < 3; ++k) {
-      p.image.push_back(static_cast<int>(std::lround(3 * g(rng))));
-      p.velocity.push_back(1e-3 * g(rng));
-      p.omega.push_back(1e-2 * g(rng));
-    }
-  }
-  return s;
-}
+using jampack::testing::random_lammps_box;
+using jampack::testing::random_snapshot;  // (n, seed): every optional array, tilted
 
 // What each format stores.
 struct Stores {

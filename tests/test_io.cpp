@@ -202,28 +202,13 @@ BOOST_AUTO_TEST_CASE(dump_positions_scaled_unwrapped_and_shuffled_columns_agree)
   const Snapshot s = random_snapshot(50, 3);
   const Particles& p = s.particles;
   const Eigen::Matrix3d& H = s.box.matrix();
-  std::string bounds;
-  const std::array<double, 6> b = io::dump_bounding_bounds(s.box);
-  bounds = fmt::format("{} {} {}\n{} {} {}\n{} {} {}\n", b[0], b[1], s.box.xy(), b[2], b[3],
-                       s.box.xz(), b[4], b[5], s.box.yz());
-  std::vector<std::string> scaled, unwrapped, scaled_unwrapped;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3d r(&p.position[3 * i]);
-    const Eigen::Vector3d n(p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]);
-    const Eigen::Vector3d sc = s.box.to_fractional(r), u = r + H * n;
-    scaled.push_back(fmt::format("{} {} {} {} {} {} {} {}", sc(0), sc(1), sc(2), p.id[i], p.type[i],
-                                 p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]));
-    unwrapped.push_back(fmt::format("{} {} {} 1.0 {} {} 7", p.type[i], u(2), p.id[i], u(1), u(0)));
-    scaled_unwrapped.push_back(
-        fmt::format("{} {} {} {}", p.id[i], sc(0) + n(0), sc(1) + n(1), sc(2) + n(2)));
-  }
-  const std::string box_item = "ITEM: BOX BOUNDS xy xz yz pp pp ff";
+  const jampack::testing::DumpColumnVariants d = jampack::testing::dump_column_variants(s);
   write_bytes(dir.file("xs.dump"),
-              dump_text("xs ys zs id type ix iy iz", scaled, -1, bounds, box_item));
+              dump_text("xs ys zs id type ix iy iz", d.scaled, -1, d.bounds, d.box_item));
   write_bytes(dir.file("xu.dump"),
-              dump_text("type zu id mass yu xu c_contacts", unwrapped, -1, bounds, box_item));
+              dump_text("type zu id mass yu xu c_contacts", d.unwrapped, -1, d.bounds, d.box_item));
   write_bytes(dir.file("xsu.dump"),
-              dump_text("id xsu ysu zsu", scaled_unwrapped, -1, bounds, box_item));
+              dump_text("id xsu ysu zsu", d.scaled_unwrapped, -1, d.bounds, d.box_item));
   const Snapshot from_scaled = io::read_snapshot(dir.file("xs.dump"));
   const Snapshot from_unwrapped = io::read_snapshot(dir.file("xu.dump"));
   const Snapshot from_scaled_unwrapped = io::read_snapshot(dir.file("xsu.dump"));

@@ -20,8 +20,11 @@
 #include "reference/contacts.hpp"
 #include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
+#include "tests/fixtures.hpp"
 
 using namespace jampack;
+using jampack::testing::DumpFrame;
+using jampack::testing::read_dump_frames;
 namespace fs = std::filesystem;
 namespace bdata = boost::unit_test::data;
 
@@ -142,24 +145,35 @@ std::string wall_deck(const std::string& coeff, double g = 0.05) {
          fmt::format("fix g all gravity {} vector 0 0 -1\n", g);
 }
 
-std::map<std::int64_t, std::array<double, 6>> read_force_dump(const std::string& path) {
-  std::ifstream f(path);
-  std::string line;
-  std::map<std::int64_t, std::array<double, 6>> out;
-  bool atoms = false;
-  while (std::getline(f, line)) {
-    if (line.rfind("ITEM: ATOMS", 0) == 0) {
-      atoms = true;
-      continue;
+// Forces and torques of the one frame of a `run 0` dump (id fx fy fz tqx tqy tqz).
+DumpFrame read_force_dump(const std::string& path) {
+  const std::vector<DumpFrame> frames = read_dump_frames(path);
+  BOOST_REQUIRE_EQUAL(frames.size(), 1u);
+  for (const auto& [id, row] : frames[0]) BOOST_REQUIRE_EQUAL(row.size(), 6u);
+  return frames[0];
+}
+
+// Largest differences of positions, velocities and spins from a LAMMPS dump frame of
+// `id xu yu zu vx vy vz omegax omegay omegaz`, the largest |v| and |w| there, and how far the
+// particles moved from `start` (the same particles in the same order).
+struct StateError {
+  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0;
+};
+StateError state_error(const Particles& p, const DumpFrame& lmp, const Particles& start) {
+  StateError e;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::vector<double>& l = lmp.at(p.id[i]);
+    BOOST_REQUIRE_EQUAL(l.size(), 9u);
+    for (int c = 0; c < 3; ++c) {
+      e.dx = std::max(e.dx, std::abs(p.position[3 * i + c] - l[c]));
+      e.dv = std::max(e.dv, std::abs(p.velocity[3 * i + c] - l[3 + c]));
+      e.dw = std::max(e.dw, std::abs(p.omega[3 * i + c] - l[6 + c]));
+      e.vmax = std::max(e.vmax, std::abs(l[3 + c]));
+      e.wmax = std::max(e.wmax, std::abs(l[6 + c]));
+      e.moved = std::max(e.moved, std::abs(p.position[3 * i + c] - start.position[3 * i + c]));
     }
-    if (!atoms) continue;
-    std::istringstream ss(line);
-    std::int64_t id;
-    std::array<double, 6> v;
-    ss >> id >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5];
-    if (ss) out[id] = v;
   }
-  return out;
+  return e;
 }
 
 }  // namespace
@@ -301,39 +315,14 @@ BOOST_DATA_TEST_CASE(thousand_step_trajectory_with_history_matches_lammps,
     sim::velocity_verlet_step(pf, mass, dt, [&](Particles& q) { fast_forces(q, true); });
   BOOST_TEST(kernel.builds() > 1);
 
-  // Final state from the LAMMPS dump: id, unwrapped x, v, omega.
-  std::ifstream f(dir / "final.dump");
-  std::string line;
-  std::map<std::int64_t, std::array<double, 9>> lmp;
-  bool atoms = false;
-  int frame = 0;
-  while (std::getline(f, line)) {
-    if (line.rfind("ITEM: TIMESTEP", 0) == 0) ++frame, atoms = false;
-    if (line.rfind("ITEM: ATOMS", 0) == 0) { atoms = true; continue; }
-    if (!atoms || frame != 2) continue;
-    std::istringstream ss(line);
-    std::int64_t id;
-    std::array<double, 9> v;
-    ss >> id;
-    for (auto& x : v) ss >> x;
-    if (ss) lmp[id] = v;
-  }
+  // Final state from the LAMMPS dump (its second frame): id, unwrapped x, v, omega.
+  const std::vector<DumpFrame> frames = read_dump_frames((dir / "final.dump").string());
+  BOOST_REQUIRE_EQUAL(frames.size(), 2u);
+  const DumpFrame& lmp = frames[1];
   BOOST_REQUIRE(lmp.size() == p.size());
-  double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0, dx_fast = 0, dv_fast = 0, dw_fast = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const auto& l = lmp.at(p.id[i]);
-    for (int c = 0; c < 3; ++c) {
-      dx_fast = std::max(dx_fast, std::abs(pf.position[3 * i + c] - l[c]));
-      dv_fast = std::max(dv_fast, std::abs(pf.velocity[3 * i + c] - l[3 + c]));
-      dw_fast = std::max(dw_fast, std::abs(pf.omega[3 * i + c] - l[6 + c]));
-      dx = std::max(dx, std::abs(p.position[3 * i + c] - l[c]));
-      dv = std::max(dv, std::abs(p.velocity[3 * i + c] - l[3 + c]));
-      dw = std::max(dw, std::abs(p.omega[3 * i + c] - l[6 + c]));
-      vmax = std::max(vmax, std::abs(l[3 + c]));
-      wmax = std::max(wmax, std::abs(l[6 + c]));
-      moved = std::max(moved, std::abs(p.position[3 * i + c] - s.particles.position[3 * i + c]));
-    }
-  }
+  const StateError ref = state_error(p, lmp, s.particles), fast = state_error(pf, lmp, s.particles);
+  const double dx = ref.dx, dv = ref.dv, dw = ref.dw, vmax = ref.vmax, wmax = ref.wmax,
+               moved = ref.moved, dx_fast = fast.dx, dv_fast = fast.dv, dw_fast = fast.dw;
   BOOST_TEST_MESSAGE(fc.name << ", 1000 steps: max |dx| = " << dx << " (largest displacement " << moved
                      << "), max |dv|/max|v| = " << dv / vmax << ", max |dw|/max|w| = " << dw / wmax
                      << ", contacts at the end " << history.size());
@@ -386,21 +375,11 @@ BOOST_AUTO_TEST_CASE(lammps_2021_negates_rolling_spring_when_a_pair_crosses_a_bo
   BOOST_REQUIRE(std::system(cmd.c_str()) == 0);
   // Torque z on sphere 2 per step from lmp.
   std::vector<double> lmp_tz, lmp_x2;
-  {
-    std::ifstream f(dir / "t.dump");
-    std::string line;
-    while (std::getline(f, line))
-      if (line.rfind("ITEM: ATOMS", 0) == 0) {
-        std::string a, b;
-        std::getline(f, a);
-        std::getline(f, b);
-        std::istringstream ss(b);
-        std::int64_t id;
-        double x, tz;
-        ss >> id >> x >> tz;
-        lmp_x2.push_back(x);
-        lmp_tz.push_back(tz);
-      }
+  for (const DumpFrame& frame : read_dump_frames((dir / "t.dump").string())) {
+    const std::vector<double>& row = frame.at(2);  // id x tqz
+    BOOST_REQUIRE_EQUAL(row.size(), 2u);
+    lmp_x2.push_back(row[0]);
+    lmp_tz.push_back(row[1]);
   }
   BOOST_REQUIRE(lmp_tz.size() == static_cast<std::size_t>(steps + 1));
   InteractionParams law;
@@ -521,22 +500,9 @@ void wall_trajectory_matches_lammps(int pair_set, int wall_set) {
   const std::string cmd =
       fmt::format("cd '{}' && lmp -in in.traj -log none -screen none > lmp.out 2>&1", dir.string());
   BOOST_REQUIRE_MESSAGE(std::system(cmd.c_str()) == 0, "lmp failed; see " << dir / "lmp.out");
-  std::ifstream in(dir / "final.dump");
-  std::string line;
-  std::map<std::int64_t, std::array<double, 9>> lmp;
-  bool atoms = false;
-  int frame = 0;
-  while (std::getline(in, line)) {
-    if (line.rfind("ITEM: TIMESTEP", 0) == 0) ++frame, atoms = false;
-    if (line.rfind("ITEM: ATOMS", 0) == 0) { atoms = true; continue; }
-    if (!atoms || frame != 2) continue;
-    std::istringstream ss(line);
-    std::int64_t id;
-    std::array<double, 9> v;
-    ss >> id;
-    for (auto& x : v) ss >> x;
-    if (ss) lmp[id] = v;
-  }
+  const std::vector<DumpFrame> frames = read_dump_frames((dir / "final.dump").string());
+  BOOST_REQUIRE_EQUAL(frames.size(), 2u);
+  const DumpFrame& lmp = frames[1];
   BOOST_REQUIRE(lmp.size() == s.particles.size());
   const std::vector<double> mass = sphere_masses(s.particles, 0.0);
   for (const char* kernel : {"reference", "fast"}) {
@@ -558,18 +524,8 @@ void wall_trajectory_matches_lammps(int pair_set, int wall_set) {
       sim::velocity_verlet_step(p, mass, dt, forces);
       most_on_walls = std::max(most_on_walls, f.n_wall_contacts);
     }
-    double dx = 0, dv = 0, dw = 0, vmax = 0, wmax = 0, moved = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const auto& l = lmp.at(p.id[i]);
-      for (int c = 0; c < 3; ++c) {
-        dx = std::max(dx, std::abs(p.position[3 * i + c] - l[c]));
-        dv = std::max(dv, std::abs(p.velocity[3 * i + c] - l[3 + c]));
-        dw = std::max(dw, std::abs(p.omega[3 * i + c] - l[6 + c]));
-        vmax = std::max(vmax, std::abs(l[3 + c]));
-        wmax = std::max(wmax, std::abs(l[6 + c]));
-        moved = std::max(moved, std::abs(p.position[3 * i + c] - s.particles.position[3 * i + c]));
-      }
-    }
+    const StateError e = state_error(p, lmp, s.particles);
+    const double dx = e.dx, dv = e.dv, dw = e.dw, vmax = e.vmax, wmax = e.wmax, moved = e.moved;
     BOOST_TEST_MESSAGE(fc.name << ", walls " << wc.name << " (" << kernel << "), 1000 steps with walls and gravity: max |dx| = "
                        << dx << " (largest displacement " << moved << "), max |dv|/max|v| = " << dv / vmax
                        << ", max |dw|/max|w| = " << (wmax > 0 ? dw / wmax : 0.0)

@@ -24,6 +24,7 @@
 
 #include "core/io/lammps_box.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "tests/random_snapshots.hpp"
 
 using namespace jampack;
 namespace fs = std::filesystem;
@@ -57,49 +58,12 @@ void seed(const fs::path& dir, const std::string& name, const std::string& bytes
   for (int f : flags) write_bytes(dir / fmt::format("{}.f{}", name, f), std::string(1, char(f)) + bytes);
 }
 
-Box lammps_box(std::mt19937_64& rng, bool tilted) {
-  std::uniform_real_distribution<double> u(0, 1);
-  const double lx = 8 + 4 * u(rng), ly = 8 + 4 * u(rng), lz = 8 + 4 * u(rng);
-  const double xy = tilted ? 0.49 * lx * (2 * u(rng) - 1) : 0,
-               xz = tilted ? 0.49 * lx * (2 * u(rng) - 1) : 0,
-               yz = tilted ? 0.49 * ly * (2 * u(rng) - 1) : 0;
-  const double xlo = -20 + 40 * u(rng), ylo = -20 + 40 * u(rng), zlo = -20 + 40 * u(rng);
-  const io::BoundingShift s = io::bounding_shift(xy, xz, yz);
-  const std::array<double, 6> bound{xlo + s.xlo, xlo + lx + s.xhi, ylo + s.ylo, ylo + ly + s.yhi,
-                                    zlo,         zlo + lz};
-  const std::array<double, 6> b = io::bounds_from_bounding(bound, xy, xz, yz);
-  return Box::from_lammps(b[0], b[1], b[2], b[3], b[4], b[5], xy, xz, yz);
-}
-
+// tests/random_snapshots.hpp's snapshot; a full one periodic in z and with springs.
 Snapshot snapshot(std::size_t n, unsigned seed_value, bool full, bool tilted) {
-  std::mt19937_64 rng(seed_value);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::normal_distribution<double> g(0, 1);
-  Snapshot s;
-  s.box = lammps_box(rng, tilted);
+  Snapshot s = testing::random_snapshot(n, seed_value, full, tilted);
   s.step = 1000 + seed_value;
-  s.time = 3.5 * u(rng);
   s.periodic = {true, true, !full};
-  Particles& p = s.particles;
-  p.resize(n);
-  std::vector<std::int64_t> ids(3 * n);
-  std::iota(ids.begin(), ids.end(), 1);
-  std::shuffle(ids.begin(), ids.end(), rng);
-  for (std::size_t i = 0; i < n; ++i) {
-    p.id[i] = ids[i];
-    p.type[i] = 1 + static_cast<int>(3 * u(rng));
-    const Eigen::Vector3d r = s.box.to_cartesian(Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    for (int k = 0; k < 3; ++k) p.position[3 * i + k] = r(k);
-    p.radius.push_back(0.4 + 0.2 * u(rng));
-    p.density.push_back(1.9 + 0.1 * g(rng));
-    if (full) {
-      for (int k = 0; k < 3; ++k) {
-        p.image.push_back(static_cast<int>(std::lround(3 * g(rng))));
-        p.velocity.push_back(1e-3 * g(rng));
-        p.omega.push_back(1e-2 * g(rng));
-      }
-    }
-  }
+  const Particles& p = s.particles;
   if (full && n >= 2) {
     ContactHistoryRecord c;
     c.id_i = std::min(p.id[0], p.id[1]);  // pairs are stored with id_i < id_j
@@ -202,26 +166,10 @@ int main(int argc, char** argv) {
 
   // Dumps with scaled, unwrapped and shuffled columns (tests/test_io.cpp).
   {
-    const Snapshot& s = snapshots[2];
-    const Particles& p = s.particles;
-    const Eigen::Matrix3d& H = s.box.matrix();
-    const std::array<double, 6> b = io::dump_bounding_bounds(s.box);
-    const std::string bounds = fmt::format("{} {} {}\n{} {} {}\n{} {} {}\n", b[0], b[1], s.box.xy(),
-                                           b[2], b[3], s.box.xz(), b[4], b[5], s.box.yz());
-    std::vector<std::string> scaled, unwrapped, scaled_unwrapped;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const Eigen::Vector3d r(&p.position[3 * i]);
-      const Eigen::Vector3d n(p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]);
-      const Eigen::Vector3d sc = s.box.to_fractional(r), u = r + H * n;
-      scaled.push_back(fmt::format("{} {} {} {} {} {} {} {}", sc(0), sc(1), sc(2), p.id[i], p.type[i],
-                                   p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]));
-      unwrapped.push_back(fmt::format("{} {} {} 1.0 {} {} 7", p.type[i], u(2), p.id[i], u(1), u(0)));
-      scaled_unwrapped.push_back(fmt::format("{} {} {} {}", p.id[i], sc(0) + n(0), sc(1) + n(1), sc(2) + n(2)));
-    }
-    const std::string box_item = "ITEM: BOX BOUNDS xy xz yz pp pp ff";
-    seed(out / "dump", "scaled", dump_text("xs ys zs id type ix iy iz", scaled, bounds, box_item), {0});
-    seed(out / "dump", "unwrapped", dump_text("type zu id mass yu xu c_contacts", unwrapped, bounds, box_item), {0});
-    seed(out / "dump", "scaled_unwrapped", dump_text("id xsu ysu zsu", scaled_unwrapped, bounds, box_item), {0});
+    const testing::DumpColumnVariants d = testing::dump_column_variants(snapshots[2]);
+    seed(out / "dump", "scaled", dump_text("xs ys zs id type ix iy iz", d.scaled, d.bounds, d.box_item), {0});
+    seed(out / "dump", "unwrapped", dump_text("type zu id mass yu xu c_contacts", d.unwrapped, d.bounds, d.box_item), {0});
+    seed(out / "dump", "scaled_unwrapped", dump_text("id xsu ysu zsu", d.scaled_unwrapped, d.bounds, d.box_item), {0});
   }
   seed(out / "xyz", "forces_column",
        "1\nLattice=\"1 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3:forces:R:3\n1 0 0 0 0 0 0\n", {0});
