@@ -87,6 +87,15 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     xyz_file = std::make_unique<io::TemporaryOutput>(a.output);
     xyz_out = std::make_unique<io::TextFileWriter>(xyz_file->temporary(), a.output, false);
   }
+  // CSV: the rows streamed frame by frame to a temporary of their own (the per-W summaries that
+  // head the file are known only after the last frame), then the header and the rows copied into
+  // the output's temporary: memory holds no table (1.2 GB of text at N = 1e7).
+  std::unique_ptr<io::TemporaryOutput> rows_file;
+  std::unique_ptr<io::TextFileWriter> rows_out;
+  if (!xyz && !h5md) {
+    rows_file = std::make_unique<io::TemporaryOutput>(a.output + ".rows");
+    rows_out = std::make_unique<io::TextFileWriter>(rows_file->temporary(), a.output, false);
+  }
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
 
   // The frames: one (--frame K), or every frame of the file (--frame all).
@@ -98,7 +107,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     return io::read_snapshot(a.input, count);
   });
   prov.set_input(a.input);
-  std::string summaries, table;
+  std::string summaries;
   double t_count = 0, t_check = 0;
   std::size_t n = 0;
   bool open_z_seen = false;
@@ -181,13 +190,13 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     summaries += fmt::format("{}W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
                         where, label(W[k]), m, std::sqrt(squares / rows.size()), outside / rows.size());
   }
-  for (std::size_t r = 0; r < rows.size(); ++r) {
+  for (std::size_t r = 0; rows_out && r < rows.size(); ++r) {
     const std::size_t i = rows[r];
-    table += fmt::format("{}{},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
-                         p.position[3 * i + 2]);
+    rows_out->print("{}{},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
+                    p.position[3 * i + 2]);
     for (std::size_t k = 0; k < W.size(); ++k)
-      table += fmt::format(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
-    table += "\n";
+      rows_out->print(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
+    rows_out->write("\n");
   }
   if (xyz || h5md) {  // the rows' particles, with their counts and fields as properties
     Snapshot rows_snapshot;
@@ -228,14 +237,20 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   text += summaries;
   text += all ? "frame,step,id,x,y,z" : "id,x,y,z";
   for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
-  text += "\n" + table;
+  text += "\n";
   if (xyz) {
     xyz_out->close();
     xyz_file->commit();
   } else if (h5md) {
     h5md_file->commit();
   } else {
-    write_text_file_atomically(a.output, text);
+    rows_out->close();
+    io::TemporaryOutput out(a.output);
+    io::TextFileWriter w(out.temporary(), a.output, false);
+    w.write(text);
+    w.append_file(rows_file->temporary());
+    w.close();
+    out.commit();
   }
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);

@@ -309,6 +309,9 @@ BOOST_AUTO_TEST_CASE(coord_frame_all_writes_every_frame_with_frame_and_step) {
   BOOST_REQUIRE_MESSAGE(all.status == 0, all.output);
   const std::string text = read_bytes(tmp / "all.csv");
   BOOST_TEST(contains(text, "\nframe,step,id,x,y,z,n_W4,c_W4,n_W8,c_W8\n"));
+  // The rows went through a temporary of their own, gone with the output's.
+  for (const auto& entry : std::filesystem::directory_iterator(tmp.path))
+    BOOST_TEST(entry.path().extension() != ".tmp", entry.path());
   for (int k = 0; k < 3; ++k) {
     BOOST_TEST(contains(text, fmt::format("# frame {} (step {}): W = 8: mean c ", k, 1000 * (k + 1))), k);
     const auto one = run_jampack(fmt::format("coord {} --W 4,8 --frame {} -o {}", h5, k, tmp / "one.csv"));

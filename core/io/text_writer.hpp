@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <string>
 #include <string_view>
+#include <vector>
 #include <zlib.h>
 
 #include "core/errors.hpp"
@@ -49,6 +50,18 @@ class TextFileWriter {
     }
     buffer_.append(text.data(), text.data() + text.size());
     if (buffer_.size() >= (1u << 20)) flush();
+  }
+  // Appends the bytes of the file `path` (written earlier, e.g. a temporary of rows), 1 MB at a
+  // time; OutputError naming both files if it cannot be read.
+  void append_file(const std::string& path) {
+    std::FILE* in = std::fopen(path.c_str(), "rb");
+    if (!in) throw OutputError(fmt::format("{}: cannot read back {}: {}", name_, path, std::strerror(errno)));
+    std::vector<char> piece(std::size_t{1} << 20);
+    for (std::size_t got; (got = std::fread(piece.data(), 1, piece.size(), in)) > 0;)
+      write(std::string_view(piece.data(), got));
+    const bool failed = std::ferror(in) != 0;
+    std::fclose(in);
+    if (failed) throw OutputError(fmt::format("{}: reading back {} failed", name_, path));
   }
   // Flushes, syncs (plain files) and closes; throws ResourceError if the disk filled up or a
   // quota or file-size limit was reached, OutputError for any other failed write.
