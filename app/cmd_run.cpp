@@ -242,6 +242,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
   const fs::path dir(a.output_dir);
   io::make_output_directory(a.output_dir, "-o");
+  const io::DirectoryLock lock(a.output_dir, "-o");  // one run per directory at a time
   for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log", "snapshots.h5"})
     io::check_output_location((dir / name).string(), "-o");
   const int threads = a.k.threads > 0 ? a.k.threads : omp_get_max_threads();

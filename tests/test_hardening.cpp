@@ -142,6 +142,29 @@ BOOST_AUTO_TEST_CASE(an_unwritable_output_is_an_output_error_named_before_any_wo
   BOOST_TEST(!fs::exists(tmp / "x.data"));
 }
 
+// Two runs into one directory would interleave their thermo rows and snapshot frames: the second
+// is refused (output error) while the first holds the directory, naming the holder's pid; the
+// lock goes with its holder.
+BOOST_AUTO_TEST_CASE(a_run_directory_in_use_is_refused) {
+  TempDir tmp("jampack_hardening");
+  write_bytes(tmp / "case.toml", frictional_scene() + "[initial]\nfile = \"" + packing +
+                                     "\"\n[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 20\n"
+                                     "[output]\nthermo_every = 10\n");
+  const std::string dir = tmp / "out";
+  fs::create_directory(dir);
+  {
+    const io::DirectoryLock held(dir, "-o");  // this process stands in for a run in progress
+    const CommandResult r = run_jampack(fmt::format("run {} -o {} --no-check", tmp / "case.toml", dir));
+    BOOST_TEST_MESSAGE(r.output);
+    BOOST_TEST(r.status == exit_output);
+    BOOST_TEST(contains(r.output, fmt::format("another jampack command (pid {})", ::getpid())));
+    BOOST_TEST(!fs::exists(fs::path(dir) / "thermo.csv"));  // refused before anything was written
+  }
+  const CommandResult r = run_jampack(fmt::format("run {} -o {} --no-check", tmp / "case.toml", dir));
+  BOOST_TEST(r.status == 0, r.output);
+  BOOST_TEST(fs::exists(fs::path(dir) / "final.data"));
+}
+
 // ---- 2. Sizes claimed by an input are checked before they are allocated ----------------------
 
 BOOST_AUTO_TEST_CASE(claimed_sizes_are_not_trusted) {

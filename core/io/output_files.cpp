@@ -1,6 +1,8 @@
 #include "core/io/output_files.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -92,6 +94,33 @@ void make_output_directory(const std::string& path, const std::string& option) {
   std::filesystem::create_directory(path, ec);
   if (ec)
     throw OutputError(fmt::format("{} {}: cannot create the directory ({})", option, path, ec.message()));
+}
+
+DirectoryLock::DirectoryLock(const std::string& dir, const std::string& option) {
+  const std::string path = (std::filesystem::path(dir) / ".jampack.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw OutputError(fmt::format("{} {}: cannot create its lock file {} ({})", option, dir, path, std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    char owner[32] = {0};
+    const ssize_t got = ::pread(fd_, owner, sizeof owner - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    if (error == EWOULDBLOCK)
+      throw OutputError(fmt::format("{} {}: another jampack command (pid {}) is writing into this directory; wait for "
+                                    "it to end or choose another directory",
+                                    option, dir, got > 0 ? std::string(owner, std::strcspn(owner, "\n")) : "unknown"));
+    throw OutputError(fmt::format("{} {}: cannot lock {} ({})", option, dir, path, std::strerror(error)));
+  }
+  const std::string pid = fmt::format("{}\n", ::getpid());
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    // The lock holds without the pid; only the message of a refused second command would lack it.
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock; the file stays (harmless, reused next time)
 }
 
 void check_output_location(const std::string& path, const std::string& option) {

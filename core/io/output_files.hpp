@@ -21,6 +21,22 @@ void check_output_location(const std::string& path, const std::string& option);
 // `option` otherwise. For commands that write several files into one directory.
 void make_output_directory(const std::string& path, const std::string& option);
 
+// Holds an exclusive lock on the output directory `dir` (flock of DIR/.jampack.lock, which holds
+// the owner's pid) for its lifetime, so that two commands never write into one directory at once
+// (their appends to thermo.csv and snapshots.h5 would interleave). The kernel drops the lock when
+// the process ends, kill -9 included, so no lock outlives its owner. Throws OutputError naming
+// `option`, the directory and the pid that holds it.
+class DirectoryLock {
+ public:
+  DirectoryLock(const std::string& dir, const std::string& option);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 class TemporaryOutput {
  public:
   // The temporary for the final path `path` (path + ".tmp"); registered for removal on a signal.
