@@ -180,9 +180,16 @@ BOOST_AUTO_TEST_CASE(claimed_sizes_are_not_trusted) {
   for (int k = 1; k <= 4; ++k) patched[patched.size() - k] = '\xff';
   write_bytes(bad_isize, patched);
   write_bytes(truncated, gz.substr(0, gz.size() / 2));
+  // Under AddressSanitizer the limit cannot be set (its shadow memory needs terabytes of address
+  // space): the same refusals are asserted without it (ASan's allocator reports a 4 GB request).
+#if defined(__SANITIZE_ADDRESS__)
+  const std::string limit = "";
+#else
+  const std::string limit = "ulimit -v 1000000; ";
+#endif
   for (const std::string& f : {bad_isize, truncated}) {
     const CommandResult r =
-        run_shell(fmt::format("ulimit -v 1000000; {} convert {} {}", JAMPACK_BINARY, f, tmp / "o.h5"));
+        run_shell(fmt::format("{}{} convert {} {}", limit, JAMPACK_BINARY, f, tmp / "o.h5"));
     BOOST_TEST_MESSAGE(r.output);
     BOOST_TEST(r.status == exit_input);
     BOOST_TEST(contains(r.output, f));
