@@ -143,7 +143,7 @@ BOOST_AUTO_TEST_CASE(a_very_dilute_start_is_sized_by_its_particles_not_its_volum
   BOOST_TEST_MESSAGE("peak resident memory of the largest run: " << usage.ru_maxrss / 1024 << " MB");
 #if defined(__SANITIZE_ADDRESS__)
   // AddressSanitizer's shadow memory and redzones about double the resident size (676 MB measured):
-  // the bound is the Release build's.
+  // there the bound is three times the Release build's.
   BOOST_TEST(usage.ru_maxrss < 3 * 350 * 1024);
 #else
   BOOST_TEST(usage.ru_maxrss < 350 * 1024);
