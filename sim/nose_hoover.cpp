@@ -159,7 +159,8 @@ void NoseHooverBarostat::first_half(NoseHooverState& s, const Box& box, Particle
 void NoseHooverBarostat::first_half_and_kick(NoseHooverState& s, const Box& box, Particles& p,
                                              const std::vector<double>& mass,
                                              const Eigen::Matrix3d& kinetic,
-                                             const Eigen::Matrix3d& virial, Rotation rotation) const {
+                                             const Eigen::Matrix3d& virial, double kick_dt,
+                                             Rotation rotation) const {
   chain_update(s);
   omega_dot_update(s, box, (kinetic + virial) / box.volume(), kinetic.trace(), p.size());
   const VelocityScaling f = velocity_scaling(s);
@@ -169,13 +170,13 @@ void NoseHooverBarostat::first_half_and_kick(NoseHooverState& s, const Box& box,
 #pragma omp parallel for schedule(static) if (n > 20000)
     for (long i = 0; i < n; ++i) {
       f.apply(v + 3 * i);
-      half_kick_particle<Rotation::on>(p, mass, dt_, i);
+      half_kick_particle<Rotation::on>(p, mass, kick_dt, i);
     }
   } else {
 #pragma omp parallel for schedule(static) if (n > 20000)
     for (long i = 0; i < n; ++i) {
       f.apply(v + 3 * i);
-      half_kick_particle<Rotation::off>(p, mass, dt_, i);
+      half_kick_particle<Rotation::off>(p, mass, kick_dt, i);
     }
   }
 }
@@ -184,17 +185,17 @@ Eigen::Matrix3d NoseHooverBarostat::kick_and_second_half(NoseHooverState& s, con
                                                          Particles& p,
                                                          const std::vector<double>& mass,
                                                          const Eigen::Matrix3d& virial,
-                                                         Rotation rotation) const {
+                                                         double kick_dt, Rotation rotation) const {
   const VelocityScaling f = velocity_scaling(s);
   double* v = p.velocity.data();
   const KineticSums k =
       rotation == Rotation::on
           ? kinetic_sums_after(p, mass, true, [&](long i) {
-              half_kick_particle<Rotation::on>(p, mass, dt_, i);
+              half_kick_particle<Rotation::on>(p, mass, kick_dt, i);
               f.apply(v + 3 * i);
             })
           : kinetic_sums_after(p, mass, true, [&](long i) {
-              half_kick_particle<Rotation::off>(p, mass, dt_, i);
+              half_kick_particle<Rotation::off>(p, mass, kick_dt, i);
               f.apply(v + 3 * i);
             });
   omega_dot_update(s, box, (k.tensor + virial) / box.volume(), k.tensor.trace(), p.size());

@@ -58,14 +58,16 @@ class NoseHooverBarostat {
   // changes the velocities in between), so a run computes it once per step.
   Eigen::Matrix3d second_half(NoseHooverState& s, const Box& box, Particles& p,
                               const std::vector<double>& mass, const Eigen::Matrix3d& virial) const;
-  // first_half, then the run's first half-kick, in one pass over the particles (the same bits).
+  // first_half, then the run's first half-kick (its time step kick_dt), in one pass over the
+  // particles (the same bits as the two passes; first_half, second_half and remap_half are the
+  // separate passes these fused ones are tested against).
   void first_half_and_kick(NoseHooverState& s, const Box& box, Particles& p,
                            const std::vector<double>& mass, const Eigen::Matrix3d& kinetic,
-                           const Eigen::Matrix3d& virial, Rotation rotation) const;
+                           const Eigen::Matrix3d& virial, double kick_dt, Rotation rotation) const;
   // The run's second half-kick, then second_half, in one pass over the particles (the same bits).
   Eigen::Matrix3d kick_and_second_half(NoseHooverState& s, const Box& box, Particles& p,
-                                       const std::vector<double>& mass,
-                                       const Eigen::Matrix3d& virial, Rotation rotation) const;
+                                       const std::vector<double>& mass, const Eigen::Matrix3d& virial,
+                                       double kick_dt, Rotation rotation) const;
   // Half-step box change h_dot = eps_dot h (symmetric split of the tilts, exp of the lengths),
   // particles mapped affinely with it. The box afterwards is LAMMPS-legal again if a tilt went
   // beyond 0.6 of its length (a flip, as LAMMPS's pre_exchange; image flags follow).

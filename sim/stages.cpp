@@ -1,7 +1,6 @@
 #include "sim/stages.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
@@ -30,23 +29,21 @@ class ViscousHooks : public StepHooks {
 class NoseHooverHooks : public StepHooks {
  public:
   NoseHooverHooks(const StageSpec& stage, double dt, NoseHooverState& state)
-      : barostat_(stage, dt), state_(state), dt_(dt) {}
+      : barostat_(stage, dt), state_(state) {}
   void setup(const RunState& s) { barostat_.setup(state_, s.snapshot.box, s.snapshot.particles.size()); }
   void first_kick(RunState& s, double dt, Rotation rotation) override {
     // K of the velocities as the last step left them (computed there), or of the stage's start.
     if (!have_kinetic_) kinetic_ = kinetic_sums(s.snapshot.particles, s.mass, true).tensor;
-    check_dt(dt);
     barostat_.first_half_and_kick(state_, s.snapshot.box, s.snapshot.particles, s.mass, kinetic_,
-                                  s.forces.virial, rotation);
+                                  s.forces.virial, dt, rotation);
     have_kinetic_ = false;
   }
   void drift(RunState& s, double dt) override {
     barostat_.remap_drift_remap(state_, s.snapshot.box, s.snapshot.particles, dt);
   }
   void second_kick(RunState& s, double dt, Rotation rotation) override {
-    check_dt(dt);
     kinetic_ = barostat_.kick_and_second_half(state_, s.snapshot.box, s.snapshot.particles, s.mass,
-                                              s.forces.virial, rotation);
+                                              s.forces.virial, dt, rotation);
     have_kinetic_ = true;
   }
   void end_of_step(RunState& s) override {
@@ -54,13 +51,8 @@ class NoseHooverHooks : public StepHooks {
   }
 
  private:
-  // The barostat kicks with the dt it was made with: the run's.
-  void check_dt(double dt) const {
-    if (dt != dt_) throw std::logic_error("the barostat's time step differs from the run's");
-  }
   NoseHooverBarostat barostat_;
   NoseHooverState& state_;
-  double dt_;
   Eigen::Matrix3d kinetic_ = Eigen::Matrix3d::Zero();
   bool have_kinetic_ = false;  // kinetic_ is that of the current velocities
 };

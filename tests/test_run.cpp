@@ -654,13 +654,13 @@ BOOST_AUTO_TEST_CASE(fused_barostat_passes_are_the_separate_passes_bit_for_bit) 
     sim::NoseHooverState ca = a, cb = a;
     barostat.first_half(ca, box_a, qa, kinetic, virial);
     sim::half_kick(qa, mass, dt, rotation);
-    barostat.first_half_and_kick(cb, box_a, qb, mass, kinetic, virial, rotation);
+    barostat.first_half_and_kick(cb, box_a, qb, mass, kinetic, virial, dt, rotation);
     BOOST_TEST((qa.velocity == qb.velocity));
     BOOST_TEST((qa.omega == qb.omega));
     BOOST_TEST((ca.omega_dot == cb.omega_dot));
     sim::half_kick(qa, mass, dt, rotation);
     const Eigen::Matrix3d ka = barostat.second_half(ca, box_a, qa, mass, virial);
-    const Eigen::Matrix3d kb = barostat.kick_and_second_half(cb, box_a, qb, mass, virial, rotation);
+    const Eigen::Matrix3d kb = barostat.kick_and_second_half(cb, box_a, qb, mass, virial, dt, rotation);
     BOOST_TEST((qa.velocity == qb.velocity));
     BOOST_TEST((qa.omega == qb.omega));
     BOOST_TEST((ka == kb));

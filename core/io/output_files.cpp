@@ -113,10 +113,11 @@ DirectoryLock::DirectoryLock(const std::string& dir, const std::string& option) 
                                     option, dir, got > 0 ? std::string(owner, std::strcspn(owner, "\n")) : "unknown"));
     throw OutputError(fmt::format("{} {}: cannot lock {} ({})", option, dir, path, std::strerror(error)));
   }
+  // The pid, for a refused second command's message; best effort (the lock holds without it).
   const std::string pid = fmt::format("{}\n", ::getpid());
-  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
-    // The lock holds without the pid; only the message of a refused second command would lack it.
-  }
+  const bool noted = ::ftruncate(fd_, 0) == 0 &&
+                     ::pwrite(fd_, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
+  static_cast<void>(noted);
 }
 
 DirectoryLock::~DirectoryLock() {

@@ -16,13 +16,10 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <iostream>
-#include <numeric>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "core/io/lammps_box.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "tests/random_snapshots.hpp"
 
