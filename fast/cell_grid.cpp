@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/memory.hpp"
+
 namespace jampack::fast {
 
 using Vec = Eigen::Vector3d;
@@ -16,8 +18,13 @@ CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int thr
   const Vec w = box.perpendicular_widths();
   for (int a = 0; a < 3; ++a) g.nc[a] = std::max(1L, static_cast<long>(std::floor(w(a) / cell)));
   const std::size_t cells = static_cast<std::size_t>(g.nc[0] * g.nc[1] * g.nc[2]);
-  std::vector<std::uint32_t> cell_of(n);
-  std::vector<double> u(3 * n), wrap(3 * n);
+  // Every array here is as long as the particles (1e7: 80-240 MB each): huge pages advised, as
+  // for the particle arrays themselves (core/memory.hpp).
+  std::vector<std::uint32_t> cell_of;
+  std::vector<double> u, wrap;
+  resize_large(cell_of, n);
+  resize_large(u, 3 * n);
+  resize_large(wrap, 3 * n);
   const Eigen::Matrix3d& Hinv = box.inverse();
 #pragma omp parallel for num_threads(threads) schedule(static)
   for (long i = 0; i < static_cast<long>(n); ++i) {
@@ -38,12 +45,12 @@ CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int thr
   g.start.assign(cells + 1, 0);
   for (std::uint32_t c : cell_of) ++g.start[c + 1];
   for (std::size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
-  g.order.resize(n);
+  resize_large(g.order, n);
   std::vector<std::size_t> next(g.start.begin(), g.start.end() - 1);
   for (std::size_t i = 0; i < n; ++i) g.order[next[cell_of[i]]++] = i;
-  g.x.resize(3 * n);
-  g.u.resize(3 * n);
-  g.wrap.resize(3 * n);
+  resize_large(g.x, 3 * n);
+  resize_large(g.u, 3 * n);
+  resize_large(g.wrap, 3 * n);
   for (std::size_t b = 0; b < n; ++b)
     for (int a = 0; a < 3; ++a) {
       g.x[3 * b + a] = p.position[3 * g.order[b] + a];
@@ -57,7 +64,7 @@ CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int thr
 GridColumns grid_columns(const CellGrid& g) {
   const std::size_t n = g.order.size();
   GridColumns c;
-  for (auto* v : {&c.x, &c.y, &c.z, &c.wx, &c.wy, &c.wz}) v->resize(n);
+  for (auto* v : {&c.x, &c.y, &c.z, &c.wx, &c.wy, &c.wz}) resize_large(*v, n);
   for (std::size_t b = 0; b < n; ++b) {
     c.x[b] = g.x[3 * b];
     c.y[b] = g.x[3 * b + 1];

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/memory.hpp"
 #include "core/window_counts.hpp"
 #include "fast/cell_grid.hpp"
 
@@ -87,7 +88,7 @@ PairHistogram pair_histogram(const Box& box, const Particles& p, double dr, std:
     for (int a = 0; a < 3; ++a) nc[a] = g.nc[a];
     start = g.start;
     static_cast<GridColumns&>(c) = grid_columns(g);
-    for (auto* v : {&c.u0, &c.u1, &c.u2}) v->resize(n);
+    for (auto* v : {&c.u0, &c.u1, &c.u2}) resize_large(*v, n);
     for (std::size_t b = 0; b < n; ++b) {
       c.u0[b] = g.u[3 * b];
       c.u1[b] = g.u[3 * b + 1];

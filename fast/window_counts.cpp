@@ -1,5 +1,6 @@
 #include "fast/window_counts.hpp"
 #include "fast/cell_grid.hpp"
+#include "core/memory.hpp"
 
 #include <omp.h>
 
@@ -51,7 +52,8 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   const std::size_t n = p.size();
   WindowCounts out;
   out.radius = radii;
-  out.count.assign(radii.size(), std::vector<std::uint32_t>(n, 0));
+  out.count.resize(radii.size());
+  for (auto& counts : out.count) resize_large(counts, n);  // written in grid order: scattered
   if (n == 0) return out;
   const double cell = cell_size > 0 ? cell_size : 3.0 * std::cbrt(box.volume() / static_cast<double>(n));
   const CellGrid g = make_cell_grid(box, p, cell, threads);

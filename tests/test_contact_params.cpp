@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <regex>
 
 #include "core/contact_params.hpp"
 #include "core/errors.hpp"
+#include "core/protocol.hpp"
 
 using namespace jampack;
 namespace fs = std::filesystem;
@@ -171,6 +173,66 @@ BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_
   BOOST_TEST(message_of(roll) == "no error");
   const std::string m = message_of(roll + "[walls]\nzlo = 0\n");
   BOOST_TEST(m.find("stability limit 0.4 of the wall rolling mode") != std::string::npos);
+}
+
+// The shipped protocol cases (cases/paper at full size, cases/small at N = 1000 / 4000, written by
+// tools/make_cases.py) all load, and each holds what its name says: N, the frictions, the barostat
+// and the pressures; every one shares the documented defaults (gamma_n 0.2, Pdamp 12, ptemp
+// 0.01, drag 0.2, ke_tol 1e-12), and a small case is its paper case with only n and the step cap
+// changed. Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
+BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says) {
+  const std::regex name_rule(R"(jam_(mus|all)([0-9.]+)(_[A-Za-z0-9_.-]+)?_N([0-9e.]+)\.toml)");
+  int checked = 0;
+  for (const char* folder : {"cases/paper", "cases/small"}) {
+    for (const auto& entry : fs::directory_iterator(fs::path(JAMPACK_SOURCE_DIR) / folder)) {
+      const std::string file = entry.path().filename().string();
+      std::smatch m;
+      BOOST_TEST_CONTEXT(folder << "/" << file) {
+        BOOST_REQUIRE(std::regex_match(file, m, name_rule));
+        const Protocol p = read_protocol(entry.path().string());
+        const double mu = std::stod(m[2].str());
+        const std::string variant = m[3].str();
+        BOOST_TEST((p.initial.kind == InitialSpec::Kind::random));
+        BOOST_TEST(static_cast<double>(p.initial.n) == std::stod(m[4].str()));
+        BOOST_TEST(p.scene.interaction.mu_s == mu);
+        BOOST_TEST(p.scene.interaction.gamma_n == 0.2);
+        const bool all = m[1].str() == "all";
+        BOOST_TEST(p.scene.interaction.mu_roll == (all ? mu : 0.0));
+        BOOST_TEST(p.scene.interaction.mu_twist == (all ? mu * 0.25 : 0.0));  // mu_t R_eff
+        BOOST_TEST(p.initial.phi0 == (variant.rfind("_phi0_", 0) == 0 ? std::stod(variant.substr(6)) : 0.01));
+        BOOST_REQUIRE(p.stages.size() >= 2u);
+        BOOST_TEST((p.stages[0].kind == StageKind::relax));
+        std::vector<double> pressures;
+        for (std::size_t k = 1; k < p.stages.size(); ++k) {
+          const StageSpec& s = p.stages[k];
+          BOOST_TEST((s.kind == StageKind::compress));
+          pressures.push_back(s.pressure);
+          const bool berendsen = variant == "_berendsen";
+          BOOST_TEST((s.barostat == (berendsen ? Barostat::berendsen : Barostat::nose_hoover)));
+          BOOST_TEST(s.pdamp == (berendsen ? 30.0 : 12.0));
+          if (!berendsen) {
+            BOOST_TEST((s.couple == Couple::tri));
+            BOOST_TEST(s.drag == (variant == "_drag2" ? 2.0 : 0.2));
+            BOOST_TEST(s.ptemp == (variant == "_P1e-7" ? 1e-4 : 0.01));
+          }
+          BOOST_TEST(s.ke_tol == (variant == "_P1e-7" ? 1e-16 : 1e-12));
+          BOOST_TEST(s.max_steps == (std::string(folder) == "cases/paper" ? 100000000
+                                     : variant == "_P1e-7"             ? 20000000
+                                                                       : 2000000));
+        }
+        const std::vector<double> expected = variant == "_overcompress" ? std::vector<double>{1e-3, 1e-5}
+                                             : variant == "_P10x"       ? std::vector<double>{1e-4}
+                                             : variant == "_P100x"      ? std::vector<double>{1e-3}
+                                             : variant == "_P1e-7"      ? std::vector<double>{1e-7}
+                                                                        : std::vector<double>{1e-5};
+        BOOST_TEST(pressures == expected, boost::test_tools::tolerance(1e-12) << boost::test_tools::per_element());
+        ++checked;
+      }
+    }
+  }
+  // The paper's 22 isotropic cases; 21 small variants (all three frictions at N = 1e7 and 8e7 share
+  // jam_all0.3_N4000) and the P = 1e-7 case.
+  BOOST_TEST(checked == 22 + 21 + 1);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

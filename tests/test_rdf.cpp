@@ -7,6 +7,8 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include "compare/coord_compare.hpp"
 #include "compare/test_configurations.hpp"
@@ -91,6 +93,52 @@ BOOST_AUTO_TEST_CASE(rdf_command_writes_g_and_refuses_a_long_rmax) {
   BOOST_TEST(e.status == 2);
   BOOST_TEST(contains(e.output, "reaches half the smallest perpendicular width"), e.output);
   BOOST_TEST(!fs::exists(tmp / "bad.csv"));
+}
+
+// g(r) of a LAMMPS-jammed packing (N = 4000, triclinic) against LAMMPS's own compute rdf on the
+// same data file (pair_style zero for a 5-sigma neighbour list, 250 bins, run 0, printed with 17
+// digits): the same bins hold pairs, and every g agrees to 1e-12 relative (the same pair counts
+// under the same ideal-gas normalisation: measured 7e-14, the rounding of the two quotients).
+BOOST_AUTO_TEST_CASE(g_of_r_matches_lammps_compute_rdf) {
+  if (run_shell("command -v lmp").status != 0) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; g(r) was not compared with LAMMPS");
+    return;
+  }
+  TempDir tmp("jampack_rdf_lammps");
+  const std::string packing = std::string(JAMPACK_SOURCE_DIR) + "/cases/packings/jam_N4000_mus0.3.data.gz";
+  BOOST_REQUIRE(run_jampack("convert " + packing + " " + (tmp / "p.data")).status == 0);
+  const auto ours = run_jampack("rdf " + (tmp / "p.data") + " --rmax 5 --dr 0.02 -o " + (tmp / "g.csv"));
+  BOOST_REQUIRE_MESSAGE(ours.status == 0, ours.output);
+  write_bytes(tmp / "in.rdf",
+              "units lj\natom_style sphere\nboundary p p p\nread_data p.data\npair_style zero 5.0\n"
+              "pair_coeff * *\nneighbor 0.0 bin\ncompute g all rdf 250\n"
+              "fix g all ave/time 1 1 1 c_g[*] file rdf.txt mode vector format \" %.17g\"\nrun 0\n");
+  const auto lmp = run_shell("cd '" + tmp.path.string() + "' && lmp -in in.rdf -log none -screen none");
+  BOOST_REQUIRE_MESSAGE(lmp.status == 0, lmp.output);
+  // rdf.txt: three comment lines, "step rows", then "bin r g coord" per row.
+  std::istringstream theirs(read_bytes(tmp / "rdf.txt"));
+  std::string line;
+  for (int k = 0; k < 4; ++k) std::getline(theirs, line);
+  std::istringstream table(read_bytes(tmp / "g.csv"));
+  while (std::getline(table, line) && line != "r,g,pair_count") {}
+  int bins = 0, filled = 0;
+  double worst = 0;
+  for (; std::getline(table, line); ++bins) {
+    double r = 0, g = 0, count = 0, lr = 0, lg = 0, lcoord = 0;
+    long bin = 0;
+    BOOST_REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf", &r, &g, &count) == 3);
+    BOOST_REQUIRE(theirs >> bin >> lr >> lg >> lcoord);
+    BOOST_TEST(lr == r, boost::test_tools::tolerance(1e-12));
+    BOOST_TEST((lg == 0) == (count == 0), "bin at r = " << r);
+    if (count > 0) {
+      worst = std::max(worst, std::abs(lg / g - 1));
+      ++filled;
+    }
+  }
+  BOOST_TEST(bins == 250);
+  BOOST_TEST(filled > 150);  // contact at r ~ 1 up to r_max
+  BOOST_TEST(worst <= 1e-12);
+  BOOST_TEST_MESSAGE("g(r) against LAMMPS compute rdf: " << filled << " filled bins, largest relative difference " << worst);
 }
 
 // tools/plot_rdf.py draws the CSV (a 900 x 600 PNG at 150 dpi) and refuses another table.

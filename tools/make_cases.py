@@ -34,7 +34,7 @@ def interaction(mus, mur=0.0, mut=0.0, gn=GN):
 
 def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_hoover',
          pressures=(1e-5,), pdamp=12.0, drag=0.2, gn=GN, max_steps=100_000_000, seed=12345,
-         thermo_every=10000, snapshots=(100000, 200000)):
+         thermo_every=10000, snapshots=(100000, 200000), ptemp=0.01, ke_tol=1e-12):
     out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
            interaction(mus, mur, mut, gn), '',
            '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
@@ -44,11 +44,11 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
     for p in pressures:
         out += ['', '[[stage]]', 'kind = "compress"', f'barostat = "{barostat}"']
         if barostat == 'nose_hoover':
-            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', 'ptemp = 0.01', 'pchain = 0',
+            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {ptemp}', 'pchain = 0',
                     f'drag = {drag}']
         else:
             out += ['couple = "aniso"', f'pressure = {p}', f'pdamp = {pdamp}', 'modulus = 0.001']
-        out += ['ke_tol = 1e-12', 'p_tol = 1e-3', 'check_every = 1000', f'max_steps = {max_steps}']
+        out += [f'ke_tol = {ke_tol}', 'p_tol = 1e-3', 'check_every = 1000', f'max_steps = {max_steps}']
     snaps = ', '.join(str(s) for s in snapshots)
     out += ['', '[output]', f'thermo_every = {thermo_every}', f'snapshots = [{snaps}]',
             'checkpoint_every_minutes = 30', '']
@@ -75,6 +75,15 @@ def paper_cases():
     return c
 
 
+def extreme_cases():
+    # Stiff and extreme variants that exist only at small N (RESULTS.md, "Stiff and extreme").
+    # P = 1e-7: overlaps 100 times smaller than at 1e-5. The barostat's drive is
+    # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (1e-4), and the stop
+    # rule's kinetic energy with P^2 (elastic energy ~ k delta^2, delta ~ P sigma / k).
+    return [case('jam_mus0.3_P1e-7_N1000', 'target pressure 1e-7 from the dilute start (stiff limit)', 1000,
+                 pressures=(1e-7,), ptemp=1e-4, ke_tol=1e-16, max_steps=20_000_000)]
+
+
 def small(name, text):
     # The same protocol at N = 1000 (4000 for the 1e7/8e7 rows), capped at 2e6 steps.
     n = 4000 if ('1e7' in name or '8e7' in name) else 1000
@@ -93,6 +102,9 @@ def main():
         sname, stext = small(name, text)
         with open(f'cases/small/{sname}.toml', 'w') as f:
             f.write(stext)
+    for name, text in extreme_cases():
+        with open(f'cases/small/{name}.toml', 'w') as f:
+            f.write(text)
 
 
 if __name__ == '__main__':

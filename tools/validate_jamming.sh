@@ -4,7 +4,9 @@
 #
 #   tools/validate_jamming.sh WORK [N] [SEEDS] [CASES] [ENGINES]
 #     WORK     folder for the runs (one sub-folder each) and WORK/results.csv
-#     N        1000 (default) or 4000: cases/small/jam_<CASE>_N<N>.toml
+#     N        1000 (default) or 4000: cases/small/jam_<CASE>_N<N>.toml; any other N takes the
+#              N = 4000 case with its [initial] n replaced (the time-to-jam benchmark of
+#              BENCHMARKS.md runs N = 10000 with THREADS=2 RANKS=2)
 #     SEEDS    "1 2 3" (default): [run] seed of each run
 #     CASES    "mus0.0 mus0.3 all0.3" (default)
 #     ENGINES  "jampack lammps" (default)
@@ -47,11 +49,13 @@ contacts() {  # case data
 
 for c in $cases; do
   base=$src/cases/small/jam_${c}_N$n.toml
+  n_line="s/^n = .*/n = $n/"
+  [ -f "$base" ] || base=$src/cases/small/jam_${c}_N4000.toml
   [ -f "$base" ] || { echo "no case file $base" >&2; exit 2; }
   for seed in $seeds; do
     tag=${c}_N${n}_s$seed${GAMMA_N:+_gn$GAMMA_N}${PDAMP:+_pd$PDAMP}
     case_file=$work/$tag.toml
-    sed -e "s/^seed = .*/seed = $seed/" \
+    sed -e "s/^seed = .*/seed = $seed/" -e "$n_line" \
         ${GAMMA_N:+-e "s/^gamma_n = .*/gamma_n = $GAMMA_N/"} \
         ${PDAMP:+-e "s/^pdamp = .*/pdamp = $PDAMP/"} "$base" > "$case_file"
     gn=$(sed -n 's/^gamma_n = //p' "$case_file")

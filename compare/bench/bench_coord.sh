@@ -3,10 +3,12 @@
 # exact, gated) at W = 8, 16, 32 and jampack rdf to r = 10, next to the reference's time
 # extrapolated from the gate's sample, and to scipy's cKDTree query_ball_point counts (the script
 # a user would write; cKDTree's periodic boxsize is orthorhombic only, so it gets the packing's
-# edges without its small tilts: timing, not an exact count).
+# edges without its small tilts: timing, not an exact count), and g(r) next to LAMMPS's compute rdf
+# (the paper's engine: pair_style zero 10 for a 10-sigma neighbour list, 500 bins to r = 10,
+# run 0; the wall time of the whole lmp process, reading included, on 1 and on 2 MPI ranks).
 #
 #   bash compare/bench/bench_coord.sh [BUILD_DIR] [WORK_DIR]      (defaults: build, /tmp/jampack_bench_coord)
-#   REPS="3 4" THREADS="1 2" SCIPY=1 bash compare/bench/bench_coord.sh    (N = 4000 rep^3)
+#   REPS="3 4" THREADS="1 2" SCIPY=1 LAMMPS=1 bash compare/bench/bench_coord.sh    (N = 4000 rep^3)
 #
 # Input: the LAMMPS-jammed packing cases/packings/jam_N4000_mus0.3.data.gz (phi = 0.584, tilts
 # below 0.05) replicated rep^3 times (make_sq_input replicate). One run per configuration; every
@@ -17,6 +19,7 @@ work=${2:-/tmp/jampack_bench_coord}
 reps=${REPS:-"3"}
 threads_list=${THREADS:-"1 2"}
 scipy=${SCIPY:-1}
+lammps=${LAMMPS:-1}
 src=$(cd "$(dirname "$0")/../.." && pwd)
 jp=$(cd "$build" && pwd)/jampack
 mk=$(cd "$build" && pwd)/make_sq_input
@@ -42,6 +45,29 @@ for rep in $reps; do
     rss=$(echo "$out" | sed -n 's/^maxrss_kb //p')
     echo "rdf    N=$n threads=$t r_max=10: histogram $(echo "$out" | sed -n 's/.*histogram \([0-9.]*\) s.*/\1/p') s, total $(echo "$out" | sed -n 's/.*total \([0-9.]*\) s.*/\1/p') s (peak RSS $((rss / 1024)) MB) | (cd $work && $cmd)"
   done
+  if [ "$lammps" = 1 ]; then
+    [ -f jam_rep$rep.data ] || "$jp" convert "$in" jam_rep$rep.data > /dev/null
+    cat > in.rdf <<LMP
+units lj
+atom_style sphere
+boundary p p p
+read_data jam_rep$rep.data
+pair_style zero 10.0
+pair_coeff * *
+neighbor 0.0 bin
+neigh_modify one 10000 page 2000000
+compute g all rdf 500
+fix g all ave/time 1 1 1 c_g[*] file rdf_lammps.txt mode vector
+run 0
+LMP
+    for t in $threads_list; do
+      cmd="mpirun --allow-run-as-root --oversubscribe -np $t lmp -in in.rdf -log none -screen none"
+      start=$(date +%s.%N)
+      $cmd
+      wall=$(awk -v a=$start -v b=$(date +%s.%N) 'BEGIN { printf "%.2f", b - a }')
+      echo "lammps N=$n ranks=$t compute rdf r_max=10 (500 bins): ${wall} s | (cd $work && $cmd)"
+    done
+  fi
   if [ "$scipy" = 1 ]; then
     for t in $threads_list; do
       cat > ckdtree.py <<PY
