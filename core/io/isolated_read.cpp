@@ -277,6 +277,12 @@ Snapshot read_isolated(const std::string& path, const std::function<Snapshot()>&
     throw InputError(fmt::format("{}: the HDF5 library crashed reading it (signal {}, {}): the file is "
                                  "damaged; expected an intact H5MD file",
                                  path, WTERMSIG(status), strsignal(WTERMSIG(status))));
+  // A child that exits with a failure before it wrote anything was ended inside the library (its
+  // own exit, or a sanitizer's report of a fault in it, where a Release build dies by a signal).
+  if (WIFEXITED(status) && WEXITSTATUS(status) != 0 && bytes.empty())
+    throw InputError(fmt::format("{}: the HDF5 library ended the reading process (exit status {}) before it "
+                                 "returned: the file is damaged; expected an intact H5MD file",
+                                 path, WEXITSTATUS(status)));
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.empty())
     throw std::runtime_error(fmt::format("{}: the reading process failed (status {})", path, status));
   In in(bytes);
