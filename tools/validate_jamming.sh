@@ -47,9 +47,9 @@ contacts() {  # case data
     END { printf "%.4f %.4f %.4f", total / n, nr ? nrz / nr : 0, r / n }' "$work/forces.csv"
 }
 
+n_line="s/^n = .*/n = $n/"  # the case's [initial] n
 for c in $cases; do
   base=$src/cases/small/jam_${c}_N$n.toml
-  n_line="s/^n = .*/n = $n/"
   [ -f "$base" ] || base=$src/cases/small/jam_${c}_N4000.toml
   [ -f "$base" ] || { echo "no case file $base" >&2; exit 2; }
   for seed in $seeds; do
