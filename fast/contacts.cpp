@@ -38,7 +38,7 @@ struct SlabSums {
 template <class Slab>
 void run_parity_phases(int K, int threads, Slab&& slab) {
   for (int parity = 0; parity < 2; ++parity) {
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+#pragma omp parallel for num_threads(threads) schedule(static)
     for (int k = parity; k < K; k += 2) slab(k);
     if (K == 1) break;
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/errors.hpp"
+#include "sim/parallel_pass.hpp"
 #include <fmt/format.h>
 
 namespace jampack::sim {
@@ -96,7 +97,7 @@ void NoseHooverBarostat::scale_velocities(const NoseHooverState& s, Particles& p
   const VelocityScaling f = velocity_scaling(s);
   const long n = static_cast<long>(p.size());
   double* v = p.velocity.data();
-#pragma omp parallel for schedule(static) if (n > 20000)
+#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
   for (long i = 0; i < n; ++i) f.apply(v + 3 * i);
 }
 
@@ -167,13 +168,13 @@ void NoseHooverBarostat::first_half_and_kick(NoseHooverState& s, const Box& box,
   const long n = static_cast<long>(p.size());
   double* v = p.velocity.data();
   if (rotation == Rotation::on) {
-#pragma omp parallel for schedule(static) if (n > 20000)
+#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
     for (long i = 0; i < n; ++i) {
       f.apply(v + 3 * i);
       half_kick_particle<Rotation::on>(p, mass, kick_dt, i);
     }
   } else {
-#pragma omp parallel for schedule(static) if (n > 20000)
+#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
     for (long i = 0; i < n; ++i) {
       f.apply(v + 3 * i);
       half_kick_particle<Rotation::off>(p, mass, kick_dt, i);
@@ -298,7 +299,7 @@ void NoseHooverBarostat::remap_drift_remap(NoseHooverState& s, Box& box, Particl
   const long n = static_cast<long>(p.size());
   double* x = p.position.data();
   const double* v = p.velocity.data();
-#pragma omp parallel for simd schedule(static) if (n > 20000)
+#pragma omp parallel for simd schedule(static) if (n > parallel_pass_min_particles)
   for (long i = 0; i < n; ++i) {
     double y[3];
     first.apply(x + 3 * i, y);                                 // remap_half
@@ -312,7 +313,7 @@ void map_affinely(const Box& from, const Box& to, Particles& p) {
   const AffineMap map(from, to);
   const long n = static_cast<long>(p.size());
   double* x = p.position.data();
-#pragma omp parallel for simd schedule(static) if (n > 20000)
+#pragma omp parallel for simd schedule(static) if (n > parallel_pass_min_particles)
   for (long i = 0; i < n; ++i) map.apply(x + 3 * i, x + 3 * i);
 }
 

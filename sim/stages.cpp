@@ -5,6 +5,7 @@
 
 #include "core/errors.hpp"
 #include "sim/kinetic.hpp"
+#include "sim/parallel_pass.hpp"
 
 namespace jampack::sim {
 
@@ -18,7 +19,7 @@ class ViscousHooks : public StepHooks {
     if (gamma_ == 0) return;
     Particles& p = s.snapshot.particles;
     const long n3 = static_cast<long>(3 * p.size());
-#pragma omp parallel for schedule(static) if (n3 > 60000)
+#pragma omp parallel for schedule(static) if (n3 > 3 * parallel_pass_min_particles)
     for (long k = 0; k < n3; ++k) p.force[k] -= gamma_ * p.velocity[k];
   }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/particles.hpp"
+#include "sim/parallel_pass.hpp"
 
 namespace jampack::sim {
 
@@ -39,18 +40,18 @@ inline void half_kick_particle(Particles& p, const std::vector<double>& mass, do
 inline void half_kick(Particles& p, const std::vector<double>& mass, double dt, Rotation rotation) {
   const long n = static_cast<long>(p.size());
   if (rotation == Rotation::off) {
-#pragma omp parallel for schedule(static) if (n > 20000)
+#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
     for (long i = 0; i < n; ++i) half_kick_particle<Rotation::off>(p, mass, dt, i);
     return;
   }
-#pragma omp parallel for schedule(static) if (n > 20000)
+#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
   for (long i = 0; i < n; ++i) half_kick_particle<Rotation::on>(p, mass, dt, i);
 }
 
 // x += dt v.
 inline void drift(Particles& p, double dt) {
   const long n3 = static_cast<long>(3 * p.size());
-#pragma omp parallel for schedule(static) if (n3 > 60000)
+#pragma omp parallel for schedule(static) if (n3 > 3 * parallel_pass_min_particles)
   for (long k = 0; k < n3; ++k) p.position[k] += dt * p.velocity[k];
 }
 

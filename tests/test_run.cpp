@@ -28,6 +28,7 @@
 #include "core/protocol.hpp"
 #include "sim/kinetic.hpp"
 #include "sim/nose_hoover.hpp"
+#include "sim/parallel_pass.hpp"
 #include "sim/random_start.hpp"
 #include "sim/stages.hpp"
 #include "sim/verlet.hpp"
@@ -397,21 +398,32 @@ BOOST_AUTO_TEST_CASE(relax_removes_the_overlaps_of_a_dense_random_start) {
   }
 }
 
+// 300 spheres: the integrator's per-particle passes on one thread, the force kernel on the team;
+// above sim::parallel_pass_min_particles every pass runs on the team as well.
 BOOST_AUTO_TEST_CASE(one_and_two_threads_give_the_same_bits) {
   TempDir tmp("jampack_run_threads");
-  write_bytes(tmp / "case.toml", std::string(kFrictional) + kRandom300 + kRelax +
-                                     compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\n"
-                                              "ptemp = 0.01\ndrag = 0.2\npchain = 2\n", 2000) +
-                                     "[output]\nthermo_every = 100\n");
-  for (int t : {1, 2}) {
-    const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads {}", tmp / "case.toml",
-                                           tmp / fmt::format("t{}", t), t));
-    BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const long large = sim::parallel_pass_min_particles + 2000;
+  for (const auto& [n, steps] : {std::pair<long, int>{300, 2000}, {large, 600}}) {
+    const std::string dir = fmt::format("n{}", n);
+    write_bytes(tmp / (dir + ".toml"),
+                std::string(kFrictional) +
+                    fmt::format("[initial]\nkind = \"random\"\nn = {}\nphi0 = 0.05\n", n) + kRelax +
+                    compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\n"
+                             "ptemp = 0.01\ndrag = 0.2\npchain = 2\n", steps) +
+                    "[output]\nthermo_every = 100\n");
+    for (int t : {1, 2}) {
+      const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads {}", tmp / (dir + ".toml"),
+                                             tmp / fmt::format("{}_t{}", dir, t), t));
+      BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+    }
+    const std::string a = data_lines(tmp / (dir + "_t1/thermo.csv")),
+                      b = data_lines(tmp / (dir + "_t2/thermo.csv"));
+    BOOST_TEST_CONTEXT("N = " << n) {
+      BOOST_TEST(a.size() > 1000u);
+      BOOST_TEST(a == b);
+      BOOST_TEST(data_lines(tmp / (dir + "_t1/final.data")) == data_lines(tmp / (dir + "_t2/final.data")));
+    }
   }
-  const std::string a = data_lines(tmp / "t1/thermo.csv"), b = data_lines(tmp / "t2/thermo.csv");
-  BOOST_TEST(a.size() > 1000u);
-  BOOST_TEST(a == b);
-  BOOST_TEST(data_lines(tmp / "t1/final.data") == data_lines(tmp / "t2/final.data"));
 }
 
 BOOST_AUTO_TEST_CASE(random_start_is_reproducible_and_at_phi0) {
