@@ -14,7 +14,8 @@
 #                       git -C REPO archive HEAD | tar -x -C /tmp/san-src && tools/sanitize.sh asan /tmp/san-src
 #
 # Build directories: build-asan/ and build-tsan/ of the repository (gitignored; BUILD_DIR= overrides).
-# Builds run under nice -n 19 with -j2 (JOBS= overrides). Logs: BUILD/ctest.log.
+# Builds run under nice -n 19 with -j2 (JOBS= overrides). Logs: BUILD/ctest.log. Each suite may take
+# up to 3 h under ASan (test_compare_contacts takes ~1 h in one process on this machine).
 set -euo pipefail
 
 mode=${1:-asan}
@@ -73,7 +74,7 @@ if [[ $mode == asan ]]; then
   nice -n 19 cmake --build "$build" -j"$jobs"
   cd "$build"
   set +e
-  nice -n 19 ctest --output-on-failure --timeout 3600 ${CTEST_ARGS:-} 2>&1 | tee ctest.log
+  nice -n 19 ctest --output-on-failure --timeout 10800 ${CTEST_ARGS:-} 2>&1 | tee ctest.log
   rc=${PIPESTATUS[0]}
 else
   # The suites with OpenMP kernels (S(q) NUFFT and direct sums, contact lists and forces).
