@@ -282,6 +282,16 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     log.push_back("command: " + prov.command_line);
     log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
     log.push_back("initial state: " + initial_text);
+    // A state read from a file comes in its file's order (id order for jampack's own files): put
+    // it in cell order now, as the run does before every list build from current positions, so
+    // that each thread's particles are its slabs' particles also while a jammed packing's list
+    // is never rebuilt (BENCHMARKS.md, session 19). A random start is already in the order its
+    // first build would give (a stable sort of sorted keys is the identity). A restart keeps the
+    // checkpoint's order: that is the uninterrupted run's.
+    double r_max = 0;
+    for (double r : state.snapshot.particles.radius) r_max = std::max(r_max, r);
+    sim::permute(state.snapshot, state.mass,
+                 sim::cell_order(state.snapshot.box, state.snapshot.particles, 2 * r_max + skin));
   }
   const sim::SceneLaw law(scene);
   if (a.k.kernel == "fast" && !a.k.no_check) {
@@ -349,7 +359,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                               position.stage_step, protocol.output.rattler_min_contacts);
   // The final files in id order (the run re-orders particles by cell; springs are keyed by id).
   Particles& p = state.snapshot.particles;
-  sim::permute(p, state.mass, sim::id_order(p));
+  sim::permute(state.snapshot, state.mass, sim::id_order(p));
   prov.extra.push_back(fmt::format("run: {} steps, {} stages, kernel {}", result.steps,
                                    protocol.stages.size(), kernel));
   io::write_snapshot((dir / "final.h5").string(), io::Format::h5md, state.snapshot, prov);

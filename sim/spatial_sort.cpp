@@ -71,4 +71,9 @@ void permute(Particles& p, std::vector<double>& mass, const std::vector<std::siz
   apply(mass, order, 1);
 }
 
+void permute(Snapshot& s, std::vector<double>& mass, const std::vector<std::size_t>& order) {
+  if (s.list_reference_position.size() == 3 * order.size()) apply(s.list_reference_position, order, 3);
+  permute(s.particles, mass, order);
+}
+
 }  // namespace jampack::sim

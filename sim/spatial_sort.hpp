@@ -20,4 +20,9 @@ std::vector<std::size_t> id_order(const Particles& p);
 // Applies `order` to every per-particle array of p (those present) and to `mass`.
 void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order);
 
+// The same for a whole state: its particles, `mass`, and the neighbour list's reference positions
+// (s.list_reference_position, one per particle, when present), which must stay in the particles'
+// order for a continued run to rebuild that list.
+void permute(Snapshot& s, std::vector<double>& mass, const std::vector<std::size_t>& order);
+
 }  // namespace jampack::sim

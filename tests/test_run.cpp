@@ -14,6 +14,7 @@
 #define BOOST_TEST_MODULE run
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <map>
@@ -402,7 +403,7 @@ BOOST_AUTO_TEST_CASE(relax_removes_the_overlaps_of_a_dense_random_start) {
 // the force kernel on the team; above it every pass runs on the team.
 BOOST_AUTO_TEST_CASE(one_and_two_threads_give_the_same_bits) {
   TempDir tmp("jampack_run_threads");
-  const long small = sim::parallel_pass_min_particles / 2, large = 4 * sim::parallel_pass_min_particles + 1000;
+  const long small = 300, large = sim::parallel_pass_min_particles + 2000;
   for (const auto& [n, steps] : {std::pair<long, int>{small, 2000}, {large, 1000}}) {
     const std::string dir = fmt::format("n{}", n);
     write_bytes(tmp / (dir + ".toml"),
@@ -424,6 +425,34 @@ BOOST_AUTO_TEST_CASE(one_and_two_threads_give_the_same_bits) {
       BOOST_TEST(data_lines(tmp / (dir + "_t1/final.data")) == data_lines(tmp / (dir + "_t2/final.data")));
     }
   }
+}
+
+// final.h5 is written in id order; the neighbour list's reference positions it carries (one per
+// particle, so that a continued run rebuilds that list) must be permuted with the particles: each
+// particle's reference lies near it (half a skin in the frame of the box the list was built in,
+// plus the box's deformation since, well under a diameter here), whereas references left in the
+// run's cell order would be other particles' positions, several diameters away.
+BOOST_AUTO_TEST_CASE(final_state_keeps_the_list_reference_in_the_particles_order) {
+  TempDir tmp("jampack_run_list_order");
+  write_bytes(tmp / "case.toml", std::string(kFrictional) + kRandom300 + kRelax +
+                                     compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\n"
+                                              "ptemp = 0.01\ndrag = 0.2\n", 1500));
+  const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads 2 --skin 0.1",
+                                         tmp / "case.toml", tmp / "out"));
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const Snapshot s = io::read_snapshot(tmp / "out/final.h5");
+  const auto& x = s.particles.position;
+  const auto& ref = s.list_reference_position;
+  BOOST_REQUIRE_EQUAL(ref.size(), x.size());
+  BOOST_TEST(s.list_skin == 0.1);
+  double worst = 0;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const Eigen::Vector3d d(x[3 * i] - ref[3 * i], x[3 * i + 1] - ref[3 * i + 1], x[3 * i + 2] - ref[3 * i + 2]);
+    worst = std::max(worst, s.box.minimum_image(d).norm());
+  }
+  BOOST_TEST(worst < 0.5);
+  // Ids ascending: the id order of the files a run writes.
+  BOOST_TEST(std::is_sorted(s.particles.id.begin(), s.particles.id.end()));
 }
 
 BOOST_AUTO_TEST_CASE(random_start_is_reproducible_and_at_phi0) {
