@@ -3,10 +3,10 @@
 // The integrator's passes (half-kicks, the barostat's velocity scaling and remap, the kinetic
 // sums, gravity, viscous damping) update each particle on its own, so running them in parallel
 // changes no bits between thread counts. A pass left on one thread costs more than its own work: it
-// reads the data the other threads' force slabs wrote, through the shared cache (BENCHMARKS.md:
-// 256 would be faster still at N = 4000, but there the barostat's separate velocity scaling,
-// compiled inside a parallel region, no longer rounds as its fused twin does, which test_run
-// asserts; not yet understood, so the threshold stays above that test's 3000 particles). Every pass
+// reads the data the other threads' force slabs wrote, through the shared cache. Constraint on the
+// value: above 3000 particles, the size of test_run's fused-vs-separate barostat test (the
+// separate passes, compiled inside a parallel region, round unlike the fused pass; BENCHMARKS.md,
+// 2026-12-22). Every pass
 // uses schedule(static) over the particles in order, so each thread touches the same particle
 // range in every pass of every step (and the force kernel's slabs of a spatially sorted state
 // roughly the same range): the data stays in that core's cache.

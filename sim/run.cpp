@@ -26,7 +26,7 @@ Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin,
     engine_->set_list_reference(s.list_reference_position,
                                 box == s.run_state.end() ? std::vector<double>{} : box->second);
   }
-  for (double r : s.particles.radius) r_max_ = std::max(r_max_, r);
+  sort_cell_size_ = sort_cell_size(s.particles, skin);
 }
 
 void StepHooks::first_kick(RunState& s, double dt, Rotation rotation) {
@@ -43,7 +43,7 @@ void Run::compute_forces(bool update) {
   // Before every list build from current positions: re-order the particles by cell (cache
   // locality; the springs follow by id). A function of the state only, so deterministic.
   if (engine_->will_rebuild_from_current(s.box, p))
-    permute(p, state_.mass, cell_order(s.box, p, 2 * r_max_ + skin_));
+    permute(p, state_.mass, cell_order(s.box, p, sort_cell_size_));
   ContactForces& f = state_.forces;
   engine_->compute(s.box, p, state_.mass, dt_, update, f);
   std::swap(p.force, f.force);

@@ -70,7 +70,7 @@ class Run {
  private:
   void compute_forces(bool update);
   SceneLaw law_;
-  double dt_, skin_, r_max_ = 0;
+  double dt_, skin_, sort_cell_size_ = 0;  // sim::sort_cell_size of the particles
   RunState& state_;
   std::unique_ptr<SceneForces> engine_;
   bool rotation_;

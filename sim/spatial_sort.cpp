@@ -39,6 +39,12 @@ std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double c
   return order;
 }
 
+double sort_cell_size(const Particles& p, double skin) {
+  double r_max = 0;
+  for (double r : p.radius) r_max = std::max(r_max, r);
+  return 2 * r_max + skin;
+}
+
 namespace {
 template <class T>
 void apply(std::vector<T>& v, const std::vector<std::size_t>& order, std::size_t per) {

@@ -14,6 +14,9 @@ namespace jampack::sim {
 // The permutation: new index k holds old particle order[k].
 std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size);
 
+// The cell size a run sorts by: the contact list's cutoff, the largest diameter plus the skin.
+double sort_cell_size(const Particles& p, double skin);
+
 // The permutation that sorts the particles by id (the order of the files a run writes).
 std::vector<std::size_t> id_order(const Particles& p);
 
