@@ -31,16 +31,50 @@ inline void line_interval(double A, double inv_A, const Vec& a, const Vec& q, do
 }
 
 
+// The decision band of the single-precision test for windows of radius R (e: the bound of
+// float_separation_error): centres whose single-precision distance d_f is below R - delta are
+// inside for certain, above R + delta outside for certain, and the rest (a fraction ~delta / cell
+// of the candidates) go to the exact test. The float subtraction and squared sum add a relative
+// 2^-22 at most to d_f; delta is four times the sum of both.
+struct FloatBand {
+  float inside2, outside2;  // (R - delta)^2 (0 if R <= delta), (R + delta)^2, rounded outwards
+};
+
+FloatBand float_band(double R, double e) {
+  const double delta = 4.0 * (std::sqrt(3.0) * e + std::ldexp(R, -20));
+  const double lo = std::max(0.0, R - delta), hi = R + delta;
+  FloatBand band;
+  band.inside2 = std::nextafter(static_cast<float>(lo * lo), 0.0f);
+  band.outside2 = std::nextafter(static_cast<float>(hi * hi), std::numeric_limits<float>::infinity());
+  return band;
+}
+
 // The number of particles j in [first, last) within R of x_i at the image shift t - w_j (t = w_i +
-// M), by WindowSeparation's expression (squared_upper: the same bits as the reference's).
-inline std::uint64_t inside_count(const GridColumns& c, const double* H, const double* xi, double t0, double t1, double t2,
-                                  std::size_t first, std::size_t last, double R2) {
+// M), by WindowSeparation's expression (squared_upper: the same bits as the reference's), decided
+// first in single precision on the box-frame positions (z_i = q_i - H M against q_j): only the
+// centres inside the float band around R are tested exactly.
+inline std::uint64_t inside_count(const GridColumns& c, const BoxFrameColumns& f, const double* H, const double* xi,
+                                  double t0, double t1, double t2, const float* zi, std::size_t first,
+                                  std::size_t last, double R2, const FloatBand& band) {
+  const float z0 = zi[0], z1 = zi[1], z2 = zi[2], in2 = band.inside2, out2 = band.outside2;
+  const float *fx = f.x.data(), *fy = f.y.data(), *fz = f.z.data();
+  unsigned inside = 0, unsure = 0;
+#pragma omp simd reduction(+ : inside, unsure)
+  for (std::size_t j = first; j < last; ++j) {
+    const float dx = z0 - fx[j], dy = z1 - fy[j], dz = z2 - fz[j];
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    inside += d2 < in2;
+    unsure += (d2 >= in2) & (d2 < out2);
+  }
+  if (unsure == 0) return inside;
   const double x0 = xi[0], x1 = xi[1], x2 = xi[2];
   const double *x = c.x.data(), *y = c.y.data(), *z = c.z.data(), *wx = c.wx.data(), *wy = c.wy.data(), *wz = c.wz.data();
-  std::uint64_t inside = 0;
-#pragma omp simd reduction(+ : inside)
-  for (std::size_t j = first; j < last; ++j)
-    inside += WindowSeparation::squared_upper(H, x0 - x[j], x1 - y[j], x2 - z[j], t0 - wx[j], t1 - wy[j], t2 - wz[j]) < R2;
+  for (std::size_t j = first; j < last; ++j) {
+    const float dx = z0 - fx[j], dy = z1 - fy[j], dz = z2 - fz[j];
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 >= in2 && d2 < out2)
+      inside += WindowSeparation::squared_upper(H, x0 - x[j], x1 - y[j], x2 - z[j], t0 - wx[j], t1 - wy[j], t2 - wz[j]) < R2;
+  }
   return inside;
 }
 
@@ -55,7 +89,7 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   out.count.resize(radii.size());
   for (auto& counts : out.count) resize_large(counts, n);  // written in grid order: scattered
   if (n == 0) return out;
-  const double cell = cell_size > 0 ? cell_size : 3.0 * std::cbrt(box.volume() / static_cast<double>(n));
+  const double cell = cell_size > 0 ? cell_size : 5.0 * std::cbrt(box.volume() / static_cast<double>(n));
   const CellGrid g = make_cell_grid(box, p, cell, threads);
   const long n0 = g.nc[0], n1 = g.nc[1], n2 = g.nc[2];
   const Eigen::Matrix3d& H = box.matrix();
@@ -70,6 +104,10 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
   const WindowSeparation separation(box);
   const double* Hm = separation.upper_matrix();
   const GridColumns c = grid_columns(g);
+  const BoxFrameColumns f = box_frame_columns(g, box, threads);
+  const double e = float_separation_error(box, p);
+  std::vector<FloatBand> bands;
+  for (double R : radii) bands.push_back(float_band(R, e));
 
 #pragma omp parallel num_threads(threads)
   {
@@ -80,6 +118,7 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
       const double* xi = &g.x[3 * b];
       const double ui0 = g.u[3 * b], ui1 = g.u[3 * b + 1], ui2 = g.u[3 * b + 2];
       const double* wi = &g.wrap[3 * b];
+      const Vec qi = H * Vec(ui0, ui1, ui2);  // the box-frame position, as box_frame_columns
       for (std::size_t k = 0; k < radii.size(); ++k) {
         const double R = radii[k], R2 = R * R, R_in = R - margin, R_out = R + margin;
         // Rows within the sphere's extent along b and c (fractional +-R/w).
@@ -137,13 +176,16 @@ WindowCounts window_counts(const Box& box, const Particles& p, const std::vector
             // Boundary cells, particle by particle, each at the shift of its image visited:
             // m = w_i + (the periods between the visited cell and its wrapped one) - w_j. The
             // cells of a run [A, B] of one period hold one contiguous range of sorted particles.
+            // In the box frame the same image is at z_i = q_i - H M.
             const double s0 = wi[0], s1 = wi[1] + static_cast<double>(M1), s2 = wi[2] + static_cast<double>(M2);
             const auto test_run = [&](long A, long B) {
               for (long M0 = -1; M0 <= 1; ++M0) {
                 const long lo = std::max(A, M0 * n0), hi = std::min(B, M0 * n0 + n0 - 1);
                 if (lo > hi) continue;
                 const std::size_t first = g.start[row + (lo - M0 * n0)], last = g.start[row + (hi - M0 * n0) + 1];
-                total += inside_count(c, Hm, xi, s0 + static_cast<double>(M0), s1, s2, first, last, R2);
+                const Vec zi = qi - H * Vec(static_cast<double>(M0), static_cast<double>(M1), static_cast<double>(M2));
+                const float zf[3] = {static_cast<float>(zi(0)), static_cast<float>(zi(1)), static_cast<float>(zi(2))};
+                total += inside_count(c, f, Hm, xi, s0 + static_cast<double>(M0), s1, s2, zf, first, last, R2, bands[k]);
               }
             };
             if (f_lo <= f_hi) {

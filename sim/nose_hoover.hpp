@@ -23,6 +23,7 @@
 #pragma once
 #include <Eigen/Dense>
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "core/box.hpp"
@@ -88,9 +89,9 @@ class NoseHooverBarostat {
       v[0] *= f[0];
       v[1] *= f[1];
       v[2] *= f[2];
-      if (tri) {
-        v[0] += -dthalf * (v[1] * od5 + v[2] * od4);
-        v[1] += -dthalf * v[2] * od3;
+      if (tri) {  // explicit fused multiply-adds: every inlined copy rounds alike
+        v[0] = std::fma(-dthalf, std::fma(v[1], od5, v[2] * od4), v[0]);
+        v[1] = std::fma(-dthalf * v[2], od3, v[1]);
       }
       v[0] *= f[0];
       v[1] *= f[1];

@@ -3,10 +3,10 @@
 // The integrator's passes (half-kicks, the barostat's velocity scaling and remap, the kinetic
 // sums, gravity, viscous damping) update each particle on its own, so running them in parallel
 // changes no bits between thread counts. A pass left on one thread costs more than its own work: it
-// reads the data the other threads' force slabs wrote, through the shared cache. Constraint on the
-// value: above 3000 particles, the size of test_run's fused-vs-separate barostat test (the
-// separate passes, compiled inside a parallel region, round unlike the fused pass; BENCHMARKS.md,
-// 2026-12-22). Every pass
+// reads the data the other threads' force slabs wrote, through the shared cache. The value is
+// measured (BENCHMARKS.md, 2026-12-22): at N = 4000 on 2 threads, 256 runs twice as fast as 4096. The fused barostat passes are the
+// separate ones bit for bit on either side of it (test_run) because VelocityScaling::apply
+// spells its fused multiply-adds out (sim/nose_hoover.hpp). Every pass
 // uses schedule(static) over the particles in order, so each thread touches the same particle
 // range in every pass of every step (and the force kernel's slabs of a spatially sorted state
 // roughly the same range): the data stays in that core's cache.
@@ -15,6 +15,6 @@
 namespace jampack::sim {
 
 // Particles below which a per-particle pass runs on the calling thread alone.
-inline constexpr long parallel_pass_min_particles = 4096;
+inline constexpr long parallel_pass_min_particles = 256;
 
 }  // namespace jampack::sim

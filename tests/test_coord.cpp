@@ -2,8 +2,9 @@
 // gate's suite (random centres, the most tilted boxes, crystals with sites on cell faces and shells
 // on the window surface); both give the known shell counts of simple-cubic and FCC crystals for
 // windows between shells; the mean of c(W) of random centres is (N-1)/N within its statistical
-// error; counts do not change under a translation with re-wrapping or a re-tilted cell; illegal
-// windows are refused with the widths.
+// error; counts do not change under a translation with re-wrapping or a re-tilted cell; centres
+// within 1e-7 ... 3e-5 of a window's surface in a box 2000 wide (below single precision) are
+// decided exactly; illegal windows are refused with the widths.
 #define BOOST_TEST_MODULE coord
 #include <boost/test/unit_test.hpp>
 
@@ -114,6 +115,50 @@ BOOST_AUTO_TEST_CASE(counts_do_not_change_under_translation_and_rewrapping) {
     BOOST_TEST(before.count[k] == after.count[k], boost::test_tools::per_element());
     BOOST_TEST(ref.count[k] == after.count[k], boost::test_tools::per_element());
   }
+}
+
+// The fast kernel decides most boundary candidates in single precision; in a box 2000 wide a float
+// coordinate is only good to ~1e-4, so satellites placed at R (1 +- eps), eps = 1e-7 ... 3e-5 of a
+// window's surface are decided by the exact fallback or not at all: each centre must count exactly
+// its inner satellites, in both kernels, also with the centres stored many periods away.
+BOOST_AUTO_TEST_CASE(single_precision_first_pass_defers_to_the_exact_test_near_the_surface) {
+  const Box box = Box::from_lammps(1e4, 1e4 + 2000, -500, 1500, 0, 1800, 40, -25, 60);
+  const double R = 16;
+  const std::vector<double> eps = {-3e-5, -1e-5, -3e-6, -1e-6, -1e-7, 1e-7, 1e-6, 3e-6, 1e-5, 3e-5};
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> normal;
+  std::uniform_int_distribution<int> image(-3, 3);
+  Snapshot s;
+  s.box = box;
+  std::vector<std::size_t> centres;
+  std::vector<std::uint32_t> inner;
+  auto add = [&](const Eigen::Vector3d& r) {
+    s.particles.position.insert(s.particles.position.end(), {r(0), r(1), r(2)});
+    s.particles.radius.push_back(0.5);
+    s.particles.type.push_back(1);
+    s.particles.id.push_back(static_cast<std::int64_t>(s.particles.radius.size()));
+  };
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 4; ++c) {  // centres 500 apart in fractional steps of 1/4: windows disjoint
+        const Eigen::Vector3d u((a + 0.31) / 4, (b + 0.17) / 4, (c + 0.43) / 4);
+        const Eigen::Vector3d x = box.origin() + box.matrix() * u;
+        centres.push_back(s.particles.radius.size());
+        add(x + box.matrix() * Eigen::Vector3d(image(rng), image(rng), image(rng)));
+        std::uint32_t n_inner = 0;
+        for (int k = 0; k < 30; ++k) {
+          Eigen::Vector3d dir(normal(rng), normal(rng), normal(rng));
+          dir.normalize();
+          const double e = eps[k % eps.size()];
+          n_inner += e < 0;
+          add(x + R * (1 + e) * dir);
+        }
+        inner.push_back(n_inner);
+      }
+  const WindowCounts fast = fast::window_counts(box, s.particles, {R}, 2);
+  const WindowCounts ref = reference::window_counts(box, s.particles, {R}, 2);
+  BOOST_TEST(fast.count[0] == ref.count[0], boost::test_tools::per_element());
+  for (std::size_t k = 0; k < centres.size(); ++k) BOOST_TEST(fast.count[0][centres[k]] == inner[k]);
 }
 
 BOOST_AUTO_TEST_CASE(illegal_windows_are_refused_with_the_widths) {

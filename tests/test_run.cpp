@@ -403,7 +403,7 @@ BOOST_AUTO_TEST_CASE(relax_removes_the_overlaps_of_a_dense_random_start) {
 // the force kernel on the team; above it every pass runs on the team.
 BOOST_AUTO_TEST_CASE(one_and_two_threads_give_the_same_bits) {
   TempDir tmp("jampack_run_threads");
-  const long small = 300, large = sim::parallel_pass_min_particles + 2000;
+  const long small = sim::parallel_pass_min_particles / 2, large = sim::parallel_pass_min_particles + 2000;
   for (const auto& [n, steps] : {std::pair<long, int>{small, 2000}, {large, 1000}}) {
     const std::string dir = fmt::format("n{}", n);
     write_bytes(tmp / (dir + ".toml"),
