@@ -67,12 +67,17 @@ inline std::uint64_t inside_count(const GridColumns& c, const BoxFrameColumns& f
     unsure += (d2 >= in2) & (d2 < out2);
   }
   if (unsure == 0) return inside;
+  // Recounted whole, so that the count does not rely on this loop rounding as the vector loop
+  // did (each float decision is safe on its own).
   const double x0 = xi[0], x1 = xi[1], x2 = xi[2];
   const double *x = c.x.data(), *y = c.y.data(), *z = c.z.data(), *wx = c.wx.data(), *wy = c.wy.data(), *wz = c.wz.data();
+  inside = 0;
   for (std::size_t j = first; j < last; ++j) {
     const float dx = z0 - fx[j], dy = z1 - fy[j], dz = z2 - fz[j];
     const float d2 = dx * dx + dy * dy + dz * dz;
-    if (d2 >= in2 && d2 < out2)
+    if (d2 < in2)
+      ++inside;
+    else if (d2 < out2)
       inside += WindowSeparation::squared_upper(H, x0 - x[j], x1 - y[j], x2 - z[j], t0 - wx[j], t1 - wy[j], t2 - wz[j]) < R2;
   }
   return inside;
