@@ -61,28 +61,6 @@ CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int thr
 }
 
 
-BoxFrameColumns box_frame_columns(const CellGrid& g, const Box& box, int threads) {
-  const std::size_t n = g.order.size();
-  BoxFrameColumns f;
-  for (auto* v : {&f.x, &f.y, &f.z}) resize_large(*v, n);
-  const Eigen::Matrix3d& H = box.matrix();
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long b = 0; b < static_cast<long>(n); ++b) {
-    const Vec q = H * Vec(g.u[3 * b], g.u[3 * b + 1], g.u[3 * b + 2]);
-    f.x[b] = static_cast<float>(q(0));
-    f.y[b] = static_cast<float>(q(1));
-    f.z[b] = static_cast<float>(q(2));
-  }
-  return f;
-}
-
-double float_separation_error(const Box& box, const Particles& p) {
-  double x_max = 0;
-  for (double x : p.position) x_max = std::max(x_max, std::abs(x));
-  const double h = box.matrix().cwiseAbs().rowwise().sum().maxCoeff();
-  return std::ldexp(3.0 * h, -24) + std::ldexp(x_max + 2.0 * h, -50);
-}
-
 GridColumns grid_columns(const CellGrid& g) {
   const std::size_t n = g.order.size();
   GridColumns c;

@@ -33,21 +33,6 @@ struct GridColumns {
 };
 GridColumns grid_columns(const CellGrid& g);
 
-// The sorted particles' positions in the box frame, q = H u = x - origin - H w (each component
-// within the largest abs row sum h of H), in single precision: the pair kernels' first pass
-// reads 12 bytes per candidate instead of the exact expression's 48. The image of particle i at
-// the periods M is z_i = q_i - H M (|z_i| within 2 h for |M_a| <= 1), and the separation that
-// WindowSeparation computes exactly is r = z_i - q_j.
-struct BoxFrameColumns {
-  std::vector<float> x, y, z;
-};
-BoxFrameColumns box_frame_columns(const CellGrid& g, const Box& box, int threads);
-
-// A bound e on |r_f - r| per component, r_f = fl(z_i) - fl(q_j) before the float subtraction's
-// own rounding (a relative 2^-24 of r_f): the rounding of q_j and z_i to float (2^-24 3 h
-// together) and the double rounding between H u and x - origin - H w (below 2^-50 (|x|_max + 2 h)).
-double float_separation_error(const Box& box, const Particles& particles);
-
 // Cells of edge at least `cell` in every perpendicular width (at least 1 cell per axis).
 CellGrid make_cell_grid(const Box& box, const Particles& particles, double cell, int threads);
 

@@ -31,6 +31,40 @@ inline void line_interval(double A, double inv_A, const Vec& a, const Vec& q, do
 }
 
 
+// The sorted particles' positions in the box frame, q = H u = x - origin - H w (each component
+// within the largest abs row sum h of H), in single precision: the boundary test's first pass
+// reads 12 bytes per candidate instead of the exact expression's 48. The image of particle i at
+// the periods M is z_i = q_i - H M (|z_i| within 2 h for |M_a| <= 1), and the separation that
+// WindowSeparation computes exactly is r = z_i - q_j.
+struct BoxFrameColumns {
+  std::vector<float> x, y, z;
+};
+
+BoxFrameColumns box_frame_columns(const CellGrid& g, const Box& box, int threads) {
+  const std::size_t n = g.order.size();
+  BoxFrameColumns f;
+  for (auto* v : {&f.x, &f.y, &f.z}) resize_large(*v, n);
+  const Eigen::Matrix3d& H = box.matrix();
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long b = 0; b < static_cast<long>(n); ++b) {
+    const Vec q = H * Vec(g.u[3 * b], g.u[3 * b + 1], g.u[3 * b + 2]);
+    f.x[b] = static_cast<float>(q(0));
+    f.y[b] = static_cast<float>(q(1));
+    f.z[b] = static_cast<float>(q(2));
+  }
+  return f;
+}
+
+// A bound e on |r_f - r| per component, r_f = fl(z_i) - fl(q_j) before the float subtraction's
+// own rounding (a relative 2^-24 of r_f): the rounding of q_j and z_i to float (2^-24 3 h
+// together) and the double rounding between H u and x - origin - H w (below 2^-50 (|x|_max + 2 h)).
+double float_separation_error(const Box& box, const Particles& p) {
+  double x_max = 0;
+  for (double x : p.position) x_max = std::max(x_max, std::abs(x));
+  const double h = box.matrix().cwiseAbs().rowwise().sum().maxCoeff();
+  return std::ldexp(3.0 * h, -24) + std::ldexp(x_max + 2.0 * h, -50);
+}
+
 // The decision band of the single-precision test for windows of radius R (e: the bound of
 // float_separation_error): centres whose single-precision distance d_f is below R - delta are
 // inside for certain, above R + delta outside for certain, and the rest (a fraction ~delta / cell

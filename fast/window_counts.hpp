@@ -15,7 +15,7 @@
 //     reference's own shift. So every decision is the reference's.
 // Work per particle ~ (2R/c)^2 rows plus ~ rho 4 pi R^2 c boundary tests instead of rho 4/3 pi R^3
 // pair tests. A row costs some hundred operations (its quadratics, square roots, floors), a
-// boundary test a few (one 8-wide loop over the row's particles in structure-of-arrays form), so
+// boundary test a few (one single-precision vector loop over the row's particles, structure of arrays), so
 // the cost is least for cells of a few mean spacings, whatever R: the default is 5. OpenMP over
 // particles (independent; counts are integers: any thread count gives the same result). All radii
 // in one pass over the particles.
