@@ -18,6 +18,7 @@
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "sim/run.hpp"
+#include "sim/spatial_sort.hpp"
 
 namespace jampack::app {
 namespace {
@@ -73,6 +74,9 @@ void run_nve(const NveArgs& a, Provenance prov) {
   // The kernel's list is not needed for writing: free it first (the write is the peak otherwise).
   const std::string engine_description = run.kernel_description();
   run.release_kernel();
+  // Written in id order, as `jampack run`'s files; a run continued from the file re-derives the
+  // particle order of this one from the list reference (sim::Run), so the order is not needed.
+  sim::permute(state.snapshot, state.mass, sim::id_order(state.snapshot.particles));
   Snapshot& out = state.snapshot;
   const ContactForces& f = state.forces;
   if ((!out.contact_history.empty() || !out.wall_history.empty()) && out_format != io::Format::h5md)

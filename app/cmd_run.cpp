@@ -282,15 +282,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     log.push_back("command: " + prov.command_line);
     log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
     log.push_back("initial state: " + initial_text);
-    // Invariant: the run's particles are in cell order (sim::Run re-sorts before every list build
-    // from current positions), so that each thread's static particle range is its slabs' range.
-    // A state read from a file comes in the file's order (id order for jampack's own files) and
-    // may keep a list it never rebuilds (a jammed packing): sort it here, its list reference
-    // with it. A random start is already in that order (a stable sort of sorted keys is the
-    // identity); a restart keeps the checkpoint's order, the uninterrupted run's.
-    sim::permute(state.snapshot, state.mass,
-                 sim::cell_order(state.snapshot.box, state.snapshot.particles,
-                                 sim::sort_cell_size(state.snapshot.particles, skin)));
+    // The particles come in the file's order; sim::Run puts them in its canonical order.
   }
   const sim::SceneLaw law(scene);
   if (a.k.kernel == "fast" && !a.k.no_check) {

@@ -10,6 +10,26 @@
 
 namespace jampack::sim {
 
+namespace {
+// The particles, masses, list reference and the last force call's per-particle numbers together.
+void permute_state(RunState& s, const std::vector<std::size_t>& order) {
+  permute(s.snapshot, s.mass, order);
+  ContactForces& f = s.forces;
+  const std::size_t n = order.size();
+  auto apply = [&](auto& v, std::size_t per) {
+    if (v.size() != per * n) return;
+    auto out = v;
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t c = 0; c < per; ++c) out[per * k + c] = v[per * order[k] + c];
+    v.swap(out);
+  };
+  apply(f.force, 3);
+  apply(f.torque, 3);
+  apply(f.contacts, 1);
+  apply(f.particle_virial, 9);
+}
+}  // namespace
+
 Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin, int threads,
          RunState& state)
     : law_(law), dt_(dt), skin_(skin), state_(state),
@@ -19,14 +39,32 @@ Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin,
     engine_->set_history(s.contact_history);
     engine_->set_wall_history(s.wall_history);
   }
+  sort_cell_size_ = sort_cell_size(s.particles, skin);
   // The list of the run this state came from, if written with the same skin: the continued run
   // then rebuilds exactly that list (and re-sorts at exactly the same steps).
-  if (!s.list_reference_position.empty() && s.list_skin == skin) {
+  const bool list_taken_over = !s.list_reference_position.empty() && s.list_skin == skin;
+  std::vector<double> list_box;
+  if (list_taken_over) {
     const auto box = s.run_state.find("list_box");  // a checkpoint's (sim/checkpoint.hpp)
-    engine_->set_list_reference(s.list_reference_position,
-                                box == s.run_state.end() ? std::vector<double>{} : box->second);
+    if (box != s.run_state.end()) list_box = box->second;
   }
-  sort_cell_size_ = sort_cell_size(s.particles, skin);
+  // Invariant: the particles are in the canonical order of the current list, cell order (by id
+  // within a cell: sim/spatial_sort.hpp) of the positions the list was built from, in the box it
+  // was built in; compute_forces re-sorts before every build from current positions. A state is
+  // put in that order here, whatever order its file had, so that a run continued from a file
+  // (written in id order) takes the same order, list and sums as the run that did not stop, and
+  // each thread's static particle range is its slabs' range. The reference kernel keeps no list:
+  // its order is by id.
+  std::vector<std::size_t> order;
+  if (!engine_->orders_by_cell())
+    order = id_order(s.particles);
+  else if (list_taken_over)
+    order = cell_order(list_box.size() == 12 ? list_box_from_record(list_box) : s.box,
+                       s.list_reference_position, s.particles.id, sort_cell_size_);
+  else
+    order = cell_order(s.box, s.particles, sort_cell_size_);
+  permute_state(state_, order);
+  if (list_taken_over) engine_->set_list_reference(s.list_reference_position, list_box);
 }
 
 void StepHooks::first_kick(RunState& s, double dt, Rotation rotation) {

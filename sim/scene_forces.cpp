@@ -23,6 +23,17 @@ bool SceneLaw::has_springs() const {
   return features_of(pair).springs() || (walls.any() && features_of(walls.law).springs());
 }
 
+Box list_box_from_record(const std::vector<double>& record) {
+  if (record.size() != 12)
+    throw InputError(fmt::format("the checkpoint's list box: {} values, expected 12 (origin, cell "
+                                 "matrix)", record.size()));
+  Eigen::Matrix3d H;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) H(r, c) = record[3 + 3 * r + c];
+  return Box::from_matrix(Eigen::Vector3d(record[0], record[1], record[2]), H,
+                          "the checkpoint's list box");
+}
+
 namespace {
 
 // F_i += m_i g (LAMMPS fix gravity). Element-wise: the same bits for any thread count.
@@ -120,16 +131,12 @@ class FastForces : public SceneForces {
   }
   void set_list_reference(std::vector<double> x, const std::vector<double>& box) override {
     std::optional<Box> b;
-    if (box.size() == 12) {
-      Eigen::Matrix3d H;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) H(r, c) = box[3 + 3 * r + c];
-      b = Box::from_matrix(Eigen::Vector3d(box[0], box[1], box[2]), H, "the checkpoint's list box");
-    }
+    if (box.size() == 12) b = list_box_from_record(box);
     pairs_.set_list_reference(std::move(x), std::move(b));
     reference_pending_ = true;
   }
   std::size_t list_builds() const override { return pairs_.builds(); }
+  bool orders_by_cell() const override { return true; }
   std::vector<ContactHistoryRecord> history() const override { return pairs_.history(); }
   void set_history(const std::vector<ContactHistoryRecord>& h) override { pairs_.set_history(h); }
   std::vector<ContactHistoryRecord> wall_history() const override {

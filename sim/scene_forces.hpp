@@ -64,7 +64,12 @@ class SceneForces {
   // `box`: as list_reference_box() gave it (empty: the box of the next compute).
   virtual void set_list_reference(std::vector<double>, const std::vector<double>& box = {}) { (void)box; }
   virtual std::size_t list_builds() const { return 0; }
+  // Whether the run keeps the particles in cell order (a kernel with a cell list) or in id order.
+  virtual bool orders_by_cell() const { return false; }
 };
+
+// The box of a list_reference_box() record (origin 3, row-major cell matrix 9).
+Box list_box_from_record(const std::vector<double>& record);
 
 // kernel: "reference" or "fast" (InputError otherwise); skin in length units (fast only);
 // threads 0 = OpenMP's default.

@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace jampack::sim {
 
-std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size) {
-  const std::size_t n = p.size();
+std::vector<std::size_t> cell_order(const Box& box, const std::vector<double>& position,
+                                    const std::vector<std::int64_t>& id, double cell_size) {
+  const std::size_t n = id.size();
+  if (position.size() != 3 * n)
+    throw std::logic_error("cell_order: positions and ids of different particle counts");
   const Eigen::Vector3d widths = box.perpendicular_widths();
   long nc[3];
   for (int a = 0; a < 3; ++a)
@@ -22,7 +26,7 @@ std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double c
   std::vector<std::size_t> key(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d s = box.to_fractional(
-        Eigen::Vector3d(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]));
+        Eigen::Vector3d(position[3 * i], position[3 * i + 1], position[3 * i + 2]));
     long c[3];
     for (int a = 0; a < 3; ++a) {
       const double w = s(a) - std::floor(s(a));
@@ -36,6 +40,12 @@ std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double c
   for (std::size_t c = 0; c < cells; ++c) begin[c + 1] += begin[c];
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[begin[key[i]]++] = i;
+  // Within a cell (a few particles), by id: insertion sort of each cell's run. After the loop
+  // above begin[c] is the end of cell c's run, and cell c starts where cell c - 1 ends.
+  for (std::size_t c = 0, start = 0; c < cells; start = begin[c], ++c)
+    for (std::size_t k = start + 1; k < begin[c]; ++k)
+      for (std::size_t m = k; m > start && id[order[m]] < id[order[m - 1]]; --m)
+        std::swap(order[m], order[m - 1]);
   return order;
 }
 

@@ -1,18 +1,25 @@
 // Spatial re-ordering of the particle arrays for cache locality: particles in the same cell of
 // the fractional grid (cells about `cell_size` wide, third axis slowest) become neighbours in
-// memory, so the contact kernel's pair loop reads nearby entries. A stable counting sort: the
-// result depends only on the positions and the current order, never on the thread count.
-// Contact history is keyed by particle id (fast/contacts.hpp), so it follows the particles.
+// memory, so the contact kernel's pair loop reads nearby entries. The order is canonical: by
+// cell, and by id within a cell, so it depends only on the positions and ids, never on the order
+// the particles come in (a file's row order) nor on the thread count. Contact history is keyed
+// by particle id (fast/contacts.hpp), so it follows the particles.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "core/particles.hpp"
 
 namespace jampack::sim {
 
-// The permutation: new index k holds old particle order[k].
-std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size);
+// The permutation: new index k holds old particle order[k]. `position` (3 per particle) gives
+// the cells; it may be other positions than p.position (those of a neighbour list's build).
+std::vector<std::size_t> cell_order(const Box& box, const std::vector<double>& position,
+                                    const std::vector<std::int64_t>& id, double cell_size);
+inline std::vector<std::size_t> cell_order(const Box& box, const Particles& p, double cell_size) {
+  return cell_order(box, p.position, p.id, cell_size);
+}
 
 // The cell size a run sorts by: the contact list's cutoff, the largest diameter plus the skin.
 double sort_cell_size(const Particles& p, double skin);

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <boost/test/unit_test.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -282,14 +283,16 @@ BOOST_AUTO_TEST_CASE(nve_continued_from_its_own_output_equals_the_uninterrupted_
   }
   // The reference kernel runs the same physics: positions agree to rounding after 60 steps.
   BOOST_REQUIRE(run(base + " --steps 60 --kernel reference -o " + (tmp / "ref.h5")).status == 0);
-  // (The fast run re-orders particles by cell before each list build: match them by id.)
+  // (The fast run keeps its particles in cell order, the reference in id order; both write
+  // their files in id order. Matched by id all the same.)
   const auto xf = h5_values(tmp / "whole.h5", "particles/all/position/value");
   const auto xr = h5_values(tmp / "ref.h5", "particles/all/position/value");
   const auto idf = h5_values(tmp / "whole.h5", "particles/all/id/value");
   const auto idr = h5_values(tmp / "ref.h5", "particles/all/id/value");
   BOOST_REQUIRE(xf.size() == xr.size());
   BOOST_REQUIRE(idf.size() == idr.size());
-  BOOST_TEST(idf != idr);  // re-sorted
+  BOOST_TEST(idf == idr);
+  BOOST_TEST(std::is_sorted(idf.begin(), idf.end()));
   std::map<double, std::size_t> row_of;
   for (std::size_t i = 0; i < idr.size(); ++i) row_of[idr[i]] = i;
   double worst = 0;

@@ -455,6 +455,61 @@ BOOST_AUTO_TEST_CASE(final_state_keeps_the_list_reference_in_the_particles_order
   BOOST_TEST(std::is_sorted(s.particles.id.begin(), s.particles.id.end()));
 }
 
+// The run's particle order is canonical (cell order of the list's positions, by id within a cell;
+// id order for the reference kernel: sim/spatial_sort.hpp), so the row order of the input file
+// does not reach the results: the same packing with its Atoms and Velocities rows reversed runs
+// to the same bits, through list rebuilds (P = 1e-3 compresses the 1e-5 packing) and re-sorts.
+BOOST_AUTO_TEST_CASE(input_row_order_does_not_change_the_bits) {
+  TempDir tmp("jampack_run_row_order");
+  const std::string original = read_bytes(JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data");
+  // Reverse the rows of every section (blank line, header, blank line, rows).
+  std::istringstream in(original);
+  std::string line, reversed;
+  std::vector<std::string> rows;
+  bool in_section = false;
+  auto flush = [&] {
+    for (auto it = rows.rbegin(); it != rows.rend(); ++it) reversed += *it + "\n";
+    rows.clear();
+  };
+  while (std::getline(in, line)) {
+    if (line.rfind("Atoms", 0) == 0 || line.rfind("Velocities", 0) == 0) {
+      flush();
+      in_section = true;
+      reversed += line + "\n";
+    } else if (in_section && !line.empty()) {
+      rows.push_back(line);
+    } else {
+      if (in_section && !rows.empty()) flush();
+      reversed += line + "\n";
+    }
+  }
+  flush();
+  BOOST_REQUIRE(reversed.size() == original.size() + (original.back() == '\n' ? 0 : 1));
+  BOOST_REQUIRE(reversed != original);
+  write_bytes(tmp / "reversed.data", reversed);
+  for (const char* kernel : {"fast", "reference"}) {
+    BOOST_TEST_CONTEXT("kernel " << kernel) {
+      std::string out[2];
+      for (int k = 0; k < 2; ++k) {
+        const std::string data = k == 0 ? JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data"
+                                        : std::string(tmp / "reversed.data");
+        const std::string name = fmt::format("{}_{}", kernel, k);
+        write_bytes(tmp / (name + ".toml"),
+                    std::string(kFrictional) + "[initial]\nfile = \"" + data + "\"\n" +
+                        "[[stage]]\nkind = \"compress\"\nbarostat = \"nose_hoover\"\ncouple = "
+                        "\"tri\"\npdamp = 12.0\nptemp = 0.01\ndrag = 0.2\npressure = 1e-3\n"
+                        "ke_tol = 1e-30\np_tol = 1e-30\nmax_steps = 300\n[output]\nthermo_every = 10\n");
+        const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads 2 --kernel {}",
+                                               tmp / (name + ".toml"), tmp / name, kernel));
+        BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+        out[k] = data_lines(tmp / (name + "/thermo.csv")) + data_lines(tmp / (name + "/final.data"));
+      }
+      BOOST_TEST(out[0].size() > 10000u);
+      BOOST_TEST(out[0] == out[1]);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(random_start_is_reproducible_and_at_phi0) {
   ParticleParams pp;
   pp.polydispersity = 0.2;

@@ -10,8 +10,10 @@
 #     SEEDS    "1 2 3" (default): [run] seed of each run
 #     CASES    "mus0.0 mus0.3 all0.3" (default)
 #     ENGINES  "jampack lammps" (default)
-#   Environment: GAMMA_N (replaces the case's gamma_n), PDAMP (replaces pdamp), THREADS (jampack
-#   threads, default 1), RANKS (LAMMPS MPI ranks, default 1), JAMPACK (default build/jampack).
+#   Environment: GAMMA_N (replaces the case's gamma_n), PDAMP (replaces pdamp), MAX_STEPS
+#   (replaces the compress stages' max_steps: mu_s = 0 at N = 4000 needs more than the small
+#   cases' 2e6 to meet the stop rule), THREADS (jampack threads, default 1), RANKS (LAMMPS MPI
+#   ranks, default 1), JAMPACK (default build/jampack).
 #
 # Every packing is measured the same way, whichever engine made it: Z, the non-rattler Z and the
 # rattler fraction from `jampack forces FINAL.data --stress` (contacts per sphere; rattler = fewer
@@ -53,11 +55,12 @@ for c in $cases; do
   [ -f "$base" ] || base=$src/cases/small/jam_${c}_N4000.toml
   [ -f "$base" ] || { echo "no case file $base" >&2; exit 2; }
   for seed in $seeds; do
-    tag=${c}_N${n}_s$seed${GAMMA_N:+_gn$GAMMA_N}${PDAMP:+_pd$PDAMP}
+    tag=${c}_N${n}_s$seed${GAMMA_N:+_gn$GAMMA_N}${PDAMP:+_pd$PDAMP}${MAX_STEPS:+_max$MAX_STEPS}
     case_file=$work/$tag.toml
     sed -e "s/^seed = .*/seed = $seed/" -e "$n_line" \
         ${GAMMA_N:+-e "s/^gamma_n = .*/gamma_n = $GAMMA_N/"} \
-        ${PDAMP:+-e "s/^pdamp = .*/pdamp = $PDAMP/"} "$base" > "$case_file"
+        ${PDAMP:+-e "s/^pdamp = .*/pdamp = $PDAMP/"} \
+        ${MAX_STEPS:+-e "s/^max_steps = .*/max_steps = $MAX_STEPS/"} "$base" > "$case_file"
     gn=$(sed -n 's/^gamma_n = //p' "$case_file")
     pd=$(sed -n 's/^pdamp = //p' "$case_file")
     for engine in $engines; do
