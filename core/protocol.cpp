@@ -98,6 +98,9 @@ StageSpec read_stage(const toml::table* t, int index, const std::string& path, d
                                    "order 1000 dt", s.pdamp, dt));
     s.ke_tol = st.number("ke_tol", 0, true, 1e-300, inf, "a kinetic energy per particle > 0");
     s.p_tol = st.number("p_tol", 0, true, 1e-300, inf, "a relative stress deviation > 0");
+    s.ke_of = st.choice<KineticMeasure>("ke_of", KineticMeasure::all,
+                                        {{"all", KineticMeasure::all},
+                                         {"non_rattlers", KineticMeasure::non_rattlers}});
     s.check_every = st.integer("check_every", 1000, false, 1, big, "a number of steps >= 1");
     s.max_steps = st.integer("max_steps", 0, true, 1, big, "a number of steps >= 1");
   } else {

@@ -14,6 +14,10 @@
 //                barostat = "berendsen": fix press/berendsen (couple "iso" | "aniso", pdamp,
 //                modulus); both stop when the translational KE per particle < ke_tol and
 //                ||sigma - P I||_F / P < p_tol, tested every check_every steps, or at max_steps.
+//                ke_of = "all" (default, the deck's rule: KE_trans / N) or "non_rattlers": the
+//                KE per particle of those with at least rattler_min_contacts contacts (a rattler
+//                in free flight keeps its KE until it next meets its cage, which at low P can
+//                take longer than the backbone takes to come to rest).
 //   [output]   thermo_every, snapshots = [steps within compress stages], checkpoint_every_steps,
 //              checkpoint_every_minutes, rattler_min_contacts.
 // Every error names the file, the table (for a stage "[stage 2 (compress)]"), the key and the
@@ -41,6 +45,8 @@ enum class Barostat { nose_hoover, berendsen };
 // iso = one dilation from the mean diagonal pressure; aniso = the three lengths each from its own
 // diagonal component; tri = aniso plus the three tilts driven to zero shear stress.
 enum class Couple { iso, aniso, tri };
+// Whose translational KE the compress stop rule measures.
+enum class KineticMeasure { all, non_rattlers };
 
 struct StageSpec {
   StageKind kind = StageKind::relax;
@@ -61,6 +67,7 @@ struct StageSpec {
   bool mtk = true;              // nose_hoover: Martyna-Tobias-Klein correction terms
   double modulus = 10;          // berendsen: bulk modulus B (stress units)
   double ke_tol = 0, p_tol = 0; // stop: KE_trans / N < ke_tol and ||sigma - P I||_F / P < p_tol
+  KineticMeasure ke_of = KineticMeasure::all;  // N and KE_trans of all or of the non-rattlers
   std::int64_t check_every = 1000;
   std::int64_t max_steps = 0;
 };

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace jampack::sim {
 
@@ -83,6 +84,20 @@ double packing_fraction(const Particles& p, const Box& box) {
   double v = 0;
   for (double r : p.radius) v += r * r * r;
   return 4.0 / 3.0 * std::numbers::pi * v / box.volume();
+}
+
+NonRattlerKinetic non_rattler_kinetic(const Particles& p, const std::vector<double>& mass,
+                                      const std::vector<int>& contacts, int min_contacts) {
+  if (contacts.size() != p.size())
+    throw std::logic_error("non_rattler_kinetic: contact numbers of another particle count");
+  NonRattlerKinetic k;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (contacts[i] < min_contacts) continue;
+    const double* v = &p.velocity[3 * i];
+    k.translational += 0.5 * mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    ++k.particles;
+  }
+  return k;
 }
 
 }  // namespace jampack::sim

@@ -61,6 +61,16 @@ KineticSums kinetic_sums_after(Particles& p, const std::vector<double>& mass, bo
   return detail::combine(part);
 }
 
+// 1/2 sum m v^2 over the particles with at least min_contacts contacts (contacts: one number per
+// particle, ContactForces::contacts), and how many they are: the kinetic energy of the load-bearing
+// particles, without the rattlers. Summed in particle order.
+struct NonRattlerKinetic {
+  double translational = 0;
+  std::size_t particles = 0;
+};
+NonRattlerKinetic non_rattler_kinetic(const Particles& p, const std::vector<double>& mass,
+                                      const std::vector<int>& contacts, int min_contacts);
+
 // sigma = (K + W) / V.
 inline Eigen::Matrix3d stress_tensor(const Box& box, const Eigen::Matrix3d& kinetic,
                                      const Eigen::Matrix3d& virial) {

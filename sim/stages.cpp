@@ -199,14 +199,24 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       row_written = false;
       if (compress && pos.stage_step % spec.check_every == 0) {
         const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, true);
-        const double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+        double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+        bool have_backbone = true;
+        if (spec.ke_of == KineticMeasure::non_rattlers) {
+          // No load-bearing particle (a dilute state): the rule cannot be met.
+          const NonRattlerKinetic b = non_rattler_kinetic(s.snapshot.particles, s.mass, s.forces.contacts,
+                                                          out.rattler_min_contacts);
+          have_backbone = b.particles > 0;
+          ke = have_backbone ? b.translational / static_cast<double>(b.particles) : 0.0;
+        }
         const double dev = relative_stress_deviation(
             stress_tensor(s.snapshot.box, k.tensor, s.forces.virial), spec.pressure);
-        if (ke < spec.ke_tol && dev < spec.p_tol) {
+        if (have_backbone && ke < spec.ke_tol && dev < spec.p_tol) {
           converged = true;
-          why = fmt::format("converged at step {}: KE_trans/N = {:.3e} < {:.3e}, "
+          why = fmt::format("converged at step {}: KE_trans/{} = {:.3e} < {:.3e}, "
                             "||sigma - P I||/P = {:.3e} < {:.3e}",
-                            pos.stage_step, ke, spec.ke_tol, dev, spec.p_tol);
+                            pos.stage_step,
+                            spec.ke_of == KineticMeasure::all ? "N" : "N of the non-rattlers", ke,
+                            spec.ke_tol, dev, spec.p_tol);
         }
       }
       if (pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last) {

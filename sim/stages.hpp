@@ -3,7 +3,9 @@
 //            v = w = 0 at the end (the paper's deck: "velocity all set 0 0 0", "set omega 0")
 //   compress fix nph/sphere (sim/nose_hoover.hpp) or fix press/berendsen with fix nve/sphere,
 //            until KE_trans / N < ke_tol and ||sigma - P I||_F / P < p_tol (tested at the end of
-//            every check_every-th step of the stage, as fix halt), or max_steps.
+//            every check_every-th step of the stage, as fix halt), or max_steps; with ke_of =
+//            non_rattlers the KE and N are those of the particles with at least
+//            rattler_min_contacts contacts at that step (none: not met).
 // Each stage starts as a LAMMPS `run` does: the forces of the current state with the springs
 // not advanced (setup), the step counter of the stage at 0 (reset_timestep); the time runs on.
 // Rows of thermodynamic output, snapshots and the end of each stage go to a RunObserver, so this

@@ -151,6 +151,56 @@ BOOST_AUTO_TEST_CASE(exported_deck_in_lammps_ends_where_jampack_run_ends) {
   }
 }
 
+// ke_of = "non_rattlers": the stop rule measures the KE of the particles with at least 4
+// contacts. The LAMMPS-jammed packing holds a few rattlers in free flight (KE_trans/N 9.9e-13 in
+// all, 2.4e-15 per non-rattler): held by nph tri, the rule on all particles does not stop within
+// 3000 steps at ke_tol 5e-13, the rule on the non-rattlers does, and the exported deck (compute
+// contact/atom, ke/atom) halts at the same step in lmp, in the same state.
+BOOST_AUTO_TEST_CASE(non_rattler_stop_rule_leaves_the_rattlers_out_in_both_engines) {
+  TempDir tmp("jampack_run_non_rattlers");
+  auto case_text = [](const std::string& ke_of) {
+    return std::string(kFrictional) +
+           "[initial]\nfile = \"" JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data\"\n"
+           "[[stage]]\nkind = \"compress\"\nbarostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\n"
+           "ptemp = 0.01\ndrag = 0.2\npressure = 1e-5\nke_tol = 5e-13\np_tol = 0.05\ncheck_every = 100\n"
+           "max_steps = 3000\nke_of = \"" + ke_of + "\"\n[output]\nthermo_every = 1000\n";
+  };
+  std::int64_t stopped_at = 0;
+  for (const std::string ke_of : {"all", "non_rattlers"}) {
+    write_bytes(tmp / (ke_of + ".toml"), case_text(ke_of));
+    const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads 2", tmp / (ke_of + ".toml"),
+                                           tmp / ke_of));
+    BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+    const std::string log = read_bytes(tmp / (ke_of + "/run.log"));
+    BOOST_TEST_CONTEXT(ke_of) {
+      if (ke_of == "all") {
+        BOOST_TEST(contains(log, "max_steps reached (3000 steps)"), log);
+      } else {
+        const auto at = log.find("converged at step ");
+        BOOST_REQUIRE_MESSAGE(at != std::string::npos, log);
+        stopped_at = std::stoll(log.substr(at + 18));
+        BOOST_TEST(contains(log, "KE_trans/N of the non-rattlers"));
+        BOOST_TEST(stopped_at > 100);  // not at the first check: the barostat's start stirs the backbone
+        BOOST_TEST(stopped_at < 3000);
+      }
+    }
+  }
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` (Debian package lammps) is not installed; the exported rule did not run");
+    return;
+  }
+  const auto e = run_jampack("export lammps " + (tmp / "non_rattlers.toml") + " " + (tmp / "deck"));
+  BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
+  const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
+  BOOST_REQUIRE_MESSAGE(l.status == 0, "lmp failed: " << l.output << read_bytes(tmp / "deck/log.lammps"));
+  const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
+  const Snapshot jp = io::read_snapshot(tmp / "non_rattlers/final.data");
+  BOOST_TEST(lmp.step == stopped_at);  // write_data's timestep: the stage's steps (reset_timestep 0)
+  const StateDifference d = compare_states(lmp, jp);
+  BOOST_TEST(d.box < 1e-10);
+  BOOST_TEST(d.position < 1e-9);
+}
+
 // export lammps --create-atoms: LAMMPS places the random start itself (no initial.data), for a
 // start of any size. Run by lmp: N spheres, the cube at phi0 exactly (monodisperse), the stages
 // run to their end; polydisperse diameters inside [d(1-p), d(1+p)] with the mean d within 4
@@ -550,6 +600,8 @@ BOOST_AUTO_TEST_CASE(bad_protocols_are_refused_naming_stage_and_key) {
       {head + kRelax + good_compress + "drag = 1000.0\n", "[stage 2 (compress)] drag = 1000"},
       {head + good_compress + "pdamp2 = 3\n", "[stage 1 (compress)] pdamp2 is not a known key"},
       {head + good_compress + "couple = \"xyz\"\n", "[stage 1 (compress)] couple = \"xyz\"; expected one of"},
+      {head + good_compress + "ke_of = \"backbone\"\n",
+       "[stage 1 (compress)] ke_of = \"backbone\"; expected one of \"all\", \"non_rattlers\""},
       {head + "[[stage]]\nkind = \"compress\"\nbarostat = \"berendsen\"\ncouple = \"tri\"\npressure = 1e-5\n"
               "pdamp = 12.0\nke_tol = 1e-12\np_tol = 1e-3\nmax_steps = 100\n",
        "[stage 1 (compress)] couple = \"tri\"; expected one of \"aniso\", \"iso\""},

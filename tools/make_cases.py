@@ -34,7 +34,7 @@ def interaction(mus, mur=0.0, mut=0.0, gn=GN):
 
 def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_hoover',
          pressures=(1e-5,), pdamp=12.0, drag=0.2, gn=GN, max_steps=100_000_000, seed=12345,
-         thermo_every=10000, snapshots=(100000, 200000), ptemp=0.01, ke_tol=1e-12):
+         thermo_every=10000, snapshots=(100000, 200000), ptemp=0.01, ke_tol=1e-12, ke_of='all'):
     out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
            interaction(mus, mur, mut, gn), '',
            '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
@@ -48,7 +48,10 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
                     f'drag = {drag}']
         else:
             out += ['couple = "aniso"', f'pressure = {p}', f'pdamp = {pdamp}', 'modulus = 0.001']
-        out += [f'ke_tol = {ke_tol}', 'p_tol = 1e-3', 'check_every = 1000', f'max_steps = {max_steps}']
+        out += [f'ke_tol = {ke_tol}']
+        if ke_of != 'all':
+            out += [f'ke_of = "{ke_of}"']
+        out += ['p_tol = 1e-3', 'check_every = 1000', f'max_steps = {max_steps}']
     snaps = ', '.join(str(s) for s in snapshots)
     out += ['', '[output]', f'thermo_every = {thermo_every}', f'snapshots = [{snaps}]',
             'checkpoint_every_minutes = 30', '']
@@ -79,9 +82,11 @@ def extreme_cases():
     # Stiff and extreme variants that exist only at small N (RESULTS.md, "Stiff and extreme").
     # P = 1e-7: overlaps 100 times smaller than at 1e-5. The barostat's drive is
     # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (1e-4), and the stop
-    # rule's kinetic energy with P^2 (elastic energy ~ k delta^2, delta ~ P sigma / k).
+    # rule's kinetic energy with P^2 (elastic energy ~ k delta^2, delta ~ P sigma / k). The rule
+    # measures the non-rattlers: at 1e-7 the rattlers in free flight hold KE_trans/N ~ 1e-15 for
+    # millions of steps after the backbone has come to rest (RESULTS.md).
     return [case('jam_mus0.3_P1e-7_N1000', 'target pressure 1e-7 from the dilute start (stiff limit)', 1000,
-                 pressures=(1e-7,), ptemp=1e-4, ke_tol=1e-16, max_steps=20_000_000)]
+                 pressures=(1e-7,), ptemp=1e-4, ke_tol=1e-16, ke_of='non_rattlers', max_steps=20_000_000)]
 
 
 def small(name, text):

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -83,7 +84,8 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       "# LAMMPS deck of the jampack protocol {} (jampack {} export lammps).\n"
       "# Run: lmp -in in.lammps   or   mpirun -np 4 lmp -in in.lammps\n"
       "# Stages: as [[stage]] of the case file; each ends as jampack's does (steps, or fix halt\n"
-      "# on KE_trans/N < ke_tol and ||sigma - P I||_F/P < p_tol with sigma from temp/sphere).\n\n",
+      "# on KE_trans/N < ke_tol, N and KE of all particles or of the non-rattlers, and\n"
+      "# ||sigma - P I||_F/P < p_tol with sigma from temp/sphere).\n\n",
       case_name, version);
   d += "units           lj\natom_style      sphere\ndimension       3\nboundary        p p p\n"
        "newton          off\ncomm_modify     vel yes\natom_modify     map array\n";
@@ -102,6 +104,20 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
        "variable        jp_keper equal c_jp_ke/atoms\n"
        "variable        jp_rotper equal c_jp_erot/atoms\n"
        "variable        jp_phi equal atoms*PI/6.0/vol\n";
+  // The stop rule of ke_of = "non_rattlers": KE_trans per particle of those with at least
+  // rattler_min_contacts contacts (compute contact/atom: overlapping neighbours, as jampack's).
+  const bool non_rattler_rule = std::any_of(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
+    return s.kind == StageKind::compress && s.ke_of == KineticMeasure::non_rattlers;
+  });
+  if (non_rattler_rule)
+    d += fmt::format("compute         jp_cnt all contact/atom\n"
+                     "compute         jp_kea all ke/atom\n"
+                     "variable        jp_isnr atom c_jp_cnt>={}\n"
+                     "variable        jp_kenr atom c_jp_kea*v_jp_isnr\n"
+                     "compute         jp_nnr all reduce sum v_jp_isnr\n"
+                     "compute         jp_kenrsum all reduce sum v_jp_kenr\n"
+                     "variable        jp_kenrper equal c_jp_kenrsum/(c_jp_nnr+(c_jp_nnr==0))\n",
+                     protocol.output.rattler_min_contacts);
   d += fmt::format("thermo_style    custom step time v_jp_keper v_jp_rotper c_jp_press[1] c_jp_press[2] "
                    "c_jp_press[3] c_jp_press[4] c_jp_press[5] c_jp_press[6] vol v_jp_phi lx ly lz xy xz yz\n"
                    "thermo_modify   norm no format float %.17g\nthermo          {}\n",
@@ -132,11 +148,13 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       d += fmt::format(
           "variable        jp_pdev{0} equal sqrt((c_jp_press[1]-{1})^2+(c_jp_press[2]-{1})^2+"
           "(c_jp_press[3]-{1})^2+2*(c_jp_press[4]^2+c_jp_press[5]^2+c_jp_press[6]^2))/{1}\n"
-          "variable        jp_done{0} equal (v_jp_keper<{2})&&(v_jp_pdev{0}<{3})\n"
+          "variable        jp_done{0} equal {6}&&(v_jp_pdev{0}<{3})\n"
           "fix             jp_halt all halt {4} v_jp_done{0} > 0.5 error continue\n"
           "run             {5}\n"
           "unfix           jp_halt\nunfix           jp_baro\n",
-          index, P, s.ke_tol, s.p_tol, s.check_every, s.max_steps);
+          index, P, s.ke_tol, s.p_tol, s.check_every, s.max_steps,
+          s.ke_of == KineticMeasure::all ? fmt::format("(v_jp_keper<{})", s.ke_tol)
+                                          : fmt::format("(v_jp_kenrper<{})&&(c_jp_nnr>0)", s.ke_tol));
       if (s.barostat == Barostat::berendsen) d += "unfix           jp_nve\n";
     }
     ++index;
