@@ -84,9 +84,11 @@ def extreme_cases():
     # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (1e-4), and the stop
     # rule's kinetic energy with P^2 (elastic energy ~ k delta^2, delta ~ P sigma / k). The rule
     # measures the non-rattlers: at 1e-7 the rattlers in free flight hold KE_trans/N ~ 1e-15 for
-    # millions of steps after the backbone has come to rest (RESULTS.md).
+    # millions of steps after the backbone has come to rest. Its tolerance: the deck's rule at
+    # 1e-5 (all particles, 1e-12) stopped the LAMMPS packing of tests/data with 2.4e-15 per
+    # non-rattler, i.e. it asks the backbone for ~1e-14; times (1e-7 / 1e-5)^2: 1e-18 (RESULTS.md).
     return [case('jam_mus0.3_P1e-7_N1000', 'target pressure 1e-7 from the dilute start (stiff limit)', 1000,
-                 pressures=(1e-7,), ptemp=1e-4, ke_tol=1e-16, ke_of='non_rattlers', max_steps=20_000_000)]
+                 pressures=(1e-7,), ptemp=1e-4, ke_tol=1e-18, ke_of='non_rattlers', max_steps=30_000_000)]
 
 
 def small(name, text):
