@@ -216,9 +216,10 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
             BOOST_TEST(s.drag == (variant == "_drag2" ? 2.0 : 0.2));
             BOOST_TEST(s.ptemp == (stiff ? 1e-4 : 0.01));
           }
-          BOOST_TEST(s.ke_tol == (stiff ? 1e-16 : 1e-12));
+          BOOST_TEST(s.ke_tol == (stiff ? 1e-18 : 1e-12));
+          BOOST_TEST((s.ke_of == (stiff ? KineticMeasure::non_rattlers : KineticMeasure::all)));
           BOOST_TEST(s.max_steps == (std::string(folder) == "cases/paper" ? 100000000
-                                     : stiff                           ? 20000000
+                                     : stiff                           ? 30000000
                                                                        : 2000000));
         }
         const std::vector<double> expected = variant == "_overcompress" ? std::vector<double>{1e-3, 1e-5}
