@@ -15,18 +15,10 @@ namespace {
 void permute_state(RunState& s, const std::vector<std::size_t>& order) {
   permute(s.snapshot, s.mass, order);
   ContactForces& f = s.forces;
-  const std::size_t n = order.size();
-  auto apply = [&](auto& v, std::size_t per) {
-    if (v.size() != per * n) return;
-    auto out = v;
-    for (std::size_t k = 0; k < n; ++k)
-      for (std::size_t c = 0; c < per; ++c) out[per * k + c] = v[per * order[k] + c];
-    v.swap(out);
-  };
-  apply(f.force, 3);
-  apply(f.torque, 3);
-  apply(f.contacts, 1);
-  apply(f.particle_virial, 9);
+  permute_rows(f.force, order, 3);
+  permute_rows(f.torque, order, 3);
+  permute_rows(f.contacts, order, 1);
+  permute_rows(f.particle_virial, order, 9);
 }
 }  // namespace
 

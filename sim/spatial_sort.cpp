@@ -55,17 +55,6 @@ double sort_cell_size(const Particles& p, double skin) {
   return 2 * r_max + skin;
 }
 
-namespace {
-template <class T>
-void apply(std::vector<T>& v, const std::vector<std::size_t>& order, std::size_t per) {
-  if (v.empty()) return;
-  std::vector<T> out(v.size());
-  for (std::size_t k = 0; k < order.size(); ++k)
-    for (std::size_t c = 0; c < per; ++c) out[per * k + c] = v[per * order[k] + c];
-  v.swap(out);
-}
-}  // namespace
-
 std::vector<std::size_t> id_order(const Particles& p) {
   std::vector<std::size_t> order(p.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -74,21 +63,21 @@ std::vector<std::size_t> id_order(const Particles& p) {
 }
 
 void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order) {
-  apply(p.id, order, 1);
-  apply(p.type, order, 1);
-  apply(p.position, order, 3);
-  apply(p.radius, order, 1);
-  apply(p.density, order, 1);
-  apply(p.image, order, 3);
-  apply(p.velocity, order, 3);
-  apply(p.omega, order, 3);
-  apply(p.force, order, 3);
-  apply(p.torque, order, 3);
-  apply(mass, order, 1);
+  permute_rows(p.id, order, 1);
+  permute_rows(p.type, order, 1);
+  permute_rows(p.position, order, 3);
+  permute_rows(p.radius, order, 1);
+  permute_rows(p.density, order, 1);
+  permute_rows(p.image, order, 3);
+  permute_rows(p.velocity, order, 3);
+  permute_rows(p.omega, order, 3);
+  permute_rows(p.force, order, 3);
+  permute_rows(p.torque, order, 3);
+  permute_rows(mass, order, 1);
 }
 
 void permute(Snapshot& s, std::vector<double>& mass, const std::vector<std::size_t>& order) {
-  if (s.list_reference_position.size() == 3 * order.size()) apply(s.list_reference_position, order, 3);
+  if (s.list_reference_position.size() == 3 * order.size()) permute_rows(s.list_reference_position, order, 3);
   permute(s.particles, mass, order);
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "core/particles.hpp"
@@ -26,6 +27,19 @@ double sort_cell_size(const Particles& p, double skin);
 
 // The permutation that sorts the particles by id (the order of the files a run writes).
 std::vector<std::size_t> id_order(const Particles& p);
+
+// Applies `order` to one array of `per` values a particle (new row k = old row order[k]); an
+// empty array (a quantity not present) is left empty, one of any other length is a logic error.
+template <class T>
+void permute_rows(std::vector<T>& v, const std::vector<std::size_t>& order, std::size_t per) {
+  if (v.empty()) return;
+  if (v.size() != per * order.size())
+    throw std::logic_error("permute_rows: an array of another particle count");
+  std::vector<T> out(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k)
+    for (std::size_t c = 0; c < per; ++c) out[per * k + c] = v[per * order[k] + c];
+  v.swap(out);
+}
 
 // Applies `order` to every per-particle array of p (those present) and to `mass`.
 void permute(Particles& p, std::vector<double>& mass, const std::vector<std::size_t>& order);

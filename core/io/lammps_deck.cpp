@@ -148,13 +148,14 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       d += fmt::format(
           "variable        jp_pdev{0} equal sqrt((c_jp_press[1]-{1})^2+(c_jp_press[2]-{1})^2+"
           "(c_jp_press[3]-{1})^2+2*(c_jp_press[4]^2+c_jp_press[5]^2+c_jp_press[6]^2))/{1}\n"
-          "variable        jp_done{0} equal {6}&&(v_jp_pdev{0}<{3})\n"
+          "variable        jp_done{0} equal {2}&&(v_jp_pdev{0}<{3})\n"
           "fix             jp_halt all halt {4} v_jp_done{0} > 0.5 error continue\n"
           "run             {5}\n"
           "unfix           jp_halt\nunfix           jp_baro\n",
-          index, P, s.ke_tol, s.p_tol, s.check_every, s.max_steps,
+          index, P,
           s.ke_of == KineticMeasure::all ? fmt::format("(v_jp_keper<{})", s.ke_tol)
-                                          : fmt::format("(v_jp_kenrper<{})&&(c_jp_nnr>0)", s.ke_tol));
+                                          : fmt::format("(v_jp_kenrper<{})&&(c_jp_nnr>0)", s.ke_tol),
+          s.p_tol, s.check_every, s.max_steps);
       if (s.barostat == Barostat::berendsen) d += "unfix           jp_nve\n";
     }
     ++index;
