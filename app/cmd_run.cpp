@@ -256,6 +256,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   const bool restart = !a.restart.empty();
   if (restart) {
     state.snapshot = io::read_snapshot(a.restart);
+    state.snapshot.triclinic_box = has_triclinic_stage(protocol);  // an H5MD file keeps no such flag
     const std::string scene_now = describe_scene(scene);
     if (state.snapshot.scene_parameters != scene_now)
       throw InputError(fmt::format("--restart {}: it was written under another scene than {}'s "
@@ -381,8 +382,10 @@ void add_run_command(CLI::App& app, const Provenance& provenance) {
       "Makes a packing: the initial state and the stages of a case file (relax: viscous overlap\n"
       "removal at constant volume; compress: LAMMPS fix nph/sphere or press/berendsen to a\n"
       "target pressure until the kinetic energy and the stress deviation are below tolerance).\n"
-      "Writes DIR/thermo.csv, final.h5, final.data, run.log. Before the fast kernel is used it\n"
-      "is checked against the reference on 300 spheres of the same scene (skip with --no-check).");
+      "Writes DIR/thermo.csv, final.h5, final.data, run.log, checkpoint.h5 (continue with\n"
+      "--restart; SIGINT/SIGTERM write it and exit 128 + signal) and snapshots.h5 ([output]\n"
+      "snapshots). Before the fast kernel is used it is checked against the reference on 300\n"
+      "spheres of the same scene (skip with --no-check; a failed check exits 5).");
   c->add_option("case", args->case_file, "case file (TOML) with [initial] and [[stage]] tables")
       ->required()
       ->check(CLI::ExistingFile);

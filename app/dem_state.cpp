@@ -149,10 +149,15 @@ sim::RunState make_initial_state(const Protocol& protocol, const std::string& ca
     input = protocol.initial.file;
     description = fmt::format("file: {} (frame {})", protocol.initial.file, protocol.initial.frame);
   }
-  for (const StageSpec& s : protocol.stages)
-    if (s.kind == StageKind::compress && s.couple == Couple::tri) state.snapshot.triclinic_box = true;
+  state.snapshot.triclinic_box = has_triclinic_stage(protocol);
   state.snapshot.scene_parameters = describe_scene(scene);
   return state;
+}
+
+bool has_triclinic_stage(const Protocol& protocol) {
+  return std::any_of(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
+    return s.kind == StageKind::compress && s.couple == Couple::tri;
+  });
 }
 
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,

@@ -52,6 +52,10 @@ void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::s
 sim::RunState make_initial_state(const Protocol& protocol, const std::string& case_file,
                                  std::string& description, std::string& input);
 
+// Whether a compress stage of the protocol uses couple = "tri": its data files then always
+// declare a triclinic box (the xy xz yz line), even while the tilts are zero.
+bool has_triclinic_stage(const Protocol& protocol);
+
 // Stress of a DEM state as LAMMPS `compute pressure` with `temp/sphere`: (K + W) / V with
 // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2) and W the pair virial.
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,

@@ -237,7 +237,7 @@ BOOST_AUTO_TEST_CASE(exported_deck_places_the_random_start_itself_with_create_at
       BOOST_TEST(std::fabs(mean - 1) <= 4 * (2 * p / std::sqrt(12.0)) / std::sqrt(500.0) + 1e-15);
       // The first thermo row of the relax stage: phi = phi0 (p = 0: the cube's edge is exact).
       std::istringstream log(read_bytes(tmp / "deck/log.lammps"));
-      double phi = -1;
+      double phi = -1, first_row_volume = -1;
       for (std::string line; std::getline(log, line);)
         if (line.find("Step") != std::string::npos && line.find("v_jp_phi") != std::string::npos) {
           std::getline(log, line);
@@ -245,10 +245,16 @@ BOOST_AUTO_TEST_CASE(exported_deck_places_the_random_start_itself_with_create_at
           std::vector<double> v{std::istream_iterator<double>(row), std::istream_iterator<double>()};
           BOOST_REQUIRE(v.size() >= 12u);
           phi = v[11];
+          first_row_volume = v[10];
           break;
         }
       if (p == 0) BOOST_TEST(phi == 0.05, boost::test_tools::tolerance(1e-12));
       else BOOST_TEST(phi == 0.05, boost::test_tools::tolerance(0.05));  // <d^3> of 500 samples
+      // The deck's phi is that of the actual diameters: sum of (pi/6) d^3 over the box volume
+      // of that row (the diameters do not change in the run).
+      double spheres = 0;
+      for (double r : end.particles.radius) spheres += 4.0 / 3.0 * M_PI * r * r * r;
+      BOOST_TEST(phi == spheres / first_row_volume, boost::test_tools::tolerance(1e-12));
     }
   }
   TempDir tmp("jampack_run_create_atoms_file");

@@ -11,6 +11,13 @@
 # writing cancel), run and nve alternating; medians over REPS. nve at constant volume lets the
 # frictional packing creep (its pressure relaxes and it loses ~3 % of its contacts in 2000 steps),
 # so its steps get slightly cheaper than the held packing's: the ratio is a lower bound.
+#
+# Peer (when `lmp` is on the PATH; LAMMPS=0 skips it): the same ratio in LAMMPS, the exported deck
+# of the same held state run as fix nph/sphere tri (the deck's compress stage) and with that fix
+# replaced by fix nve/sphere, STEPS steps each on 1 MPI rank (THREADS=1) or THREADS ranks,
+# alternating, per step = LAMMPS's own "Loop time" / STEPS; medians over REPS. It tells how much
+# of jampack's barostat overhead any engine of fix nh's design pays (x -> lamda -> x remaps,
+# temp/sphere + virial every step, neighbour lists checked against the moving box).
 set -euo pipefail
 build=${1:-build}
 work=${2:-/tmp/jampack_bench_compress}
@@ -50,3 +57,24 @@ contacts=$(grep -o 'Z = [0-9.]*' r/run.log | head -1)
 printf 'median: compress %.4f ms/step (%.3g particle-steps/s), nve %.4f ms/step (%.3g); compress / nve speed = %.1f %%  [%s]\n' \
   "$mr" "$(echo "4000 / $mr * 1000" | bc -l)" "$mn" "$(echo "4000 / $mn * 1000" | bc -l)" "$(echo "100 * $mn / $mr" | bc -l)" "final $contacts"
 echo "commands (in $work): $run_cmd ; $nve_cmd"
+
+command -v lmp > /dev/null && [ "${LAMMPS:-1}" != 0 ] || exit 0
+rm -rf lmp_nph lmp_nve
+"$jp" export lammps steps.toml lmp_nph > /dev/null
+mkdir -p lmp_nve
+cp lmp_nph/initial.data lmp_nve/
+sed 's|^fix  *jp_baro all nph/sphere .*|fix             jp_baro all nve/sphere|' lmp_nph/in.lammps > lmp_nve/in.lammps
+grep -q 'jp_baro all nve/sphere' lmp_nve/in.lammps || { echo "bench_compress: no nph/sphere fix in the exported deck" >&2; exit 1; }
+loop_ms() {  # deck folder -> ms per step from LAMMPS's "Loop time of T on P procs for S steps"
+  (cd "$1" && mpirun --allow-run-as-root --oversubscribe -np "$threads" lmp -in in.lammps -log log.lammps -screen none)
+  awk '/^Loop time of/ { t = $4; s = $9 } END { printf "%.6f", 1000 * t / s }' "$1/log.lammps"
+}
+lnph=() lnve=()
+for r in $(seq "$reps"); do
+  lnph+=("$(loop_ms lmp_nph)"); lnve+=("$(loop_ms lmp_nve)")
+  printf 'LAMMPS rep %d: nph/sphere %.4f ms/step, nve/sphere %.4f ms/step\n' "$r" "${lnph[-1]}" "${lnve[-1]}"
+done
+ma=$(median "${lnph[@]}"); mb=$(median "${lnve[@]}")
+printf 'LAMMPS median (%s ranks): nph/sphere %.4f ms/step, nve/sphere %.4f ms/step; nph / nve speed = %.1f %%\n' \
+  "$threads" "$ma" "$mb" "$(echo "100 * $mb / $ma" | bc -l)"
+echo "LAMMPS decks: $work/lmp_nph/in.lammps, $work/lmp_nve/in.lammps (lmp -in in.lammps, $steps steps)"

@@ -103,7 +103,11 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
        "compute         jp_erot all erotate/sphere\n"
        "variable        jp_keper equal c_jp_ke/atoms\n"
        "variable        jp_rotper equal c_jp_erot/atoms\n"
-       "variable        jp_phi equal atoms*PI/6.0/vol\n";
+       // phi = sum of the spheres' volumes / box volume, for any diameters (polydisperse too)
+       "compute         jp_radius all property/atom radius\n"
+       "variable        jp_vsphere atom 4.0/3.0*PI*c_jp_radius^3\n"
+       "compute         jp_vsum all reduce sum v_jp_vsphere\n"
+       "variable        jp_phi equal c_jp_vsum/vol\n";
   // The stop rule of ke_of = "non_rattlers": KE_trans per particle of those with at least
   // rattler_min_contacts contacts (compute contact/atom: overlapping neighbours, as jampack's).
   const bool non_rattler_rule = std::any_of(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {

@@ -1,0 +1,146 @@
+// jampack run's files and lines (issue 18 §2, §4): the contract that scripts and users read.
+//   * thermo.csv: `#` provenance lines, then the header exactly as documented; `stage` 1-based,
+//     `step` within the stage (0 at its start), a row every thermo_every steps and one at the end
+//     of every stage, `time` = (steps of the earlier stages + step) * dt from a random start.
+//   * The last line on stdout, `jampack run: N=... stages=... steps=... phi=... Z=... P=...
+//     wall=... s`, holds the last thermo row's values (to its printed digits).
+//   * run.log: version, host, threads, kernel, the case file and its checksum, the gate's result
+//     (or "skipped (--no-check)", or none needed for the reference kernel), why each stage
+//     stopped, the final state and the wall time.
+//   * final.data of a protocol with a tri stage declares a triclinic box; [initial] file = is
+//     relative to the case file's folder, whatever the working directory.
+#define BOOST_TEST_MODULE run_outputs
+#include <boost/test/unit_test.hpp>
+
+#include <cmath>
+#include <regex>
+#include <sstream>
+#include <vector>
+
+#include "core/io/snapshot_io.hpp"
+#include "tests/fixtures.hpp"
+
+using namespace jampack;
+using namespace jampack::testing;
+
+namespace {
+
+const char* kHeader =
+    "stage,step,time,ke_trans,ke_rot,pxx,pyy,pzz,pxy,pxz,pyz,volume,phi,z_mean,z_nonrattler,"
+    "rattler_fraction,lx,ly,lz,xy,xz,yz";
+
+// relax 500 steps, then nph tri for 700 steps (tolerances no state meets), a row every 200.
+std::string protocol(const std::string& initial) {
+  return frictional_scene() + initial +
+         "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 500\nzero_velocities = true\n"
+         "[[stage]]\nkind = \"compress\"\nbarostat = \"nose_hoover\"\ncouple = \"tri\"\n"
+         "pressure = 1e-5\npdamp = 12.0\nptemp = 0.01\ndrag = 0.2\nke_tol = 1e-30\np_tol = 1e-30\n"
+         "max_steps = 700\n[output]\nthermo_every = 200\n";
+}
+
+struct Thermo {
+  std::vector<std::string> comments;
+  std::string header;
+  std::vector<std::vector<double>> rows;
+};
+Thermo read_thermo(const std::string& path) {
+  Thermo t;
+  std::istringstream in(read_bytes(path));
+  for (std::string line; std::getline(in, line);) {
+    if (t.header.empty() && !line.empty() && line[0] == '#') {
+      t.comments.push_back(line);
+      continue;
+    }
+    if (t.header.empty()) {
+      t.header = line;
+      continue;
+    }
+    std::vector<double> v;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+    BOOST_REQUIRE_EQUAL(v.size(), 22u);
+    t.rows.push_back(v);
+  }
+  return t;
+}
+
+std::string last_line(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(run_writes_the_documented_thermo_rows_final_line_and_log) {
+  TempDir tmp("jampack_run_outputs");
+  write_bytes(tmp / "case.toml", protocol("[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n"));
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "A") + " --threads 1");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+
+  const Thermo t = read_thermo(tmp / "A/thermo.csv");
+  BOOST_TEST(!t.comments.empty());
+  BOOST_TEST(t.header == kHeader);
+  // (stage, step) of every row, and time = (earlier stages' steps + step) * dt, dt = 0.03.
+  const std::vector<std::pair<int, int>> expected = {{1, 0},   {1, 200}, {1, 400}, {1, 500}, {2, 0},
+                                                     {2, 200}, {2, 400}, {2, 600}, {2, 700}};
+  BOOST_REQUIRE_EQUAL(t.rows.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    BOOST_TEST_CONTEXT("row " << k) {
+      BOOST_TEST(t.rows[k][0] == expected[k].first);
+      BOOST_TEST(t.rows[k][1] == expected[k].second);
+      const int offset = expected[k].first == 2 ? 500 : 0;
+      BOOST_TEST(t.rows[k][2] == (offset + expected[k].second) * 0.03, boost::test_tools::tolerance(1e-12));
+    }
+  }
+  BOOST_TEST(t.rows[4][3] == 0.0);  // zero_velocities at the end of the relax stage
+
+  // stdout's last line: the final state, as the last row gives it.
+  const std::vector<double>& last = t.rows.back();
+  std::smatch m;
+  const std::string line = last_line(r.output);
+  BOOST_REQUIRE_MESSAGE(std::regex_match(line, m, std::regex(R"(jampack run: N=300 stages=2 steps=1200 phi=(\S+) )"
+                                                             R"(Z=(\S+) P=(\S+) wall=(\S+) s)")),
+                        line);
+  BOOST_TEST(std::stod(m[1]) == last[12], boost::test_tools::tolerance(1e-5));
+  BOOST_TEST(std::stod(m[2]) == last[13], boost::test_tools::tolerance(1e-4));
+  BOOST_TEST(std::stod(m[3]) == (last[5] + last[6] + last[7]) / 3, boost::test_tools::tolerance(1e-5));
+  BOOST_TEST(std::stod(m[4]) >= 0.0);
+
+  const std::string log = read_bytes(tmp / "A/run.log");
+  for (const char* part : {" run, host ", "1 threads, kernel fast", "command: ", "case file: ",
+                           "initial state: random: n = 300, phi0 = 0.05, seed = 7",
+                           "contact-kernel check (300 spheres of this scene", "): passed;",
+                           "stage 1 (relax)", "steps done (500)", "stage 2 (compress)",
+                           "max_steps reached (700 steps)", "final: N = 300, phi = ", "wall time "})
+    BOOST_TEST(contains(log, part), "run.log lacks \"" << part << "\":\n" << log);
+
+  // A tri stage: the data file declares the triclinic box.
+  BOOST_TEST(contains(read_bytes(tmp / "A/final.data"), " xy xz yz"));
+  BOOST_TEST(io::read_snapshot(tmp / "A/final.data").triclinic_box);
+}
+
+// [initial] file = "../A/final.data" in tmp/sub/case.toml, run from the root directory: the path is
+// the case file's folder's. --no-check and the reference kernel are recorded in run.log.
+BOOST_AUTO_TEST_CASE(relative_initial_file_and_the_gate_records) {
+  TempDir tmp("jampack_run_outputs_relative");
+  write_bytes(tmp / "start.toml", protocol("[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n"));
+  const auto a = run_jampack("run " + (tmp / "start.toml") + " -o " + (tmp / "A") + " --threads 1 --no-check");
+  BOOST_REQUIRE_MESSAGE(a.status == 0, a.output);
+  BOOST_TEST(contains(read_bytes(tmp / "A/run.log"), "contact-kernel check skipped (--no-check)"));
+  fs::create_directories(tmp / "sub");
+  write_bytes(tmp / "sub/case.toml", protocol("[initial]\nfile = \"../A/final.data\"\n"));
+  const auto b = run_shell(std::string("cd / && ") + JAMPACK_BINARY + " run " + (tmp / "sub/case.toml") +
+                           " -o " + (tmp / "B") + " --kernel reference --threads 1");
+  BOOST_REQUIRE_MESSAGE(b.status == 0, b.output);
+  const std::string log = read_bytes(tmp / "B/run.log");
+  BOOST_TEST(contains(log, "reference kernel: no check needed"), log);
+  BOOST_TEST(contains(log, "sub/../A/final.data (frame -1)"), log);  // resolved by the case folder
+  // It started where A ended: the first row's box is A's final box.
+  const Snapshot start = io::read_snapshot(tmp / "A/final.data");
+  const std::vector<double> first = read_thermo(tmp / "B/thermo.csv").rows.front();
+  BOOST_TEST(first[16] == start.box.lx(), boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(first[19] == start.box.xy(), boost::test_tools::tolerance(1e-9));
+}
