@@ -1,7 +1,8 @@
 // jampack run / jampack export lammps (issue 18): the protocol stages against LAMMPS and against
 // the physics they must obey.
 //   * LAMMPS oracle: the exported deck of a protocol (relax + compress: nph/sphere tri, aniso
-//     with a barostat chain, iso without MTK terms, press/berendsen, and tri on a jammed
+//     with a barostat chain, tri with a chain sub-cycled (ploop 3), iso without MTK terms,
+//     press/berendsen iso and aniso, and tri on a jammed
 //     packing) run by the Debian `lmp` from the same initial data ends in the same box and
 //     positions as `jampack run`. Bound: box matrix 1e-10 relative, positions 1e-9 diameters
 //     (measured: <= 7e-14 and <= 8e-12 after 1000 + 3000 steps; the rest is rounding that a
@@ -111,6 +112,13 @@ BOOST_AUTO_TEST_CASE(exported_deck_in_lammps_ends_where_jampack_run_ends) {
                          "drag = 0.2\npchain = 3\n"), 0.5},
       {"nph iso, mtk no, no drag", kRandom300,
        kRelax + compress("barostat = \"nose_hoover\"\ncouple = \"iso\"\npdamp = 12.0\nptemp = 0.01\nmtk = false\n"), 0.5},
+      // fix_nh divides the barostat drag by ploop, the number of sub-cycles of the chain, not
+      // by pchain (dem-model.md §3): a chain sub-cycled three times with a strong drag.
+      {"nph tri, pchain 2, ploop 3, drag 0.5", kRandom300,
+       kRelax + compress("barostat = \"nose_hoover\"\ncouple = \"tri\"\npdamp = 12.0\nptemp = 0.01\n"
+                         "drag = 0.5\npchain = 2\nploop = 3\n"), 0.2},
+      {"press/berendsen iso", kRandom300,
+       kRelax + compress("barostat = \"berendsen\"\ncouple = \"iso\"\npdamp = 30.0\nmodulus = 1e-3\n"), 0.02},
       {"press/berendsen aniso", kRandom300,
        kRelax + compress("barostat = \"berendsen\"\ncouple = \"aniso\"\npdamp = 30.0\nmodulus = 1e-3\n"), 0.02},
       {"nph tri on a jammed packing", jammed,
