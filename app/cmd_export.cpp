@@ -2,6 +2,7 @@
 // runs the protocol of the case file (core/io/lammps_deck.hpp) from the same initial state that
 // `jampack run CASE.toml` starts from (the same random centres for the same seed); with
 // --create-atoms no data file: LAMMPS places a random start of the same distribution itself.
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -38,10 +39,25 @@ void run_export(const ExportArgs& a, Provenance prov) {
   options.skin = a.skin > 0 ? a.skin : 0.1 * protocol.scene.particles.diameter;
   options.create_atoms = a.create_atoms;
   const std::string deck = io::lammps_deck(protocol, a.case_file, options, prov.version);
+  // LAMMPS's fix press/berendsen refuses a triclinic box (fix_press_berendsen.cpp), which a tri
+  // stage or a tilted start makes; jampack run holds such a box's tilts fixed.
+  const auto berendsen = std::find_if(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
+    return s.kind == StageKind::compress && s.barostat == Barostat::berendsen;
+  });
+  auto refuse_triclinic = [&](const std::string& why) {
+    if (berendsen != protocol.stages.end())
+      throw InputError(fmt::format("{}: [{}] barostat = \"berendsen\": LAMMPS's fix press/berendsen "
+                                   "cannot run on a triclinic box, and {}; use barostat = "
+                                   "\"nose_hoover\" there, or an orthogonal start",
+                                   a.case_file, berendsen->label, why));
+  };
+  if (has_triclinic_stage(protocol)) refuse_triclinic("a stage with couple = \"tri\" makes the box triclinic");
   std::size_t n = static_cast<std::size_t>(protocol.initial.n);
   if (!a.create_atoms) {
     std::string description, input;
     sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+    if (!state.snapshot.box.is_orthogonal())
+      refuse_triclinic(fmt::format("the initial state {} is tilted", description));
     if (!input.empty()) prov.set_input(input);
     prov.extra.push_back("initial state: " + description);
     io::write_snapshot(data_path, io::Format::lammps_data, state.snapshot, prov);

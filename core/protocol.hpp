@@ -12,8 +12,10 @@
 //              kind = "compress", barostat = "nose_hoover": LAMMPS fix nph/sphere (couple
 //                "iso" | "aniso" | "tri", pressure, pdamp, ptemp, pchain, ploop, drag, mtk);
 //                barostat = "berendsen": fix press/berendsen (couple "iso" | "aniso", pdamp,
-//                modulus); both stop when the translational KE per particle < ke_tol and
-//                ||sigma - P I||_F / P < p_tol, tested every check_every steps, or at max_steps.
+//                modulus); both stop when the translational KE per particle < ke_tol and the
+//                stress deviation < p_tol over the components the barostat controls (tri:
+//                ||sigma - P I||_F / P; aniso: the normal stresses; iso: |tr(sigma)/3 - P| / P),
+//                tested every check_every steps, or at max_steps.
 //                ke_of = "all" (default, the deck's rule: KE_trans / N) or "non_rattlers": the
 //                KE per particle of those with at least rattler_min_contacts contacts (a rattler
 //                in free flight keeps its KE until it next meets its cage, which at low P can
@@ -66,7 +68,7 @@ struct StageSpec {
   double drag = 0;              // nose_hoover: LAMMPS drag factor
   bool mtk = true;              // nose_hoover: Martyna-Tobias-Klein correction terms
   double modulus = 10;          // berendsen: bulk modulus B (stress units)
-  double ke_tol = 0, p_tol = 0; // stop: KE_trans / N < ke_tol and ||sigma - P I||_F / P < p_tol
+  double ke_tol = 0, p_tol = 0; // stop: KE_trans / N < ke_tol and the stress deviation < p_tol
   KineticMeasure ke_of = KineticMeasure::all;  // N and KE_trans of all or of the non-rattlers
   std::int64_t check_every = 1000;
   std::int64_t max_steps = 0;

@@ -73,10 +73,10 @@ KineticSums kinetic_sums(const Particles& p, const std::vector<double>& mass, bo
   return detail::combine(part);
 }
 
-double relative_stress_deviation(const Eigen::Matrix3d& s, double P) {
-  const double d = (s(0, 0) - P) * (s(0, 0) - P) + (s(1, 1) - P) * (s(1, 1) - P) +
-                   (s(2, 2) - P) * (s(2, 2) - P) +
-                   2 * (s(0, 1) * s(0, 1) + s(0, 2) * s(0, 2) + s(1, 2) * s(1, 2));
+double relative_stress_deviation(const Eigen::Matrix3d& s, double P, Couple couple) {
+  if (couple == Couple::iso) return std::fabs((s(0, 0) + s(1, 1) + s(2, 2)) / 3 - P) / P;
+  double d = (s(0, 0) - P) * (s(0, 0) - P) + (s(1, 1) - P) * (s(1, 1) - P) + (s(2, 2) - P) * (s(2, 2) - P);
+  if (couple == Couple::tri) d += 2 * (s(0, 1) * s(0, 1) + s(0, 2) * s(0, 2) + s(1, 2) * s(1, 2));
   return std::sqrt(d) / P;
 }
 

@@ -16,6 +16,7 @@
 
 #include "core/box.hpp"
 #include "core/particles.hpp"
+#include "core/protocol.hpp"
 #include "sim/parallel_pass.hpp"
 
 namespace jampack::sim {
@@ -77,9 +78,12 @@ inline Eigen::Matrix3d stress_tensor(const Box& box, const Eigen::Matrix3d& kine
   return (kinetic + virial) / box.volume();
 }
 
-// ||sigma - P I||_F / P with the off-diagonal part taken from the upper triangle, as the
-// paper's deck measures it: sqrt(sum_a (s_aa - P)^2 + 2 (s_xy^2 + s_xz^2 + s_yz^2)) / P.
-double relative_stress_deviation(const Eigen::Matrix3d& sigma, double target_pressure);
+// The compress stop rule's stress deviation, over the components the barostat controls (a box
+// that cannot shear cannot relax a jammed packing's shear stress, which stays at ~1e-2 P):
+//   tri:   ||sigma - P I||_F / P, the paper's deck: sqrt(sum_a (s_aa - P)^2 + 2 (s_xy^2 + s_xz^2 + s_yz^2)) / P;
+//   aniso: the normal stresses, sqrt(sum_a (s_aa - P)^2) / P;
+//   iso:   the pressure, |tr(sigma)/3 - P| / P.
+double relative_stress_deviation(const Eigen::Matrix3d& sigma, double target_pressure, Couple couple);
 
 // Total sphere volume over the box volume (4/3 pi R^3 summed in particle order).
 double packing_fraction(const Particles& p, const Box& box);

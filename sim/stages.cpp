@@ -209,11 +209,11 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
           ke = have_backbone ? b.translational / static_cast<double>(b.particles) : 0.0;
         }
         const double dev = relative_stress_deviation(
-            stress_tensor(s.snapshot.box, k.tensor, s.forces.virial), spec.pressure);
+            stress_tensor(s.snapshot.box, k.tensor, s.forces.virial), spec.pressure, spec.couple);
         if (have_backbone && ke < spec.ke_tol && dev < spec.p_tol) {
           converged = true;
           why = fmt::format("converged at step {}: KE_trans/{} = {:.3e} < {:.3e}, "
-                            "||sigma - P I||/P = {:.3e} < {:.3e}",
+                            "stress deviation / P = {:.3e} < {:.3e}",
                             pos.stage_step,
                             spec.ke_of == KineticMeasure::all ? "N" : "N of the non-rattlers", ke,
                             spec.ke_tol, dev, spec.p_tol);

@@ -2,7 +2,8 @@
 //   relax    constant volume, fix viscous F -= gamma v, a fixed number of steps; optionally
 //            v = w = 0 at the end (the paper's deck: "velocity all set 0 0 0", "set omega 0")
 //   compress fix nph/sphere (sim/nose_hoover.hpp) or fix press/berendsen with fix nve/sphere,
-//            until KE_trans / N < ke_tol and ||sigma - P I||_F / P < p_tol (tested at the end of
+//            until KE_trans / N < ke_tol and the stress deviation over the components the
+//            barostat controls < p_tol (sim/kinetic.hpp; tested at the end of
 //            every check_every-th step of the stage, as fix halt), or max_steps; with ke_of =
 //            non_rattlers the KE and N are those of the particles with at least
 //            rattler_min_contacts contacts at that step (none: not met).

@@ -178,7 +178,7 @@ BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_
 // The shipped protocol cases (cases/paper at full size, cases/small at N = 1000 / 4000, written by
 // tools/make_cases.py) all load, and each holds what its name says: N, the frictions, the barostat
 // and the pressures; every one shares the documented defaults (gamma_n 0.2, Pdamp 12, ptemp
-// 0.01, drag 0.2, ke_tol 1e-12) unless its variant changes one, and the step cap is the paper's
+// 0.01 x P / 1e-5, drag 0.2, ke_tol 1e-12) unless its variant changes one, and the step cap is the paper's
 // 1e8 or the small cases' 2e6 (3e7 for P = 1e-7). Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
 BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says) {
   const std::regex name_rule(R"(jam_(mus|all)([0-9.]+)(_[A-Za-z0-9_.-]+)?_N([0-9e.]+)\.toml)");
@@ -192,7 +192,7 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
         const Protocol p = read_protocol(entry.path().string());
         const double mu = std::stod(m[2].str());
         const std::string variant = m[3].str();
-        const bool stiff = variant == "_P1e-7";  // P = 1e-7: ptemp and ke_tol scaled down with P
+        const bool stiff = variant == "_P1e-7";  // P = 1e-7: ke_tol scaled down with P^2
         BOOST_TEST((p.initial.kind == InitialSpec::Kind::random));
         BOOST_TEST(static_cast<double>(p.initial.n) == std::stod(m[4].str()));
         BOOST_TEST(p.scene.interaction.mu_s == mu);
@@ -214,7 +214,8 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
           if (!berendsen) {
             BOOST_TEST((s.couple == Couple::tri));
             BOOST_TEST(s.drag == (variant == "_drag2" ? 2.0 : 0.2));
-            BOOST_TEST(s.ptemp == (stiff ? 1e-4 : 0.01));
+            // ptemp scales with the stage's pressure (0.01 at 1e-5): the same drive of the dilute gas
+            BOOST_TEST(s.ptemp == 0.01 * s.pressure / 1e-5, boost::test_tools::tolerance(1e-12));
           }
           BOOST_TEST(s.ke_tol == (stiff ? 1e-18 : 1e-12));
           BOOST_TEST((s.ke_of == (stiff ? KineticMeasure::non_rattlers : KineticMeasure::all)));

@@ -35,6 +35,7 @@
 #include "sim/stages.hpp"
 #include "sim/verlet.hpp"
 #include "tests/fixtures.hpp"
+#include "tests/state_difference.hpp"
 
 using namespace jampack;
 using namespace jampack::testing;
@@ -58,28 +59,6 @@ std::string compress(const std::string& barostat_lines, int max_steps = 3000) {
 }
 
 const std::string kRandom300 = "[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n";
-
-// Largest |r_jampack - r_lammps| over the particles (minimum image in the LAMMPS box), and the
-// largest box-matrix difference relative to the largest entry.
-struct StateDifference {
-  double box = 0, position = 0;
-};
-StateDifference compare_states(const Snapshot& a, const Snapshot& b) {
-  StateDifference d;
-  d.box = (a.box.matrix() - b.box.matrix()).cwiseAbs().maxCoeff() / a.box.matrix().cwiseAbs().maxCoeff();
-  d.box = std::max(d.box, (a.box.origin() - b.box.origin()).cwiseAbs().maxCoeff() / a.box.matrix().cwiseAbs().maxCoeff());
-  std::map<std::int64_t, std::size_t> index;
-  for (std::size_t i = 0; i < b.particles.size(); ++i) index[b.particles.id[i]] = i;
-  BOOST_REQUIRE_EQUAL(a.particles.size(), b.particles.size());
-  for (std::size_t i = 0; i < a.particles.size(); ++i) {
-    const std::size_t j = index.at(a.particles.id[i]);
-    const Eigen::Vector3d r(a.particles.position[3 * i] - b.particles.position[3 * j],
-                            a.particles.position[3 * i + 1] - b.particles.position[3 * j + 1],
-                            a.particles.position[3 * i + 2] - b.particles.position[3 * j + 2]);
-    d.position = std::max(d.position, a.box.minimum_image(r).cwiseAbs().maxCoeff());
-  }
-  return d;
-}
 
 // Non-comment lines of a text file.
 std::string data_lines(const std::string& path) {
@@ -197,11 +176,7 @@ BOOST_AUTO_TEST_CASE(non_rattler_stop_rule_leaves_the_rattlers_out_in_both_engin
     BOOST_TEST_MESSAGE("SKIPPED: `lmp` (Debian package lammps) is not installed; the exported rule did not run");
     return;
   }
-  const auto e = run_jampack("export lammps " + (tmp / "non_rattlers.toml") + " " + (tmp / "deck"));
-  BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
-  const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
-  BOOST_REQUIRE_MESSAGE(l.status == 0, "lmp failed: " << l.output << read_bytes(tmp / "deck/log.lammps"));
-  const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
+  const Snapshot lmp = lammps_end_of(tmp / "non_rattlers.toml", tmp / "deck");
   const Snapshot jp = io::read_snapshot(tmp / "non_rattlers/final.data");
   BOOST_TEST(lmp.step == stopped_at);  // write_data's timestep: the stage's steps (reset_timestep 0)
   const StateDifference d = compare_states(lmp, jp);

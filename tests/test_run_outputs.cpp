@@ -9,6 +9,7 @@
 //     stopped, the final state and the wall time.
 //   * final.data of a protocol with a tri stage declares a triclinic box; [initial] file = is
 //     relative to the case file's folder, whatever the working directory.
+//   * export lammps refuses a Berendsen stage on a triclinic box (LAMMPS would).
 #define BOOST_TEST_MODULE run_outputs
 #include <boost/test/unit_test.hpp>
 
@@ -143,4 +144,26 @@ BOOST_AUTO_TEST_CASE(relative_initial_file_and_the_gate_records) {
   const std::vector<double> first = read_thermo(tmp / "B/thermo.csv").rows.front();
   BOOST_TEST(first[16] == start.box.lx(), boost::test_tools::tolerance(1e-12));
   BOOST_TEST(first[19] == start.box.xy(), boost::test_tools::tolerance(1e-9));
+}
+
+// LAMMPS's fix press/berendsen refuses a triclinic box: the export refuses a Berendsen stage on a
+// tilted start (or beside a tri stage) naming the stage, before writing a deck lmp would reject.
+BOOST_AUTO_TEST_CASE(export_refuses_berendsen_on_a_triclinic_box) {
+  TempDir tmp("jampack_export_berendsen");
+  const std::string berendsen =
+      "[[stage]]\nkind = \"compress\"\nbarostat = \"berendsen\"\ncouple = \"aniso\"\npressure = 1e-5\n"
+      "pdamp = 30.0\nmodulus = 1e-3\nke_tol = 1e-12\np_tol = 1e-3\nmax_steps = 100\n";
+  write_bytes(tmp / "tilted.toml", frictional_scene() + "[initial]\nfile = \"" JAMPACK_SOURCE_DIR
+                                       "/tests/data/jam_N1000_mus0.3.data\"\n" + berendsen);
+  const auto r = run_jampack("export lammps " + (tmp / "tilted.toml") + " " + (tmp / "deck"));
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(contains(r.output, "[stage 1 (compress)] barostat = \"berendsen\""), r.output);
+  BOOST_TEST(contains(r.output, "is tilted"), r.output);
+  BOOST_TEST(!fs::exists(tmp / "deck/in.lammps"));
+  // From a random (cubic) start it exports.
+  write_bytes(tmp / "cubic.toml", frictional_scene() + "[initial]\nkind = \"random\"\nn = 50\nphi0 = 0.05\n" +
+                                      "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 10\n" + berendsen);
+  const auto c = run_jampack("export lammps " + (tmp / "cubic.toml") + " " + (tmp / "deck2"));
+  BOOST_TEST(c.status == 0, c.output);
+  BOOST_TEST(contains(read_bytes(tmp / "deck2/in.lammps"), "press/berendsen aniso"));
 }

@@ -6,6 +6,9 @@ set of defaults. Run from the repository root: /usr/bin/python3 tools/make_cases
 Defaults (the paper states neither its damping nor its barostat): the LAMMPS study of
 ../shared/lammps/README.md (last sections) -- gamma_n = 0.2 (mass_velocity), Pdamp = 12,
 ptemp = 0.01, drag = 0.2 -- matched the paper's early time line and jammed phi within ~0.005.
+ptemp is scaled with the target pressure (ptemp = 0.01 P / 1e-5: the same barostat drive of the
+dilute start at any P; at P = 1e-3 with ptemp 0.01 the compression drives collisions of speed ~1
+sigma/tau and the run stops at an overlap of half a radius within 400 steps).
 RESULTS.md records how close each case comes. Rolling and twisting follow Luding 2008 as in
 the paper's deck (in.jam): k_r = k_t, gamma_r = x_gt gamma_n m_eff(=0.5), mu_tw = mu_t R_eff.
 The sliding-friction legend of Fig. 1 is not in the text: mu_s = 0, 0.1, 0.2, 0.3, 1.0 is an
@@ -44,7 +47,11 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
     for p in pressures:
         out += ['', '[[stage]]', 'kind = "compress"', f'barostat = "{barostat}"']
         if barostat == 'nose_hoover':
-            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {ptemp}', 'pchain = 0',
+            # ptemp scales with the stage's pressure (ptemp is its value at P = 1e-5): the barostat's
+            # drive of the dilute gas, (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, is then that
+            # of the paper's P = 1e-5 whatever the target, and so is the early compression.
+            pt = float(f'{ptemp * p / 1e-5:.6g}')
+            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {pt}', 'pchain = 0',
                     f'drag = {drag}']
         else:
             out += ['couple = "aniso"', f'pressure = {p}', f'pdamp = {pdamp}', 'modulus = 0.001']
@@ -81,14 +88,15 @@ def paper_cases():
 def extreme_cases():
     # Stiff and extreme variants that exist only at small N (RESULTS.md, "Stiff and extreme").
     # P = 1e-7: overlaps 100 times smaller than at 1e-5. The barostat's drive is
-    # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (1e-4), and the stop
+    # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (1e-4, as every
+    # stage's ptemp scales with its pressure: case()), and the stop
     # rule's kinetic energy with P^2 (elastic energy ~ k delta^2, delta ~ P sigma / k). The rule
     # measures the non-rattlers: at 1e-7 the rattlers in free flight hold KE_trans/N ~ 1e-15 for
     # millions of steps after the backbone has come to rest. Its tolerance: the deck's rule at
     # 1e-5 (all particles, 1e-12) stopped the LAMMPS packing of tests/data with 2.4e-15 per
     # non-rattler, i.e. it asks the backbone for ~1e-14; times (1e-7 / 1e-5)^2: 1e-18 (RESULTS.md).
     return [case('jam_mus0.3_P1e-7_N1000', 'target pressure 1e-7 from the dilute start (stiff limit)', 1000,
-                 pressures=(1e-7,), ptemp=1e-4, ke_tol=1e-18, ke_of='non_rattlers', max_steps=30_000_000)]
+                 pressures=(1e-7,), ke_tol=1e-18, ke_of='non_rattlers', max_steps=30_000_000)]
 
 
 def small(name, text):

@@ -18,8 +18,8 @@
 # Every packing is measured the same way, whichever engine made it: Z, the non-rattler Z and the
 # rattler fraction from `jampack forces FINAL.data --stress` (contacts per sphere; rattler = fewer
 # than 4 contacts, 2 with rolling resistance, one pass, as jampack run's thermo.csv), phi_J and
-# the steps to the stop rule from the engine's own output, phi after 1e5 and 2e5 compress steps
-# from its thermo rows. One row per run is appended to WORK/results.csv:
+# the steps to the stop rule (of the last stage) from the engine's own output, phi after 1e5 and
+# 2e5 steps of the first compress stage from its thermo rows. One row per run is appended to WORK/results.csv:
 #   case,N,seed,engine,gamma_n,pdamp,phi_J,Z,Z_nonrattler,rattler_fraction,steps,phi_1e5,phi_2e5,wall_s
 # A run whose folder already holds a final.data is measured again, not rerun.
 set -euo pipefail
@@ -61,8 +61,8 @@ for c in $cases; do
         ${GAMMA_N:+-e "s/^gamma_n = .*/gamma_n = $GAMMA_N/"} \
         ${PDAMP:+-e "s/^pdamp = .*/pdamp = $PDAMP/"} \
         ${MAX_STEPS:+-e "s/^max_steps = .*/max_steps = $MAX_STEPS/"} "$base" > "$case_file"
-    gn=$(sed -n 's/^gamma_n = //p' "$case_file")
-    pd=$(sed -n 's/^pdamp = //p' "$case_file")
+    gn=$(sed -n 's/^gamma_n = //p' "$case_file" | head -1)
+    pd=$(sed -n 's/^pdamp = //p' "$case_file" | head -1)
     for engine in $engines; do
       dir=$work/${tag}_$engine
       start=$(date +%s)
@@ -70,7 +70,7 @@ for c in $cases; do
         [ -f "$dir/final.data" ] || "$jp" run "$case_file" -o "$dir" --threads "$threads" > "$dir.out" 2>&1
         final=$(grep '^final:' "$dir/run.log")
         phi=$(echo "$final" | sed 's/.*phi = \([0-9.]*\),.*/\1/')
-        steps=$(awk -F, '!/^#/ && $1 == 2 { s = $2 } END { print s }' "$dir/thermo.csv")
+        steps=$(awk -F, '!/^#/ && $1 ~ /^[0-9]+$/ { s = $2 } END { print s }' "$dir/thermo.csv")
         at() { awk -F, -v s=$1 '!/^#/ && $1 == 2 && $2 == s { print $13 }' "$dir/thermo.csv"; }
       else
         if [ ! -f "$dir/final.data" ]; then
@@ -84,7 +84,7 @@ for c in $cases; do
         last_block=$(rows | tail -1 | cut -d' ' -f1)
         phi=$(rows | awk -v b=$last_block '$1 == b { p = $13 } END { printf "%.6f", p }')
         steps=$(rows | awk -v b=$last_block '$1 == b { s = $2 } END { print s }')
-        at() { rows | awk -v b=$last_block -v s=$1 '$1 == b && $2 == s { printf "%.6f", $13 }'; }
+        at() { rows | awk -v s=$1 '$1 == 2 && $2 == s { printf "%.6f", $13 }'; }
       fi
       read -r z znr rattlers <<< "$(contacts "$case_file" "$dir/final.data")"
       wall=$(( $(date +%s) - start ))

@@ -85,7 +85,8 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       "# Run: lmp -in in.lammps   or   mpirun -np 4 lmp -in in.lammps\n"
       "# Stages: as [[stage]] of the case file; each ends as jampack's does (steps, or fix halt\n"
       "# on KE_trans/N < ke_tol, N and KE of all particles or of the non-rattlers, and\n"
-      "# ||sigma - P I||_F/P < p_tol with sigma from temp/sphere).\n\n",
+      "# the stress deviation < p_tol with sigma from temp/sphere: ||sigma - P I||_F/P for tri,\n"
+      "# the normal stresses for aniso, the pressure for iso).\n\n",
       case_name, version);
   d += "units           lj\natom_style      sphere\ndimension       3\nboundary        p p p\n"
        "newton          off\ncomm_modify     vel yes\natom_modify     map array\n";
@@ -148,15 +149,22 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
         d += fmt::format("fix             jp_baro all press/berendsen {} {} {} {} modulus {}\n",
                          name_of(s.couple), s.pressure, s.pressure, s.pdamp, s.modulus);
       }
+      // The stress deviation over the components the barostat controls (sim/kinetic.hpp).
       const std::string P = fmt::format("{}", s.pressure);
+      const std::string normal =
+          fmt::format("(c_jp_press[1]-{0})^2+(c_jp_press[2]-{0})^2+(c_jp_press[3]-{0})^2", P);
+      const std::string deviation =
+          s.couple == Couple::iso   ? fmt::format("abs((c_jp_press[1]+c_jp_press[2]+c_jp_press[3])/3-{0})/{0}", P)
+          : s.couple == Couple::aniso ? fmt::format("sqrt({})/{}", normal, P)
+                                      : fmt::format("sqrt({}+2*(c_jp_press[4]^2+c_jp_press[5]^2+c_jp_press[6]^2))/{}",
+                                                    normal, P);
       d += fmt::format(
-          "variable        jp_pdev{0} equal sqrt((c_jp_press[1]-{1})^2+(c_jp_press[2]-{1})^2+"
-          "(c_jp_press[3]-{1})^2+2*(c_jp_press[4]^2+c_jp_press[5]^2+c_jp_press[6]^2))/{1}\n"
+          "variable        jp_pdev{0} equal {1}\n"
           "variable        jp_done{0} equal {2}&&(v_jp_pdev{0}<{3})\n"
           "fix             jp_halt all halt {4} v_jp_done{0} > 0.5 error continue\n"
           "run             {5}\n"
           "unfix           jp_halt\nunfix           jp_baro\n",
-          index, P,
+          index, deviation,
           s.ke_of == KineticMeasure::all ? fmt::format("(v_jp_keper<{})", s.ke_tol)
                                           : fmt::format("(v_jp_kenrper<{})&&(c_jp_nnr>0)", s.ke_tol),
           s.p_tol, s.check_every, s.max_steps);

@@ -2,7 +2,8 @@
 // `lmp` (2022-01-06) or any later LAMMPS, for runs at cluster scale: the same contact law
 // (pair_style granular), the same stages (fix nve/sphere + fix viscous; fix nph/sphere or fix
 // press/berendsen), the same stop rule (fix halt on translational KE per particle and the
-// Frobenius stress deviation from compute pressure with temp/sphere), the same step counters
+// stress deviation from compute pressure with temp/sphere over the components the barostat
+// controls: sim/kinetic.hpp), the same step counters
 // (reset_timestep 0 at every stage) and write_data of the final state. The initial state is read
 // from a data file written beside it (jampack export lammps writes both), or, for a random start
 // of any size (10^8 spheres are an 8 GB data file), placed by LAMMPS itself (create_atoms).
