@@ -10,6 +10,7 @@
 //   * final.data of a protocol with a tri stage declares a triclinic box; [initial] file = is
 //     relative to the case file's folder, whatever the working directory.
 //   * export lammps refuses a Berendsen stage on a triclinic box (LAMMPS would).
+//   * Progress lines on stderr at a terminal, none otherwise.
 #define BOOST_TEST_MODULE run_outputs
 #include <boost/test/unit_test.hpp>
 
@@ -166,4 +167,30 @@ BOOST_AUTO_TEST_CASE(export_refuses_berendsen_on_a_triclinic_box) {
   const auto c = run_jampack("export lammps " + (tmp / "cubic.toml") + " " + (tmp / "deck2"));
   BOOST_TEST(c.status == 0, c.output);
   BOOST_TEST(contains(read_bytes(tmp / "deck2/in.lammps"), "press/berendsen aniso"));
+}
+
+// Progress on stderr when it is a terminal (util-linux `script` gives the run a pseudo-terminal):
+// the stage, step, phi, P/P_target, KE per particle, particle-steps/s and an ETA bound; none when
+// stderr is a file or a pipe.
+BOOST_AUTO_TEST_CASE(progress_is_shown_at_a_terminal_only) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0) {
+    BOOST_TEST_MESSAGE("SKIPPED: `script` (util-linux) is not installed");
+    return;
+  }
+  TempDir tmp("jampack_run_progress");
+  write_bytes(tmp / "case.toml", protocol("[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n"));
+  const std::string command = std::string(JAMPACK_BINARY) + " run " + (tmp / "case.toml") + " -o " + (tmp / "T") +
+                              " --threads 1 --no-check";
+  const auto t = run_shell("script -qec '" + command + "' /dev/null");
+  if (t.status != 0 && (contains(t.output, "pseudo-terminal") || contains(t.output, "openpty"))) {
+    BOOST_TEST_MESSAGE("SKIPPED: this machine gives `script` no pseudo-terminal: " << t.output);
+    return;
+  }
+  BOOST_REQUIRE_MESSAGE(t.status == 0, t.output);
+  for (const char* part : {"\r[stage 1 (relax)] step 400 phi 0.05", "stage ETA ", "\r[stage 2 (compress)] step 600 phi ",
+                           ", P/P_target ", " particle-steps/s, at most ", " s more, KE/N "})
+    BOOST_TEST(contains(t.output, part), "no \"" << part << "\" in:\n" << t.output);
+  const auto p = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "P") + " --threads 1 --no-check");
+  BOOST_REQUIRE_MESSAGE(p.status == 0, p.output);
+  BOOST_TEST(!contains(p.output, "\r[stage"), p.output);
 }
