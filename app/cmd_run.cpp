@@ -346,6 +346,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.store_springs();
   const std::string kernel = run.kernel_description();
+  const std::size_t builds = run.list_builds();
   run.release_kernel();
   const sim::ThermoRow last = sim::thermo_row(state, static_cast<int>(protocol.stages.size()),
                                               position.stage_step, protocol.output.rattler_min_contacts);
@@ -366,6 +367,8 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                             p.size(), last.phi, last.z_mean, last.z_nonrattler,
                             last.rattler_fraction, P, last.ke_trans));
   if (const std::string audit = observer.audit_summary(); !audit.empty()) log.push_back(audit);
+  if (a.k.kernel == "fast")  // this process's builds (a continued run counts from its restart)
+    log.push_back(fmt::format("neighbour list: {} builds in {} steps", builds, result.steps));
   log.push_back(fmt::format("wall time {:.3f} s, {} steps, {:.4g} particle-steps/s", seconds,
                             result.steps, seconds > 0 ? p.size() * static_cast<double>(result.steps) / seconds : 0.0));
   write_log(dir, log, a.case_file);

@@ -62,6 +62,8 @@ class Run {
   double dt() const { return dt_; }
   const SceneLaw& law() const { return law_; }
   std::string kernel_description() const { return engine_->description(); }
+  // Neighbour-list builds of this Run so far (0 for the reference kernel, which keeps no list).
+  std::size_t list_builds() const { return engine_->list_builds(); }
   // The box of the kernel's last list build (origin, row-major matrix), for a checkpoint.
   std::vector<double> list_box() const { return engine_->list_reference_box(); }
   // Frees the kernel's lists (before a large write); the Run cannot step afterwards.

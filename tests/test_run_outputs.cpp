@@ -11,6 +11,7 @@
 //     relative to the case file's folder, whatever the working directory.
 //   * export lammps refuses a Berendsen stage on a triclinic box (LAMMPS would).
 //   * Progress lines on stderr at a terminal, none otherwise.
+//   * The neighbour list of a packing held under nph tri survives the moving box (run.log count).
 #define BOOST_TEST_MODULE run_outputs
 #include <boost/test/unit_test.hpp>
 
@@ -193,4 +194,27 @@ BOOST_AUTO_TEST_CASE(progress_is_shown_at_a_terminal_only) {
   const auto p = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "P") + " --threads 1 --no-check");
   BOOST_REQUIRE_MESSAGE(p.status == 0, p.output);
   BOOST_TEST(!contains(p.output, "\r[stage"), p.output);
+}
+
+// The neighbour list survives a moving box (issue 18 §0): a jammed packing held by nph tri for
+// 2000 steps, its box changing every step, builds its list once or twice (a list rebuilt at every
+// change of the cell matrix would build 2000 times); run.log reports the count.
+BOOST_AUTO_TEST_CASE(a_held_packing_keeps_its_list_while_the_box_moves) {
+  TempDir tmp("jampack_run_list_builds");
+  write_bytes(tmp / "case.toml",
+              frictional_scene() + "[initial]\nfile = \"" JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data\"\n"
+              "[[stage]]\nkind = \"compress\"\nbarostat = \"nose_hoover\"\ncouple = \"tri\"\npressure = 1e-5\n"
+              "pdamp = 12.0\nptemp = 0.01\ndrag = 0.2\nke_tol = 1e-30\np_tol = 1e-30\nmax_steps = 2000\n"
+              "[output]\nthermo_every = 1000\n");
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "H") + " --threads 1 --no-check");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const std::string log = read_bytes(tmp / "H/run.log");
+  std::smatch m;
+  BOOST_REQUIRE_MESSAGE(std::regex_search(log, m, std::regex(R"(neighbour list: (\d+) builds in 2000 steps)")), log);
+  const int builds = std::stoi(m[1]);
+  BOOST_TEST(builds >= 1);
+  BOOST_TEST(builds <= 2);
+  const Thermo t = read_thermo(tmp / "H/thermo.csv");
+  BOOST_TEST(t.rows.front()[11] != t.rows.back()[11]);  // the volume moved
+  BOOST_TEST(t.rows.front()[19] != t.rows.back()[19]);  // and the tilt xy
 }
