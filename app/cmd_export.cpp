@@ -44,20 +44,22 @@ void run_export(const ExportArgs& a, Provenance prov) {
   const auto berendsen = std::find_if(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
     return s.kind == StageKind::compress && s.barostat == Barostat::berendsen;
   });
-  auto refuse_triclinic = [&](const std::string& why) {
+  auto refuse_triclinic = [&](const std::string& why, const std::string& remedy) {
     if (berendsen != protocol.stages.end())
       throw InputError(fmt::format("{}: [{}] barostat = \"berendsen\": LAMMPS's fix press/berendsen "
-                                   "cannot run on a triclinic box, and {}; use barostat = "
-                                   "\"nose_hoover\" there, or an orthogonal start",
-                                   a.case_file, berendsen->label, why));
+                                   "cannot run on a triclinic box, and {}; {}",
+                                   a.case_file, berendsen->label, why, remedy));
   };
-  if (has_triclinic_stage(protocol)) refuse_triclinic("a stage with couple = \"tri\" makes the box triclinic");
+  if (has_triclinic_stage(protocol))
+    refuse_triclinic("a stage with couple = \"tri\" makes the box triclinic",
+                     "use barostat = \"nose_hoover\" there, or no tri stage");
   std::size_t n = static_cast<std::size_t>(protocol.initial.n);
   if (!a.create_atoms) {
     std::string description, input;
     sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
     if (!state.snapshot.box.is_orthogonal())
-      refuse_triclinic(fmt::format("the initial state {} is tilted", description));
+      refuse_triclinic(fmt::format("the initial state {} is tilted", description),
+                       "use barostat = \"nose_hoover\" there, or an orthogonal start");
     if (!input.empty()) prov.set_input(input);
     prov.extra.push_back("initial state: " + description);
     io::write_snapshot(data_path, io::Format::lammps_data, state.snapshot, prov);

@@ -79,7 +79,7 @@ inline Eigen::Matrix3d stress_tensor(const Box& box, const Eigen::Matrix3d& kine
 }
 
 // The compress stop rule's stress deviation, over the components the barostat controls (a box
-// that cannot shear cannot relax a jammed packing's shear stress, which stays at ~1e-2 P):
+// that cannot shear cannot relax a jammed packing's shear stress, which stays at a few 1e-2 P):
 //   tri:   ||sigma - P I||_F / P, the paper's deck: sqrt(sum_a (s_aa - P)^2 + 2 (s_xy^2 + s_xz^2 + s_yz^2)) / P;
 //   aniso: the normal stresses, sqrt(sum_a (s_aa - P)^2) / P;
 //   iso:   the pressure, |tr(sigma)/3 - P| / P.

@@ -162,6 +162,15 @@ BOOST_AUTO_TEST_CASE(export_refuses_berendsen_on_a_triclinic_box) {
   BOOST_TEST(contains(r.output, "[stage 1 (compress)] barostat = \"berendsen\""), r.output);
   BOOST_TEST(contains(r.output, "is tilted"), r.output);
   BOOST_TEST(!fs::exists(tmp / "deck/in.lammps"));
+  // A tri stage beside it makes the box triclinic too (create_atoms writes a prism).
+  write_bytes(tmp / "beside_tri.toml",
+              frictional_scene() + "[initial]\nkind = \"random\"\nn = 50\nphi0 = 0.05\n" +
+                  "[[stage]]\nkind = \"compress\"\nbarostat = \"nose_hoover\"\ncouple = \"tri\"\npressure = 1e-5\n"
+                  "pdamp = 12.0\nptemp = 0.01\nke_tol = 1e-12\np_tol = 1e-3\nmax_steps = 100\n" + berendsen);
+  const auto t = run_jampack("export lammps " + (tmp / "beside_tri.toml") + " " + (tmp / "deck3") + " --create-atoms");
+  BOOST_TEST(t.status == 2);
+  BOOST_TEST(contains(t.output, "[stage 2 (compress)] barostat = \"berendsen\""), t.output);
+  BOOST_TEST(contains(t.output, "couple = \"tri\" makes the box triclinic"), t.output);
   // From a random (cubic) start it exports.
   write_bytes(tmp / "cubic.toml", frictional_scene() + "[initial]\nkind = \"random\"\nn = 50\nphi0 = 0.05\n" +
                                       "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 10\n" + berendsen);

@@ -1,10 +1,12 @@
 // The compress stop rule's stress deviation over the components the barostat controls
 // (sim/kinetic.hpp): tri ||sigma - P I||_F / P, aniso the normal stresses, iso the pressure.
 //   * The three measures of one tensor, against their closed forms.
-//   * A jammed packing sheared affinely (gamma = 1e-3) and held by nph aniso and nph iso: its
-//     shear stress, which a box that cannot shear cannot relax, keeps the full tensor's
-//     deviation at ~0.1 P, above p_tol, yet the stage stops by the rule on the controlled
-//     components, and the exported deck halts at the same step in lmp, in the same state
+//   * A jammed packing sheared affinely (gamma = 1e-5, the size of its overlaps, so it stays
+//     jammed: Z 3.93 -> 4.05) and held by nph aniso and nph iso: its shear stress (0.2 P at the
+//     start), which a box that cannot shear cannot relax, keeps the full tensor's deviation at
+//     ~0.04 P, above p_tol, when the packing is at rest (KE_trans/N < 1e-11); the stage stops by
+//     the rule on the controlled components, and the exported deck halts at the same step in
+//     lmp, in the same state
 //     (box 1e-10 relative, positions 1e-9 diameters, as the barostat oracle of test_run).
 //     (press/berendsen is the aniso rule's other user; LAMMPS refuses it on a triclinic box.)
 #define BOOST_TEST_MODULE stop_rule
@@ -64,7 +66,7 @@ BOOST_AUTO_TEST_CASE(a_box_that_cannot_shear_stops_by_its_normal_stresses_in_bot
   // The LAMMPS-jammed packing (P = 1e-5, tri), sheared affinely by gamma in xy.
   TempDir tmp("jampack_stop_rule");
   Snapshot s = io::read_snapshot(JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data");
-  const double gamma = 1e-3;
+  const double gamma = 1e-5;  // of the order of the overlaps (P / k): it stays jammed
   Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
   shear(0, 1) = gamma;
   const double y0 = s.box.origin()(1);
@@ -81,7 +83,7 @@ BOOST_AUTO_TEST_CASE(a_box_that_cannot_shear_stops_by_its_normal_stresses_in_bot
       const Couple couple = barostat.find("aniso") != std::string::npos ? Couple::aniso : Couple::iso;
       write_bytes(tmp / "case.toml", frictional_scene() + "[initial]\nfile = \"sheared.data\"\n"
                                          "[[stage]]\nkind = \"compress\"\n" + barostat +
-                                         "pressure = " + P + "\nke_tol = 1e-8\np_tol = 2e-2\n"
+                                         "pressure = " + P + "\nke_tol = 1e-11\np_tol = 2e-2\n"
                                          "check_every = 100\nmax_steps = 20000\n[output]\nthermo_every = 100\n");
       fs::remove_all(tmp / "out");
       fs::remove_all(tmp / "deck");

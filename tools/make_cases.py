@@ -49,7 +49,8 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
         if barostat == 'nose_hoover':
             # ptemp scales with the stage's pressure (ptemp is its value at P = 1e-5): the barostat's
             # drive of the dilute gas, (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, is then that
-            # of the paper's P = 1e-5 whatever the target, and so is the early compression.
+            # of the paper's P = 1e-5 whatever the target (not the whole compression: once contacts
+            # carry stress the target matters).
             pt = float(f'{ptemp * p / 1e-5:.6g}')
             out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {pt}', 'pchain = 0',
                     f'drag = {drag}']
