@@ -161,4 +161,31 @@ inline std::vector<DumpFrame> read_dump_frames(const std::string& path) {
   return frames;
 }
 
+struct Table {
+  std::vector<std::string> comments;
+  std::string header;
+  std::vector<std::vector<double>> rows;
+};
+
+// A CSV file of numbers: its `#` lines, its header line and its rows.
+inline Table read_csv(const std::string& path) {
+  Table t;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind('#', 0) == 0) {
+      t.comments.push_back(line);
+    } else if (t.header.empty()) {
+      t.header = line;
+    } else {
+      std::vector<double> row;
+      std::stringstream ss(line);
+      std::string cell;
+      while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
+      t.rows.push_back(row);
+    }
+  }
+  return t;
+}
+
 }  // namespace jampack::testing

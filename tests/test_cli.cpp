@@ -22,34 +22,10 @@ namespace fs = std::filesystem;
 namespace {
 
 using jampack::testing::TempDir;
+using jampack::testing::Table;
+using jampack::testing::read_csv;
 using Result = jampack::testing::CommandResult;
 Result run(const std::string& args) { return jampack::testing::run_jampack(args); }
-
-struct Table {
-  std::vector<std::string> comments;
-  std::string header;
-  std::vector<std::vector<double>> rows;
-};
-
-Table read_csv(const std::string& path) {
-  Table t;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind('#', 0) == 0) {
-      t.comments.push_back(line);
-    } else if (t.header.empty()) {
-      t.header = line;
-    } else {
-      std::vector<double> row;
-      std::stringstream ss(line);
-      std::string cell;
-      while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-      t.rows.push_back(row);
-    }
-  }
-  return t;
-}
 
 const std::string packing = std::string(JAMPACK_SOURCE_DIR) + "/tests/data/jam_N1000_mus0.3.data";
 

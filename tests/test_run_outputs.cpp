@@ -41,29 +41,10 @@ std::string protocol(const std::string& initial) {
          "max_steps = 700\n[output]\nthermo_every = 200\n";
 }
 
-struct Thermo {
-  std::vector<std::string> comments;
-  std::string header;
-  std::vector<std::vector<double>> rows;
-};
-Thermo read_thermo(const std::string& path) {
-  Thermo t;
-  std::istringstream in(read_bytes(path));
-  for (std::string line; std::getline(in, line);) {
-    if (t.header.empty() && !line.empty() && line[0] == '#') {
-      t.comments.push_back(line);
-      continue;
-    }
-    if (t.header.empty()) {
-      t.header = line;
-      continue;
-    }
-    std::vector<double> v;
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
-    BOOST_REQUIRE_EQUAL(v.size(), 22u);
-    t.rows.push_back(v);
-  }
+// thermo.csv: read_csv, every row of the documented 22 columns.
+Table read_thermo(const std::string& path) {
+  Table t = read_csv(path);
+  for (const auto& row : t.rows) BOOST_REQUIRE_EQUAL(row.size(), 22u);
   return t;
 }
 
@@ -83,7 +64,7 @@ BOOST_AUTO_TEST_CASE(run_writes_the_documented_thermo_rows_final_line_and_log) {
   const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "A") + " --threads 1");
   BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
 
-  const Thermo t = read_thermo(tmp / "A/thermo.csv");
+  const Table t = read_thermo(tmp / "A/thermo.csv");
   BOOST_TEST(!t.comments.empty());
   BOOST_TEST(t.header == kHeader);
   // (stage, step) of every row, and time = (earlier stages' steps + step) * dt, dt = 0.03.
@@ -223,7 +204,7 @@ BOOST_AUTO_TEST_CASE(a_held_packing_keeps_its_list_while_the_box_moves) {
   const int builds = std::stoi(m[1]);
   BOOST_TEST(builds >= 1);
   BOOST_TEST(builds <= 2);
-  const Thermo t = read_thermo(tmp / "H/thermo.csv");
+  const Table t = read_thermo(tmp / "H/thermo.csv");
   BOOST_TEST(t.rows.front()[11] != t.rows.back()[11]);  // the volume moved
   BOOST_TEST(t.rows.front()[19] != t.rows.back()[19]);  // and the tilt xy
 }

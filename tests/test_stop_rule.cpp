@@ -43,19 +43,6 @@ namespace {
 
 bool have_lmp() { return std::system("command -v lmp > /dev/null 2>&1") == 0; }
 
-// The last data row of thermo.csv.
-std::vector<double> last_row(const std::string& path) {
-  std::istringstream in(read_bytes(path));
-  std::vector<double> v;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#' || line[0] == 's') continue;
-    v.clear();
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
-  }
-  return v;
-}
-
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(a_box_that_cannot_shear_stops_by_its_normal_stresses_in_both_engines) {
@@ -96,7 +83,7 @@ BOOST_AUTO_TEST_CASE(a_box_that_cannot_shear_stops_by_its_normal_stresses_in_bot
       BOOST_TEST(step < 20000);
       // The rule met on the controlled components; the full tensor's deviation (the tri rule)
       // stays above p_tol, held there by the shear stress.
-      const std::vector<double> r = last_row(tmp / "out/thermo.csv");
+      const std::vector<double> r = read_csv(tmp / "out/thermo.csv").rows.back();
       BOOST_REQUIRE_EQUAL(r.size(), 22u);
       BOOST_TEST(r[1] == step);
       Eigen::Matrix3d sigma;
