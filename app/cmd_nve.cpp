@@ -48,7 +48,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     const auto k = compare::check_contact_kernel(sim::SceneLaw(d.scene), d.scene.particles, dt,
-                                                 300, 1000, threads);
+                                                 300, 1000, threads, false, a.k.check_tolerances);
     fmt::print(stderr,
                "contact-kernel check (300 spheres of this scene, 1000 steps): same contacts, "
                "|dF| <= {:.2g}, |dx| <= {:.2g} diameters\n",

@@ -199,10 +199,14 @@ class FileObserver : public sim::RunObserver {
 
 // Keeps the comment lines, the header and the rows up to (stage, step) of thermo.csv: the rows an
 // interrupted run wrote after its last checkpoint are written again by the continued run.
+InputError thermo_missing(const std::string& path) {
+  return InputError(fmt::format("{}: missing; --restart continues the thermo.csv of the run that "
+                                "wrote the checkpoint, in the same -o directory", path));
+}
+
 void cut_thermo(const std::string& path, int stage, std::int64_t step) {
   std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: missing; --restart continues the thermo.csv of the run "
-                                        "that wrote the checkpoint, in the same -o directory", path));
+  if (!in) throw thermo_missing(path);
   std::string line, kept;
   bool header = false;
   while (std::getline(in, line)) {
@@ -268,9 +272,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
       throw InputError(fmt::format("--restart {}: it is at stage {}, but {} has {} stages", a.restart,
                                    position.stage + 1, a.case_file, protocol.stages.size()));
     prov.set_input(a.restart);
-    cut_thermo((dir / "thermo.csv").string(), position.stage + 1, position.stage_step);
-    if (const fs::path frames = dir / "snapshots.h5"; fs::exists(frames))
-      io::truncate_h5md_frames(frames.string(), state.snapshot.step);
+    if (!fs::exists(dir / "thermo.csv")) throw thermo_missing((dir / "thermo.csv").string());
     log = earlier_log((dir / "run.log").string());
     log.push_back(fmt::format("---- continued from {} at stage {}, step {} of the stage ({} steps "
                               "in all): {} threads ----", a.restart, position.stage + 1,
@@ -289,14 +291,18 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     try {
-      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true);
+      const compare::ContactTolerances& tol = a.k.check_tolerances;
+      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true, tol);
       log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps; and 1000 "
                                 "steps under nph tri, |dV/V| = {:.2g}): passed; same contacts, |dF| <= "
-                                "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g}",
+                                "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g} "
+                                "(tolerances: force {:.3g}, trajectory {:.3g})",
                                 k.moving_box.volume_change, k.forces.force_error,
                                 k.trajectory.position_error, k.moving_box.position_error,
-                                k.moving_box.box_error));
+                                k.moving_box.box_error, tol.force, tol.trajectory));
     } catch (const CheckFailed& e) {
+      // Only run.log is written (a continued run keeps its earlier lines); the other files of
+      // the directory stay as they were.
       log.push_back(fmt::format("contact-kernel check FAILED: {}", e.what()));
       write_log(dir, log, a.case_file);
       throw;
@@ -307,7 +313,14 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                      : "reference kernel: no check needed");
   }
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
-  if (!restart) fs::remove(dir / "snapshots.h5");  // an earlier run's frames: this run writes its own
+  // The files of the directory change only once the gate has passed.
+  if (restart) {  // the rows and frames written after the checkpoint are written again
+    cut_thermo((dir / "thermo.csv").string(), position.stage + 1, position.stage_step);
+    if (const fs::path frames = dir / "snapshots.h5"; fs::exists(frames))
+      io::truncate_h5md_frames(frames.string(), state.snapshot.step);
+  } else {
+    fs::remove(dir / "snapshots.h5");  // an earlier run's frames: this run writes its own
+  }
   const auto t0 = std::chrono::steady_clock::now();
   sim::Run run(law, scene.dt, a.k.kernel, skin, threads, state);
   const std::string checkpoint_path = (dir / "checkpoint.h5").string();

@@ -154,12 +154,6 @@ sim::RunState make_initial_state(const Protocol& protocol, const std::string& ca
   return state;
 }
 
-bool has_triclinic_stage(const Protocol& protocol) {
-  return std::any_of(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
-    return s.kind == StageKind::compress && s.couple == Couple::tri;
-  });
-}
-
 Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,
                                 const Eigen::Matrix3d& virial) {
   return sim::stress_tensor(s.box, sim::kinetic_sums(s.particles, mass, true).tensor, virial);
@@ -173,6 +167,15 @@ void add_kernel_options(CLI::App* c, KernelOptions& o, const std::string& max_ov
   c->add_option("--skin", o.skin, "neighbour-list skin (length; default 0.1 diameter)")->check(positive_number);
   c->add_option("--max-overlap", o.max_overlap, max_overlap_help)->default_val(0.5)->check(positive_number);
   c->add_flag("--no-check", o.no_check, "skip the fast-vs-reference check on a sample");
+  c->add_option("--check-force-tolerance", o.check_tolerances.force,
+                "the check's largest force, torque and virial difference, relative to the largest value")
+      ->capture_default_str()
+      ->check(non_negative_number);
+  c->add_option("--check-trajectory-tolerance", o.check_tolerances.trajectory,
+                "the check's largest position (diameters), velocity, spin, spring and box difference\n"
+                "after its 1000 steps, relative")
+      ->capture_default_str()
+      ->check(non_negative_number);
 }
 
 }  // namespace jampack::app

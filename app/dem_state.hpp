@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "compare/contacts_compare.hpp"
 #include "core/contact_forces.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
@@ -22,8 +23,12 @@ struct KernelOptions {
   double skin = 0, max_overlap = 0.5;
   int threads = 0;
   bool no_check = false;
+  // The gate's pass criteria (--check-force-tolerance, --check-trajectory-tolerance): an auditor
+  // may want them tighter than the defaults, whose reasons compare/contacts_compare.hpp gives.
+  compare::ContactTolerances check_tolerances;
 };
-// Registers --kernel, --threads, --skin, --max-overlap (with `max_overlap_help`) and --no-check.
+// Registers --kernel, --threads, --skin, --max-overlap (with `max_overlap_help`), --no-check and
+// the gate's two tolerances.
 void add_kernel_options(CLI::App* command, KernelOptions& options, const std::string& max_overlap_help);
 
 struct DemState {
@@ -52,9 +57,6 @@ void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::s
 sim::RunState make_initial_state(const Protocol& protocol, const std::string& case_file,
                                  std::string& description, std::string& input);
 
-// Whether a compress stage of the protocol uses couple = "tri": its data files then always
-// declare a triclinic box (the xy xz yz line), even while the tilts are zero.
-bool has_triclinic_stage(const Protocol& protocol);
 
 // Stress of a DEM state as LAMMPS `compute pressure` with `temp/sphere`: (K + W) / V with
 // K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2) and W the pair virial.

@@ -426,7 +426,7 @@ std::string ContactTolerances::failure(const ContactComparison& c, bool need_wal
   if (need_walls && c.wall_contacts_reference == 0) return "no wall contacts in the sample";
   for (auto [name, e] : {std::pair{"force", c.force_error}, std::pair{"torque", c.torque_error},
                          std::pair{"virial", c.virial_error}})
-    if (!(e <= force)) return fmt::format("{} error {:.3g} > {:.0e}", name, e, force);
+    if (!(e <= force)) return fmt::format("{} error {:.3g} > {:.3g}", name, e, force);
   return {};
 }
 
@@ -437,17 +437,17 @@ std::string ContactTolerances::failure(const TrajectoryComparison& t) const {
                          std::pair{"angular velocity", t.omega_error},
                          std::pair{"spring", t.history_error}})
     if (!(e <= trajectory))
-      return fmt::format("{} error {:.3g} > {:.0e} after {} steps", name, e, trajectory, t.steps);
+      return fmt::format("{} error {:.3g} > {:.3g} after {} steps", name, e, trajectory, t.steps);
   return {};
 }
 
 std::string ContactTolerances::failure(const MovingBoxComparison& m) const {
   if (!m.same_contact_sets) return "different contact sets under the moving box";
   if (!(m.position_error <= trajectory))
-    return fmt::format("position error {:.3g} > {:.0e} after {} steps under the moving box",
+    return fmt::format("position error {:.3g} > {:.3g} after {} steps under the moving box",
                        m.position_error, trajectory, m.steps);
   if (!(m.box_error <= trajectory))
-    return fmt::format("box error {:.3g} > {:.0e} after {} steps under the moving box", m.box_error,
+    return fmt::format("box error {:.3g} > {:.3g} after {} steps under the moving box", m.box_error,
                        trajectory, m.steps);
   if (!(m.volume_change > 1e-6))
     return fmt::format("the box did not move (|dV/V| = {:.3g}): the moving-box check checked nothing",
@@ -456,7 +456,8 @@ std::string ContactTolerances::failure(const MovingBoxComparison& m) const {
 }
 
 KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleParams& particles,
-                                 double dt, std::size_t n, long steps, int threads, bool moving_box) {
+                                 double dt, std::size_t n, long steps, int threads, bool moving_box,
+                                 const ContactTolerances& tolerances) {
   const InteractionParams& law = scene_law.pair;
   DenseConfigSpec spec;
   spec.n = n;
@@ -482,7 +483,6 @@ KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleP
   k.forces = compare_contact_forces(s, mass, sample_law, threads);
   k.trajectory = compare_trajectories(s, mass, sample_law, dt, steps, 0.1 * particles.diameter,
                                       threads, 0);
-  const ContactTolerances tolerances;
   std::string what = tolerances.failure(k.forces);
   if (what.empty()) what = tolerances.failure(k.trajectory);
   if (what.empty() && moving_box && !spec.walls) {

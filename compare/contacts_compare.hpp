@@ -125,7 +125,8 @@ struct ContactTolerances {
 // hundred dense random spheres built from the scene's parameters, one evaluation and `steps`
 // steps compared. A scene with walls is checked on a bed between walls at the sample's z = 0 and
 // z = L (with the scene's wall law and gravity). Throws CheckFailed naming the failing quantity
-// if the kernels disagree beyond ContactTolerances.
+// if the kernels disagree beyond `tolerances` (default ContactTolerances; `jampack run` and `nve`
+// take tighter or looser ones from --check-force-tolerance / --check-trajectory-tolerance).
 // With moving_box (jampack run), also `steps` steps of both kernels under a Nose-Hoover barostat
 // (compare/moving_box_compare.hpp) on the same sample.
 struct KernelCheck {
@@ -136,7 +137,8 @@ struct KernelCheck {
 };
 KernelCheck check_contact_kernel(const sim::SceneLaw& law, const ParticleParams& particles,
                                  double dt, std::size_t n = 300, long steps = 1000,
-                                 int threads = 0, bool moving_box = false);
+                                 int threads = 0, bool moving_box = false,
+                                 const ContactTolerances& tolerances = {});
 
 // The audit of a run's contact list (jampack run --audit-contacts N): every pair of a periodic
 // packing tested with the exact minimum image (Box::minimum_image), |r_ij| < R_i + R_j. `ambiguous`

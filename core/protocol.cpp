@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -16,6 +17,12 @@ const char* name_of(StageKind k) { return k == StageKind::relax ? "relax" : "com
 const char* name_of(Barostat b) { return b == Barostat::nose_hoover ? "nose_hoover" : "berendsen"; }
 const char* name_of(Couple c) {
   return c == Couple::iso ? "iso" : c == Couple::aniso ? "aniso" : "tri";
+}
+
+bool has_triclinic_stage(const Protocol& protocol) {
+  return std::any_of(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
+    return s.kind == StageKind::compress && s.couple == Couple::tri;
+  });
 }
 
 namespace {

@@ -95,6 +95,10 @@ struct Protocol {
 // Reads the whole case file (read_scene plus the tables above); InputError on any problem.
 Protocol read_protocol(const std::string& path);
 
+// Whether a compress stage uses couple = "tri": the box is then triclinic from the start (its data
+// files declare the xy xz yz line, the deck's region a prism), even while the tilts are zero.
+bool has_triclinic_stage(const Protocol& protocol);
+
 const char* name_of(StageKind k);
 const char* name_of(Barostat b);
 const char* name_of(Couple c);

@@ -15,7 +15,6 @@
 #include <sys/resource.h>
 
 #include <cmath>
-#include <sstream>
 
 #include "tests/fixtures.hpp"
 
@@ -41,18 +40,8 @@ struct Row {
   double phi, P, ke, z;
 };
 std::vector<Row> thermo(const std::string& path, int stage) {
-  std::istringstream in(read_bytes(path));
   std::vector<Row> rows;
-  bool header = false;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      header = true;
-      continue;
-    }
-    std::vector<double> v;
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+  for (const std::vector<double>& v : read_csv(path).rows) {
     BOOST_REQUIRE_EQUAL(v.size(), 22u);
     for (double x : v) BOOST_REQUIRE(std::isfinite(x));
     if (static_cast<int>(v[0]) == stage)

@@ -12,6 +12,7 @@
 //   * export lammps refuses a Berendsen stage on a triclinic box (LAMMPS would).
 //   * Progress lines on stderr at a terminal, none otherwise.
 //   * The neighbour list of a packing held under nph tri survives the moving box (run.log count).
+//   * A failed gate (exit 5) writes run.log only, and leaves a continued run's files as they were.
 #define BOOST_TEST_MODULE run_outputs
 #include <boost/test/unit_test.hpp>
 
@@ -207,4 +208,62 @@ BOOST_AUTO_TEST_CASE(a_held_packing_keeps_its_list_while_the_box_moves) {
   const Table t = read_thermo(tmp / "H/thermo.csv");
   BOOST_TEST(t.rows.front()[11] != t.rows.back()[11]);  // the volume moved
   BOOST_TEST(t.rows.front()[19] != t.rows.back()[19]);  // and the tilt xy
+}
+
+// The gate's failure path. --check-trajectory-tolerance 0 is a criterion no two kernels that sum
+// forces in different orders can meet (1000 steps of a dense flow amplify the rounding;
+// compare/contacts_compare.hpp), so the run exits 5 naming the failed criterion, run.log records
+// it, and nothing else is written. Continued from a checkpoint, a failed gate leaves thermo.csv
+// as it was (even a row after the checkpoint, which a passing continuation cuts), the final files
+// too, and run.log keeps the earlier run's lines. `jampack nve` refuses the same way.
+BOOST_AUTO_TEST_CASE(a_failed_gate_exits_5_and_writes_only_run_log) {
+  TempDir tmp("jampack_run_gate_fails");
+  write_bytes(tmp / "case.toml", protocol("[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n"));
+  const std::string run = "run " + (tmp / "case.toml") + " --threads 1 -o ";
+  const std::string criterion = " > 0 after 1000 steps";  // position error X > 0 after 1000 steps
+
+  const auto a = run_jampack(run + (tmp / "A") + " --check-trajectory-tolerance 0");
+  BOOST_TEST(a.status == 5, a.output);
+  BOOST_TEST(contains(a.output, "check failed"), a.output);
+  BOOST_TEST(contains(a.output, criterion), a.output);
+  const std::string log_a = read_bytes(tmp / "A/run.log");
+  BOOST_TEST(contains(log_a, "contact-kernel check FAILED: the fast contact kernel disagrees with the "
+                             "reference on a 300-particle sample of this scene: "), log_a);
+  BOOST_TEST(contains(log_a, criterion), log_a);
+  BOOST_TEST(contains(log_a, "---- case file ----"), log_a);
+  BOOST_TEST(!contains(log_a, "): passed;"), log_a);
+  for (const char* name : {"thermo.csv", "final.h5", "final.data", "checkpoint.h5", "snapshots.h5"})
+    BOOST_TEST(!fs::exists(tmp / (std::string("A/") + name)), name << " written by a run whose gate failed");
+
+  // A passing run records the tolerances it was held to (here tighter forces than the default).
+  const auto b = run_jampack(run + (tmp / "B") + " --check-force-tolerance 1e-13");
+  BOOST_REQUIRE_MESSAGE(b.status == 0, b.output);
+  const std::string log_b = read_bytes(tmp / "B/run.log");
+  BOOST_TEST(contains(log_b, "(tolerances: force 1e-13, trajectory 1e-09)"), log_b);
+
+  // A continuation whose gate fails: B's files as they were, a stray row included.
+  const std::string last_row = last_line(read_bytes(tmp / "B/thermo.csv"));
+  write_bytes(tmp / "B/thermo.csv", read_bytes(tmp / "B/thermo.csv") + "9" + last_row.substr(1) + "\n");
+  std::vector<std::string> before;
+  for (const char* name : {"thermo.csv", "final.h5", "final.data", "checkpoint.h5"})
+    before.push_back(read_bytes(tmp / (std::string("B/") + name)));
+  const auto c = run_jampack(run + (tmp / "B") + " --restart " + (tmp / "B/checkpoint.h5") +
+                             " --check-trajectory-tolerance 0");
+  BOOST_TEST(c.status == 5, c.output);
+  int k = 0;
+  for (const char* name : {"thermo.csv", "final.h5", "final.data", "checkpoint.h5"})
+    BOOST_TEST(read_bytes(tmp / (std::string("B/") + name)) == before[k++], name << " changed by a continuation whose gate failed");
+  const std::string log_c = read_bytes(tmp / "B/run.log");
+  const std::string earlier = log_b.substr(0, log_b.find("---- case file ----"));
+  BOOST_TEST(log_c.rfind(earlier, 0) == 0, "the earlier lines lost:\n" << log_c);
+  BOOST_TEST(contains(log_c, "---- continued from"), log_c);
+  BOOST_TEST(contains(log_c, "contact-kernel check FAILED: "), log_c);
+
+  // jampack nve: exit 5, no output file.
+  write_bytes(tmp / "scene.toml", frictional_scene());
+  const auto d = run_jampack("nve " + (tmp / "B/final.data") + " --case " + (tmp / "scene.toml") +
+                             " --steps 10 --threads 1 -o " + (tmp / "nve.h5") + " --check-trajectory-tolerance 0");
+  BOOST_TEST(d.status == 5, d.output);
+  BOOST_TEST(contains(d.output, criterion), d.output);
+  BOOST_TEST(!fs::exists(tmp / "nve.h5"));
 }

@@ -50,9 +50,7 @@ std::string create_atoms_lines(const Protocol& protocol, const std::string& case
   const double p = pp.polydispersity, d = pp.diameter;
   const double volume = static_cast<double>(init.n) * M_PI * d * d * d * (1 + p * p) / 6;
   const double L = std::cbrt(volume / init.phi0);
-  bool triclinic = false;
-  for (const StageSpec& s : protocol.stages)
-    triclinic = triclinic || (s.kind == StageKind::compress && s.couple == Couple::tri);
+  const bool triclinic = has_triclinic_stage(protocol);
   const std::uint64_t seed = 1 + protocol.seed % 899999999;
   std::string t = fmt::format(
       "# The random start, placed by LAMMPS: N = {0}, phi0 = {1} (expected; exact for p = 0)\n"
