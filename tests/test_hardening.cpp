@@ -24,6 +24,7 @@
 #include "reference/structure_factor.hpp"
 #include "sim/scene_forces.hpp"
 #include "core/errors.hpp"
+#include "core/io/isolated_read.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "tests/fixtures.hpp"
@@ -546,6 +547,61 @@ BOOST_AUTO_TEST_CASE(fuzzing_reproducers_are_refused_cleanly) {
     ++replayed;
   }
   BOOST_TEST(replayed >= 20);
+}
+
+// The H5MD reader's child process (core/io/isolated_read.hpp): the child runs the whole read and
+// only answers; what the caller gets is this process's own read, run only after the child's
+// completed, on an unchanged file. A typed error of the child comes back as that type with its
+// message, and this process does not read at all; a file that changed between the two reads is
+// refused.
+BOOST_AUTO_TEST_CASE(the_isolated_reader_reads_here_only_after_the_child_completed) {
+  TempDir tmp("jampack_isolated_read");
+  const std::string path = tmp / "file.h5";
+  write_bytes(path, "bytes");
+  const pid_t parent = ::getpid();
+  int reads_here = 0;
+  const auto from = [&](int child_step) {
+    return [&, child_step] {
+      Snapshot s;
+      s.step = ::getpid() == parent ? (++reads_here, 7) : child_step;
+      return s;
+    };
+  };
+  BOOST_TEST(io::read_isolated(path, from(3), 10).step == 7);
+  BOOST_TEST(reads_here == 1);
+
+  reads_here = 0;
+  const auto failing = [&]() -> Snapshot {
+    if (::getpid() != parent) throw NumericalError("the child's message");
+    ++reads_here;
+    return {};
+  };
+  BOOST_CHECK_EXCEPTION(io::read_isolated(path, failing, 10), NumericalError,
+                        [](const NumericalError& e) { return std::string(e.what()) == "the child's message"; });
+  BOOST_TEST(reads_here == 0);
+
+  const auto crashing = [&]() -> Snapshot {
+    if (::getpid() != parent) {  // as HDF5 does on some damaged files (Boost.Test's handler off)
+      ::signal(SIGSEGV, SIG_DFL);
+      ::raise(SIGSEGV);
+    }
+    ++reads_here;
+    return {};
+  };
+  BOOST_CHECK_EXCEPTION(io::read_isolated(path, crashing, 10), InputError, [&](const InputError& e) {
+    return contains(e.what(), path) && contains(e.what(), "crashed reading it (signal 11");
+  });
+  BOOST_TEST(reads_here == 0);
+
+  const auto changing = [&]() -> Snapshot {
+    if (::getpid() != parent) write_bytes(path, "other bytes");  // as another writer would
+    ++reads_here;
+    return {};
+  };
+  BOOST_CHECK_EXCEPTION(io::read_isolated(path, changing, 10), InputError, [&](const InputError& e) {
+    return contains(e.what(), path) && contains(e.what(), "changed while it was being read");
+  });
+  BOOST_TEST(reads_here == 0);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

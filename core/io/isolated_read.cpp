@@ -3,6 +3,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,19 +27,14 @@ namespace jampack::io {
 
 namespace {
 
-// The wire format: a tag byte (0 = snapshot, 1..6 = an error type), then fields as
-// (length, bytes). Only ever read by the process that forked the writer, so native layout.
+// The child's answer: a tag byte (0 = the read completed, 1..6 = an error type), then for an
+// error its message as (length, bytes). Only ever read by the process that forked the writer.
 class Out {
  public:
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     bytes_.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
-  template <class T>
-  void vec(const std::vector<T>& v) {
-    pod(static_cast<std::uint64_t>(v.size()));
-    if (!v.empty()) bytes_.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
   void str(const std::string& s) {
     pod(static_cast<std::uint64_t>(s.size()));
@@ -56,15 +52,9 @@ class In {
   template <class T>
   T pod() {
     T v;
-    take(&v, sizeof v);
-    return v;
-  }
-  template <class T>
-  std::vector<T> vec() {
-    const auto n = pod<std::uint64_t>();
-    if (n > (b_.size() - at_) / sizeof(T)) throw std::logic_error("isolated read: truncated message");
-    std::vector<T> v(n);
-    take(v.data(), n * sizeof(T));
+    if (sizeof v > b_.size() - at_) throw std::logic_error("isolated read: truncated message");
+    std::memcpy(&v, b_.data() + at_, sizeof v);
+    at_ += sizeof v;
     return v;
   }
   std::string str() {
@@ -76,89 +66,24 @@ class In {
   }
 
  private:
-  void take(void* p, std::size_t n) {
-    if (n > b_.size() - at_) throw std::logic_error("isolated read: truncated message");
-    if (n > 0) std::memcpy(p, b_.data() + at_, n);  // an empty vector's data() may be null (UBSan)
-    at_ += n;
-  }
   const std::string& b_;
   std::size_t at_ = 0;
 };
 
-std::string encode(const Snapshot& s) {
-  Out o;
-  o.pod(std::uint8_t{0});
-  for (int r = 0; r < 3; ++r) {
-    o.pod(s.box.origin()(r));
-    for (int c = 0; c < 3; ++c) o.pod(s.box.matrix()(r, c));
-  }
-  o.pod(s.step);
-  o.pod(s.time);
-  o.pod(s.frames_in_file);
-  o.pod(s.periodic);
-  o.pod(s.triclinic_box);
-  const Particles& p = s.particles;
-  o.vec(p.id);
-  o.vec(p.type);
-  o.vec(p.position);
-  o.vec(p.radius);
-  o.vec(p.density);
-  o.vec(p.image);
-  o.vec(p.velocity);
-  o.vec(p.omega);
-  o.vec(p.force);
-  o.vec(p.torque);
-  o.vec(s.contact_history);
-  o.vec(s.wall_history);
-  o.vec(s.list_reference_position);
-  o.pod(s.list_skin);
-  o.str(s.scene_parameters);
-  o.pod(static_cast<std::uint64_t>(s.run_state.size()));
-  for (const auto& [name, values] : s.run_state) {
-    o.str(name);
-    o.vec(values);
-  }
-  return o.bytes();
-}
-
-Snapshot decode(const std::string& bytes, const std::string& path) {
-  In in(bytes);
-  in.pod<std::uint8_t>();
-  Snapshot s;
-  Eigen::Vector3d origin;
-  Eigen::Matrix3d H;
-  for (int r = 0; r < 3; ++r) {
-    origin(r) = in.pod<double>();
-    for (int c = 0; c < 3; ++c) H(r, c) = in.pod<double>();
-  }
-  s.box = Box::from_matrix(origin, H, path);
-  s.step = in.pod<std::int64_t>();
-  s.time = in.pod<double>();
-  s.frames_in_file = in.pod<std::size_t>();
-  s.periodic = in.pod<std::array<bool, 3>>();
-  s.triclinic_box = in.pod<bool>();
-  Particles& p = s.particles;
-  p.id = in.vec<std::int64_t>();
-  p.type = in.vec<int>();
-  p.position = in.vec<double>();
-  p.radius = in.vec<double>();
-  p.density = in.vec<double>();
-  p.image = in.vec<int>();
-  p.velocity = in.vec<double>();
-  p.omega = in.vec<double>();
-  p.force = in.vec<double>();
-  p.torque = in.vec<double>();
-  s.contact_history = in.vec<ContactHistoryRecord>();
-  s.wall_history = in.vec<ContactHistoryRecord>();
-  s.list_reference_position = in.vec<double>();
-  s.list_skin = in.pod<double>();
-  s.scene_parameters = in.str();
-  const auto n = in.pod<std::uint64_t>();
-  for (std::uint64_t k = 0; k < n; ++k) {
-    std::string name = in.str();
-    s.run_state[name] = in.vec<double>();
-  }
-  return s;
+// What identifies the file's contents for the parent's second read: device, inode, size, mtime.
+struct FileStamp {
+  dev_t device = 0;
+  ino_t inode = 0;
+  off_t size = 0;
+  std::int64_t mtime_ns = 0;
+  bool operator==(const FileStamp&) const = default;
+};
+bool stamp_of(const std::string& path, FileStamp& f) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  f = {st.st_dev, st.st_ino, st.st_size,
+       static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec};
+  return true;
 }
 
 // Error types as tags, in the order core/errors.hpp declares them.
@@ -197,6 +122,8 @@ bool write_all(int fd, const std::string& b) {
 
 Snapshot read_isolated(const std::string& path, const std::function<Snapshot()>& read,
                        double time_limit) {
+  FileStamp before;
+  if (!stamp_of(path, before)) return read();  // the reader names the missing file
   int fds[2];
   if (::pipe(fds) != 0) return read();  // no pipe: read in this process
   const pid_t child = ::fork();
@@ -227,7 +154,10 @@ Snapshot read_isolated(const std::string& path, const std::function<Snapshot()>&
     }
     std::string message;
     try {
-      message = encode(read());
+      read();  // the whole parse, every dataset converted; the result is dropped
+      Out ok;
+      ok.pod(std::uint8_t{0});
+      message = ok.bytes();
     } catch (const InputError& e) {
       message = encode_error(input, e.what());
     } catch (const NumericalError& e) {
@@ -288,7 +218,12 @@ Snapshot read_isolated(const std::string& path, const std::function<Snapshot()>&
   In in(bytes);
   const auto tag = in.pod<std::uint8_t>();
   if (tag != 0) rethrow(static_cast<Tag>(tag), in.str());
-  return decode(bytes, path);
+  // The child read the file to the end: the same library on the same bytes does so again here.
+  FileStamp after;
+  if (!stamp_of(path, after) || !(after == before))
+    throw InputError(fmt::format("{}: the file changed while it was being read; expected a file that "
+                                 "no other process is writing", path));
+  return read();
 }
 
 }  // namespace jampack::io

@@ -1,9 +1,12 @@
-// Reading a file in a child process, for a library that can crash on damaged input: HDF5 1.10
-// dereferences corrupt heap and chunk metadata of some damaged files (SIGSEGV, SIGFPE inside
+// Reading a file in a child process first, for a library that can crash on damaged input: HDF5
+// 1.10 dereferences corrupt heap and chunk metadata of some damaged files (SIGSEGV, SIGFPE inside
 // H5Dopen2, H5Aexists_by_name, H5T_convert; RELIABILITY.md lists the inputs). The child (fork)
-// runs the reader and sends the Snapshot back through a pipe; a crash of the child becomes an
-// InputError naming the file, a typed error of the child (core/errors.hpp) is re-thrown as that
-// type with its message. The parent's memory is not touched by the child's parse.
+// runs the whole reader and answers through a pipe: a crash of the child becomes an InputError
+// naming the file, a typed error of the child (core/errors.hpp) is re-thrown as that type with
+// its message. Only when the child read the file to the end does this process run the same
+// reader on it (the same library on the same bytes, which the child has shown it completes;
+// refused if the file's inode, size or mtime changed in between). The data never travel between
+// the processes: a pipe and two copies of a 10^7-particle snapshot cost many times the read.
 #pragma once
 #include <functional>
 #include <string>
