@@ -34,7 +34,7 @@ add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
   core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp core/rdf.cpp core/sq_fit.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
-  core/io/h5md.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp
+  core/io/h5md_read.cpp core/io/h5md_write.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp
   core/io/isolated_read.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
@@ -51,7 +51,7 @@ target_link_libraries(jampack_reference PUBLIC jampack_core OpenMP::OpenMP_CXX)
 # ---- fast: production kernels (NUFFT, cell lists, OpenMP) ----
 add_library(jampack_fast STATIC fast/structure_factor.cpp fast/nufft_plan.cpp fast/nufft_sort.cpp
   fast/nufft_spread.cpp fast/nufft_fft.cpp fast/nufft_deconvolve.cpp fast/es_kernel.cpp
-  fast/direct_sum.cpp fast/contacts.cpp fast/walls.cpp fast/window_counts.cpp fast/cell_grid.cpp fast/rdf.cpp)
+  fast/direct_sum.cpp fast/contact_list.cpp fast/contacts.cpp fast/walls.cpp fast/window_counts.cpp fast/cell_grid.cpp fast/rdf.cpp)
 # Window counts must be identical integers in both kernels: their pair test (WindowSeparation,
 # core/window_counts.hpp) is compiled without FMA contraction in both, so it rounds the same.
 set_source_files_properties(fast/window_counts.cpp reference/window_counts.cpp fast/rdf.cpp reference/rdf.cpp PROPERTIES

@@ -16,7 +16,7 @@ std::vector<std::size_t> cell_order(const Box& box, const std::vector<double>& p
   for (int a = 0; a < 3; ++a)
     nc[a] = std::max(1L, static_cast<long>(std::floor(widths(a) / cell_size)));
   // A dilute box gets at most about 4 cells per particle, as the contact kernel's grid
-  // (fast/contacts.cpp): the order only serves locality, and a grid of the volume (N = 2e5 at
+  // (fast/contact_list.cpp): the order only serves locality, and a grid of the volume (N = 2e5 at
   // phi0 = 0.001: 8e7 cells) would cost more memory than the particles.
   const double cells_wanted = static_cast<double>(nc[0]) * nc[1] * nc[2], most = 4.0 * n + 64;
   if (cells_wanted > most) {

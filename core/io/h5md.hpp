@@ -1,4 +1,5 @@
-// H5MD 1.1 files (https://www.nongnu.org/h5md/h5md.html), through the HDF5 C API.
+// H5MD 1.1 files (https://www.nongnu.org/h5md/h5md.html), through the HDF5 C API: read in
+// core/io/h5md_read.cpp, written in core/io/h5md_write.cpp.
 //
 // Written (one frame; every element is time-dependent, with value/step/time, and step and time are
 // hard links to those of position, as H5MD 1.1 requires of box and image):
@@ -37,6 +38,15 @@
 #include "core/provenance.hpp"
 
 namespace jampack::io {
+
+// The particle group jampack writes (H5MD: /particles/<group>); a reader also takes a file's only
+// group of another name.
+inline constexpr const char* h5md_particles_group = "/particles/all";
+// The springs (the frame written; contiguous datasets): pairs [P][2] int64 (id_i < id_j),
+// tangential [P][3], rolling [P][3] double (spring lengths), twisting [P] double (radians).
+inline constexpr const char* h5md_contact_history_group = "/jampack/contact_history";
+// The flat-wall springs: particle [P] int64 (ids), tangential [P][3], rolling [P][3], twisting [P].
+inline constexpr const char* h5md_wall_history_group = "/jampack/wall_history";
 
 // Parses in a child process (core/io/isolated_read.hpp): HDF5 1.10 crashes or loops on some
 // damaged files, which then give an InputError naming the file.

@@ -27,7 +27,7 @@ struct Element {
   const void* data;
 };
 
-// The elements write_h5md writes (core/io/h5md.cpp, write_contents), each with the data of `s`
+// The elements write_h5md writes (core/io/h5md_write.cpp, write_contents), each with the data of `s`
 // or null where `s` lacks it, and its extra properties (s.properties). `edges` holds the rows of the box's edge vectors.
 std::vector<Element> frame_elements(const Snapshot& s, const double (&edges)[9]) {
   const Particles& p = s.particles;
