@@ -175,15 +175,16 @@ BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_
   BOOST_TEST(m.find("stability limit 0.4 of the wall rolling mode") != std::string::npos);
 }
 
-// The shipped protocol cases (cases/paper at full size, cases/small at N = 1000 / 4000, written by
-// tools/make_cases.py) all load, and each holds what its name says: N, the frictions, the barostat
+// The shipped protocol cases (cases/paper at full size, cases/small at N = 1000 / 4000,
+// cases/timeline the N = 1e5 time sequences of Fig. 4, written by tools/make_cases.py) all load, and each holds what its name says: N, the frictions, the barostat
 // and the pressures; every one shares the documented defaults (gamma_n 0.2, Pdamp 12, ptemp
 // 0.01 x P / 1e-5, drag 0.2, ke_tol 1e-12) unless its variant changes one, and the step cap is the paper's
-// 1e8 or the small cases' 2e6 (3e7 for P = 1e-7). Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
+// 1e8 or the small cases' 2e6 (3e7 for P = 1e-7; the time sequences stop at 2e5 / 4e5 steps and
+// keep snapshots along the way). Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
 BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says) {
   const std::regex name_rule(R"(jam_(mus|all)([0-9.]+)(_[A-Za-z0-9_.-]+)?_N([0-9e.]+)\.toml)");
   int checked = 0;
-  for (const char* folder : {"cases/paper", "cases/small"}) {
+  for (const char* folder : {"cases/paper", "cases/small", "cases/timeline"}) {
     for (const auto& entry : fs::directory_iterator(fs::path(JAMPACK_SOURCE_DIR) / folder)) {
       const std::string file = entry.path().filename().string();
       std::smatch m;
@@ -219,8 +220,10 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
           }
           BOOST_TEST(s.ke_tol == (stiff ? 1e-18 : 1e-12));
           BOOST_TEST((s.ke_of == (stiff ? KineticMeasure::non_rattlers : KineticMeasure::all)));
+          const bool timeline = variant == "_timeline";
           BOOST_TEST(s.max_steps == (std::string(folder) == "cases/paper" ? 100000000
                                      : stiff                           ? 30000000
+                                     : timeline                        ? (mu > 0 ? 200000 : 400000)
                                                                        : 2000000));
         }
         const std::vector<double> expected = variant == "_overcompress" ? std::vector<double>{1e-3, 1e-5}
@@ -229,13 +232,19 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
                                              : stiff                     ? std::vector<double>{1e-7}
                                                                         : std::vector<double>{1e-5};
         BOOST_TEST(pressures == expected, boost::test_tools::tolerance(1e-12) << boost::test_tools::per_element());
+        if (variant == "_timeline") {
+          std::vector<std::int64_t> frames = {50000, 100000, 200000};
+          if (mu == 0) frames.push_back(400000);
+          BOOST_TEST(p.output.snapshots == frames, boost::test_tools::per_element());
+          BOOST_TEST(p.initial.n == 100000u);
+        }
         ++checked;
       }
     }
   }
   // The paper's 22 isotropic cases; 21 small variants (all three frictions at N = 1e7 and 8e7 share
-  // jam_all0.3_N4000) and the P = 1e-7 case.
-  BOOST_TEST(checked == 22 + 21 + 1);
+  // jam_all0.3_N4000), the P = 1e-7 case and the two time sequences.
+  BOOST_TEST(checked == 22 + 21 + 1 + 2);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the protocol case files of the paper's isotropic packings (cases/paper/) and a small
-variant of each that runs on a laptop in minutes (cases/small/), so that every case shares one
-set of defaults. Run from the repository root: /usr/bin/python3 tools/make_cases.py
+variant of each that runs on a laptop in minutes (cases/small/), and the N = 1e5 time sequence of
+Fig. 4 (cases/timeline/), so that every case shares one set of defaults. Run from the repository root: /usr/bin/python3 tools/make_cases.py
 
 Defaults (the paper states neither its damping nor its barostat): the LAMMPS study of
 ../shared/lammps/README.md (last sections) -- gamma_n = 0.2 (mass_velocity), Pdamp = 12,
@@ -100,6 +100,17 @@ def extreme_cases():
                  pressures=(1e-7,), ke_tol=1e-18, ke_of='non_rattlers', max_steps=30_000_000)]
 
 
+def timeline_cases():
+    # The time sequence of the paper's Fig. 4 at N = 1e5 (box ~47 sigma, q sigma >= 0.14): the
+    # frictional and the frictionless packing from the same dilute start, snapshots during the
+    # compression, stopped at 2e5 / 4e5 steps (~10 / 15 minutes on 2 cores; RESULTS.md,
+    # "Intermediate-range order at N = 10^5").
+    return [case('jam_mus0.3_timeline_N1e5', 'Fig. 4 time sequence, mu_s = 0.3, N = 1e5', 100_000,
+                 max_steps=200_000, thermo_every=5000, snapshots=(50000, 100000, 200000)),
+            case('jam_mus0.0_timeline_N1e5', 'Fig. 4 time sequence, frictionless, N = 1e5', 100_000, mus=0.0,
+                 max_steps=400_000, thermo_every=5000, snapshots=(50000, 100000, 200000, 400000))]
+
+
 def small(name, text):
     # The same protocol at N = 1000 (4000 for the 1e7/8e7 rows), capped at 2e6 steps.
     n = 4000 if ('1e7' in name or '8e7' in name) else 1000
@@ -120,6 +131,10 @@ def main():
             f.write(stext)
     for name, text in extreme_cases():
         with open(f'cases/small/{name}.toml', 'w') as f:
+            f.write(text)
+    os.makedirs('cases/timeline', exist_ok=True)
+    for name, text in timeline_cases():
+        with open(f'cases/timeline/{name}.toml', 'w') as f:
             f.write(text)
 
 
