@@ -116,6 +116,7 @@ struct CompareContactsArgs {
   std::string case_file, dt_sweep;
   long steps = 1000;
   int threads = 0;
+  compare::ContactTolerances tolerances;  // --check-force-tolerance, --check-trajectory-tolerance
 };
 
 // The contact gate: every feature set on two dense random configurations (one evaluation), a hot
@@ -152,24 +153,26 @@ void run_contacts_gate(const CompareContactsArgs& a) {
   if (!a.case_file.empty()) {
     const Scene scene = read_scene(a.case_file);
     const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, 300,
-                                                 a.steps, a.threads);
+                                                 a.steps, a.threads, false, a.tolerances);
     fmt::print("{}: 300 spheres, contacts {} (same set), |dF| {:.2g} |dT| {:.2g} |dW| {:.2g}; "
                "{} steps: |dx| {:.2g} |dv| {:.2g} |dw| {:.2g}; time ref {:.3f} s, fast {:.3f} s\n",
                a.case_file, k.forces.contacts_reference, k.forces.force_error, k.forces.torque_error,
                k.forces.virial_error, a.steps, k.trajectory.position_error,
                k.trajectory.velocity_error, k.trajectory.omega_error, k.trajectory.seconds_reference,
                k.trajectory.seconds_fast);
-    fmt::print("the fast contact kernel agrees with the reference on this scene\n");
+    fmt::print("the fast contact kernel agrees with the reference on this scene (tolerances: force {:.3g}, "
+               "trajectory {:.3g})\n", a.tolerances.force, a.tolerances.trajectory);
     return;
   }
-  fmt::print("one evaluation from zero springs (tolerance 1e-12 of the largest value):\n");
+  const compare::ContactTolerances& tol = a.tolerances;
+  fmt::print("one evaluation from zero springs (tolerance {:.3g} of the largest value):\n", tol.force);
   for (const auto& named : compare::standard_laws())
     for (int k = 0; k < 2; ++k) {
       const compare::DenseConfigSpec spec = compare::gate_config(k);
       const Snapshot s = compare::dense_random_spheres(spec);
       const auto mass = sphere_masses(s.particles, spec.density);
       const auto c = compare::compare_contact_forces(s, mass, named.law, a.threads);
-      const bool ok = compare::ContactTolerances{}.passed(c);
+      const bool ok = tol.passed(c);
       fmt::print("  {:<38} {:<38} contacts {:>4} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  ref "
                  "{:.2e} s fast {:.2e} s  {}\n",
                  named.name, compare::gate_config_name(k), c.contacts_reference,
@@ -183,21 +186,21 @@ void run_contacts_gate(const CompareContactsArgs& a) {
     const Snapshot s = compare::dense_random_spheres(spec);
     const auto mass = sphere_masses(s.particles, spec.density);
     const auto c = compare::compare_contact_forces(s, mass, compare::wall_scene(named.law, s, true), a.threads);
-    const bool ok = compare::ContactTolerances{}.passed(c, true);
+    const bool ok = tol.passed(c, true);
     fmt::print("  {:<38} contacts {:>4} wall contacts {:>3} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  {}\n",
                named.name, c.contacts_reference, c.wall_contacts_reference,
                c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
                c.virial_error, verdict(ok));
   }
   fmt::print("trajectories (positions / diameter, velocities and spins / their largest value; "
-             "tolerance 1e-9):\n");
+             "tolerance {:.3g}):\n", tol.trajectory);
   auto trajectory = [&](const std::string& what, const compare::DenseConfigSpec& spec,
                         const InteractionParams& law, long steps, bool walls = false) {
     const Snapshot s = compare::dense_random_spheres(spec);
     const auto mass = sphere_masses(s.particles, spec.density);
     const sim::SceneLaw scene = walls ? compare::wall_scene(law, s, true) : sim::SceneLaw(law);
     const auto t = compare::compare_trajectories(s, mass, scene, 0.02, steps, 0.1, a.threads, 0);
-    const bool ok = compare::ContactTolerances{}.passed(t);
+    const bool ok = tol.passed(t);
     fmt::print("  {:<58} {:>6} steps {:>4} list builds |dx| {:8.2g} |dv| {:8.2g} |dw| {:8.2g} "
                "|dxi| {:8.2g}  ref {:.2f} s fast {:.2f} s  {}\n",
                what, steps, t.list_builds, t.position_error, t.velocity_error, t.omega_error,
@@ -273,7 +276,7 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
       "Contact forces: fast (cell + Verlet list) against reference (all pairs). Without --case,\n"
       "every feature set on dense random overlapping spheres (phi 0.55 and 0.70, large tilts,\n"
       "polydisperse, particles across the boundaries): contact sets identical, forces, torques,\n"
-      "virial within 1e-12; trajectories within 1e-9; the same for a bed between flat walls\n"
+      "virial within 1e-12; trajectories within 1e-9 (both options); the same for a bed between flat walls\n"
       "under gravity. With --case, the check that `jampack nve`\n"
       "runs on a 300-sphere sample of that scene. Exit 5 if anything disagrees.");
   contacts->add_option("--case", cargs->case_file, "check this scene only")->check(CLI::ExistingFile);
@@ -284,6 +287,14 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
       ->check(integer_in(1, 1'000'000'000));
   contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (default: all)")
       ->check(integer_in(1, max_threads));
+  contacts->add_option("--check-force-tolerance", cargs->tolerances.force,
+                       "largest force, torque and virial difference, relative to the largest value")
+      ->capture_default_str()
+      ->check(non_negative_number);
+  contacts->add_option("--check-trajectory-tolerance", cargs->tolerances.trajectory,
+                       "largest position (diameters), velocity, spin and spring difference, relative")
+      ->capture_default_str()
+      ->check(non_negative_number);
   contacts->callback([cargs] { run_contacts_gate(*cargs); });
   auto coord_threads = std::make_shared<int>(0);
   CLI::App* coord = cmp->add_subcommand(

@@ -390,7 +390,13 @@ BOOST_AUTO_TEST_CASE(compare_contacts_checks_a_scene) {
                        "/cases/jam_mus0.3.toml --steps 300");
   BOOST_TEST_MESSAGE(r.output);
   BOOST_TEST(r.status == 0);
-  BOOST_TEST(r.output.find("agrees with the reference") != std::string::npos);
+  BOOST_TEST(r.output.find("agrees with the reference on this scene (tolerances: force 1e-12, trajectory 1e-09)") !=
+             std::string::npos);
+  // A tolerance no two kernels summing in different orders meet: the check fails, exit 5.
+  const Result strict = run("compare contacts --case " + std::string(JAMPACK_SOURCE_DIR) +
+                            "/cases/jam_mus0.3.toml --steps 300 --check-trajectory-tolerance 0");
+  BOOST_TEST(strict.status == 5, strict.output);
+  BOOST_TEST(strict.output.find(" > 0 after 300 steps") != std::string::npos, strict.output);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
