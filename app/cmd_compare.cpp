@@ -10,6 +10,7 @@
 
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
+#include "app/dem_state.hpp"
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
 #include "compare/contacts_compare.hpp"
@@ -287,14 +288,7 @@ void add_compare_command(CLI::App& app, const Provenance& provenance) {
       ->check(integer_in(1, 1'000'000'000));
   contacts->add_option("--threads", cargs->threads, "threads of the fast kernel (default: all)")
       ->check(integer_in(1, max_threads));
-  contacts->add_option("--check-force-tolerance", cargs->tolerances.force,
-                       "largest force, torque and virial difference, relative to the largest value")
-      ->capture_default_str()
-      ->check(non_negative_number);
-  contacts->add_option("--check-trajectory-tolerance", cargs->tolerances.trajectory,
-                       "largest position (diameters), velocity, spin and spring difference, relative")
-      ->capture_default_str()
-      ->check(non_negative_number);
+  add_check_tolerance_options(contacts, cargs->tolerances);
   contacts->callback([cargs] { run_contacts_gate(*cargs); });
   auto coord_threads = std::make_shared<int>(0);
   CLI::App* coord = cmp->add_subcommand(

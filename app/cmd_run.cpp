@@ -197,13 +197,14 @@ class FileObserver : public sim::RunObserver {
   long audit_every_ = 0, audits_ = 0;
 };
 
-// Keeps the comment lines, the header and the rows up to (stage, step) of thermo.csv: the rows an
-// interrupted run wrote after its last checkpoint are written again by the continued run.
+// A continued run without the thermo.csv of the run that wrote its checkpoint.
 InputError thermo_missing(const std::string& path) {
   return InputError(fmt::format("{}: missing; --restart continues the thermo.csv of the run that "
                                 "wrote the checkpoint, in the same -o directory", path));
 }
 
+// Keeps the comment lines, the header and the rows up to (stage, step) of thermo.csv: the rows an
+// interrupted run wrote after its last checkpoint are written again by the continued run.
 void cut_thermo(const std::string& path, int stage, std::int64_t step) {
   std::ifstream in(path);
   if (!in) throw thermo_missing(path);

@@ -30,6 +30,8 @@ struct KernelOptions {
 // Registers --kernel, --threads, --skin, --max-overlap (with `max_overlap_help`), --no-check and
 // the gate's two tolerances.
 void add_kernel_options(CLI::App* command, KernelOptions& options, const std::string& max_overlap_help);
+// Registers --check-force-tolerance and --check-trajectory-tolerance (also `jampack compare contacts`).
+void add_check_tolerance_options(CLI::App* command, compare::ContactTolerances& tolerances);
 
 struct DemState {
   Scene scene;

@@ -176,11 +176,12 @@ BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_
 }
 
 // The shipped protocol cases (cases/paper at full size, cases/small at N = 1000 / 4000,
-// cases/timeline the N = 1e5 time sequences of Fig. 4, written by tools/make_cases.py) all load, and each holds what its name says: N, the frictions, the barostat
-// and the pressures; every one shares the documented defaults (gamma_n 0.2, Pdamp 12, ptemp
-// 0.01 x P / 1e-5, drag 0.2, ke_tol 1e-12) unless its variant changes one, and the step cap is the paper's
-// 1e8 or the small cases' 2e6 (3e7 for P = 1e-7; the time sequences stop at 2e5 / 4e5 steps and
-// keep snapshots along the way). Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
+// cases/timeline the N = 1e5 time sequences of Fig. 4, written by tools/make_cases.py) all load,
+// and each holds what its name says: N, the frictions, the barostat and the pressures; every one
+// shares the documented defaults (gamma_n 0.2, Pdamp 12, ptemp 0.01 x P / 1e-5, drag 0.2, ke_tol
+// 1e-12) unless its variant changes one, and the step cap is the paper's 1e8 or the small cases'
+// 2e6 (3e7 for P = 1e-7; the time sequences stop at 2e5 / 4e5 steps and keep snapshots along the
+// way). Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
 BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says) {
   const std::regex name_rule(R"(jam_(mus|all)([0-9.]+)(_[A-Za-z0-9_.-]+)?_N([0-9e.]+)\.toml)");
   int checked = 0;

@@ -126,17 +126,7 @@ class Trajectory {
 
   // The names of the links in `group` (none if it does not exist), in name order.
   std::vector<std::string> children(const std::string& group) const {
-    std::vector<std::string> names;
-    if (!exists(group)) return names;
-    GroupHandle g(H5Gopen2(file_.get(), group.c_str(), H5P_DEFAULT));
-    H5Literate(
-        g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
-        [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
-          static_cast<std::vector<std::string>*>(out)->push_back(name);
-          return 0;
-        },
-        &names);
-    return names;
+    return exists(group) ? link_names(file_.get(), group) : std::vector<std::string>{};
   }
 
   // Creates /observables/<name> with value [1] int64 = v, step and time linked to position's.

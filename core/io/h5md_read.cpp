@@ -251,15 +251,7 @@ class Reader {
 std::string particles_group(const Reader& r) {
   if (r.exists(h5md_particles_group)) return h5md_particles_group;
   if (!r.exists("/particles")) r.fail("/particles", "missing group (expected /particles/all)");
-  std::vector<std::string> names;
-  GroupHandle g(H5Gopen2(r.file(), "/particles", H5P_DEFAULT));
-  H5Literate(
-      g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
-      [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-        static_cast<std::vector<std::string>*>(data)->push_back(name);
-        return 0;
-      },
-      &names);
+  const std::vector<std::string> names = link_names(r.file(), "/particles");
   if (names.size() != 1)
     r.fail("/particles",
            fmt::format("expected a group 'all' or exactly one group, found {}", names.size()));

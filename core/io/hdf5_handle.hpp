@@ -60,4 +60,18 @@ inline std::vector<hsize_t> extent_of(hid_t space) {
   return dims;
 }
 
+// The names of the links in the existing group `group` of `file`, in name order.
+inline std::vector<std::string> link_names(hid_t file, const std::string& group) {
+  std::vector<std::string> names;
+  GroupHandle g(H5Gopen2(file, group.c_str(), H5P_DEFAULT));
+  H5Literate(
+      g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+        static_cast<std::vector<std::string>*>(out)->push_back(name);
+        return 0;
+      },
+      &names);
+  return names;
+}
+
 }  // namespace jampack::io::hdf5

@@ -18,7 +18,6 @@
 #include <new>
 #include <string>
 #include <type_traits>
-#include <vector>
 
 #include "core/errors.hpp"
 #include "core/memory.hpp"
