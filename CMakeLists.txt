@@ -34,7 +34,7 @@ add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
   core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp core/rdf.cpp core/sq_fit.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
-  core/io/h5md_read.cpp core/io/h5md_write.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/lammps_deck.cpp
+  core/io/h5md_read.cpp core/io/h5md_write.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/run_directory.cpp core/io/lammps_deck.cpp
   core/io/isolated_read.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")
@@ -85,7 +85,7 @@ target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_
 
 # ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
 add_library(jampack_sim STATIC sim/scene_forces.cpp sim/kinetic.cpp sim/run.cpp sim/nose_hoover.cpp
-  sim/random_start.cpp sim/stages.cpp sim/checkpoint.cpp)
+  sim/random_start.cpp sim/stages.cpp sim/checkpoint.cpp sim/run_checks.cpp)
 target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----
@@ -132,6 +132,8 @@ jampack_test(test_lammps_oracle oracle)
 jampack_test(test_hardening unit)
 jampack_test(test_run oracle)
 jampack_test(test_run_outputs unit)
+jampack_test(test_run_directory unit)
+jampack_test(test_bad_values unit)
 jampack_test(test_stop_rule oracle)
 jampack_test(test_extreme extreme)
 jampack_test(test_coord compare)
@@ -145,6 +147,8 @@ add_dependencies(test_hardening jampack)
 add_dependencies(test_xyz jampack)
 add_dependencies(test_run jampack)
 add_dependencies(test_run_outputs jampack)
+add_dependencies(test_run_directory jampack)
+add_dependencies(test_bad_values jampack)
 add_dependencies(test_stop_rule jampack)
 add_dependencies(test_extreme jampack)
 add_dependencies(test_coord jampack)

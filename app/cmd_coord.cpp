@@ -46,6 +46,8 @@ std::vector<double> parse_windows(const std::string& list) {
     if (!io::parse_double(item, w) || !std::isfinite(w) || !(w > 0))
       throw UsageError(fmt::format("--W '{}': expected window diameters (in sigma) as positive numbers separated "
                                    "by commas, e.g. 8,16,32", list));
+    if (std::find(W.begin(), W.end(), w) != W.end())
+      throw UsageError(fmt::format("--W '{}': {} is given twice; expected each window diameter once", list, item));
     W.push_back(w);
   }
   if (W.empty()) throw UsageError("--W: no window given; e.g. --W 8,16,32");
@@ -278,7 +280,14 @@ void add_coord_command(CLI::App& app, const Provenance& provenance) {
   c->add_option("--W", args->W, "window diameters in units of sigma, comma-separated (default 8,16,32)");
   c->add_option("--sigma", args->sigma, "the diameter unit (length; default: the mean diameter)")->check(positive_number);
   c->add_option("--phi", args->phi, "packing fraction of the normalisation (default: of the packing, or of the slab)")
-      ->check(positive_number);
+      ->check(positive_number)
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            double x = 0;
+            return io::parse_double(v, x) && x <= 1 ? std::string()
+                                                    : fmt::format("--phi {}: a packing fraction is at most 1", v);
+          },
+          "PHI in (0, 1]"));
   c->add_flag("--count-self", args->count_self, "count the centre itself in n_W");
   c->add_option("--slab", args->slab, "only rows for centres with Z0 <= z < Z1 (Z0:Z1), phi of that slab");
   add_frame_option(c, args->frame, "every frame, with columns frame,step first");

@@ -3,6 +3,7 @@
 // `jampack run CASE.toml` starts from (the same random centres for the same seed); with
 // --create-atoms no data file: LAMMPS places a random start of the same distribution itself.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "core/io/lammps_deck.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
+#include "sim/run_checks.hpp"
 
 namespace jampack::app {
 namespace {
@@ -54,9 +56,21 @@ void run_export(const ExportArgs& a, Provenance prov) {
     refuse_triclinic("a stage with couple = \"tri\" makes the box triclinic",
                      "use barostat = \"nose_hoover\" there, or no tri stage");
   std::size_t n = static_cast<std::size_t>(protocol.initial.n);
+  const bool compress = std::any_of(protocol.stages.begin(), protocol.stages.end(),
+                                    [](const StageSpec& s) { return s.kind == StageKind::compress; });
+  if (a.create_atoms && protocol.initial.kind == InitialSpec::Kind::random) {
+    // LAMMPS places the start: its box and spheres from [initial] n, phi0 and the diameters
+    // (uniform in d (1 +- p): <d^3> = d^3 (1 + p^2)).
+    const ParticleParams& pp = protocol.scene.particles;
+    const double d = pp.diameter, p = pp.polydispersity;
+    const double volume = static_cast<double>(n) * M_PI / 6 * d * d * d * (1 + p * p);
+    sim::check_list_fits(n, volume, 0.5 * d * (1 + p), std::cbrt(volume / protocol.initial.phi0), options.skin,
+                         compress, a.case_file);
+  }
   if (!a.create_atoms) {
     std::string description, input;
     sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+    sim::check_run_feasible(protocol, state.snapshot, state.mass, options.skin, true, 0.0, a.case_file);
     if (!state.snapshot.box.is_orthogonal())
       refuse_triclinic(fmt::format("the initial state {} is tilted", description),
                        "use barostat = \"nose_hoover\" there, or an orthogonal start");

@@ -19,6 +19,8 @@ struct FitArgs {
 
 void run_fit(const FitArgs& a, Provenance prov) {
   const auto [q_min, q_max] = parse_range(a.q_range, "--q-range", "QMIN:QMAX");
+  if (q_min < 0)
+    throw UsageError(fmt::format("--q-range '{}': |q| is >= 0; expected 0 <= QMIN < QMAX", a.q_range));
   if (a.output.size() < 5 || a.output.substr(a.output.size() - 5) != ".json")
     throw UsageError(fmt::format("-o {}: fit writes JSON (FIT.json)", a.output));
   io::check_output_location(a.output, "-o");

@@ -19,6 +19,8 @@ struct PrepeakArgs {
 
 void run_prepeak(const PrepeakArgs& a, Provenance prov) {
   const auto [q_min, q_max] = parse_range(a.q_range, "--q-range", "QMIN:QMAX");
+  if (q_min < 0)
+    throw UsageError(fmt::format("--q-range '{}': |q| is >= 0; expected 0 <= QMIN < QMAX", a.q_range));
   if (a.baseline.empty() == a.fit.empty())
     throw UsageError("prepeak needs one baseline: --baseline REF_SQ.csv (a frictionless packing's S(q)) or --fit FIT.json "
                      "(jampack fit)");

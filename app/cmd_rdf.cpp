@@ -47,7 +47,19 @@ void run_rdf(const RdfArgs& a, Provenance prov) {
   const auto n_bins = static_cast<std::size_t>(std::llround(r_max / dr));
   if (n_bins < 1 || n_bins > 100000000)
     throw UsageError(fmt::format("--rmax {} / --dr {} gives {} bins; expected 1 to 1e8", r_max, dr, n_bins));
-  check_window_radii(s.box, s.periodic, {static_cast<double>(n_bins) * dr}, a.input + " (--rmax)");
+  // r_max between 1e-6 of the smallest width (below it the bins fall under the positions' rounding)
+  // and half that width (a pair's minimum image is unique only below it).
+  const double r_top = static_cast<double>(n_bins) * dr;
+  if (!(r_top >= 1e-6 * w_min))
+    throw UsageError(fmt::format("--rmax {}: expected at least 1e-6 of the box's smallest perpendicular width "
+                                 "{:.6g}, i.e. >= {:.3g}", r_max, w_min, 1e-6 * w_min));
+  if (!(r_top < 0.5 * w_min * (1 - 1e-9)))
+    throw InputError(fmt::format("--rmax {} reaches half the smallest perpendicular width of {} ({:.6g} / 2 = "
+                                 "{:.6g}): a pair's minimum image is not unique beyond it; expected a smaller "
+                                 "--rmax or a larger packing (make_sq_input replicate)",
+                                 r_top, a.input, w_min, 0.5 * w_min));
+  if (!(s.periodic[0] && s.periodic[1] && s.periodic[2]))
+    check_window_radii(s.box, s.periodic, {r_top}, a.input);  // its message for a bed open in z
 
   const auto t0 = std::chrono::steady_clock::now();
   const PairHistogram h = a.method == "fast" ? fast::pair_histogram(s.box, s.particles, dr, n_bins, threads)

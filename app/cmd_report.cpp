@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <sstream>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -19,6 +21,9 @@
 #include "app/commands.hpp"
 #include "app/output.hpp"
 #include "app/report.hpp"
+#include "core/io/output_files.hpp"
+#include "sim/stages.hpp"
+#include "core/sq_fit.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "sim/kinetic.hpp"
 
@@ -211,6 +216,39 @@ void plan_packing(Report& r, ReportPacking& k, const std::string& jampack, const
   }
 }
 
+// A run folder's thermo.csv must be one `jampack run` wrote (its header after # lines, rows of
+// numbers), else the report refuses it up front (InputError naming the file and line) rather than
+// as a failed figure.
+void check_thermo_file(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  long line_no = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      if (line != sim::thermo_header())
+        throw InputError(fmt::format("{}: line {}: expected the header of a jampack run's thermo.csv ({}...), found '{}'",
+                                     path, line_no, sim::thermo_header().substr(0, 40), line.substr(0, 60)));
+      header = true;
+      continue;
+    }
+    std::stringstream fields(line);
+    int columns = 0;
+    for (std::string c; std::getline(fields, c, ',');) {
+      double v = 0;
+      if (!io::parse_double(c, v))
+        throw InputError(fmt::format("{}: line {}: column {} '{}' is not a number", path, line_no, columns + 1, c));
+      ++columns;
+    }
+    if (columns != 22)
+      throw InputError(fmt::format("{}: line {}: expected 22 columns, found {}", path, line_no, columns));
+  }
+  if (!header) throw InputError(fmt::format("{}: no thermo.csv header: not a jampack run's thermo.csv", path));
+}
+
 // Runs one step in `folder` (fork + exec, its output to its log); the exit status.
 int run_step(const ReportStep& s, const std::string& folder) {
   std::fflush(nullptr);
@@ -255,8 +293,20 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
     throw OutputError(fmt::format("-o {}: exists and is not an earlier report (no index.html); give another folder", out));
   if (!fs::is_directory(fs::path(out).parent_path()))
     throw OutputError(fmt::format("-o {}: the folder {} does not exist", out, fs::path(out).parent_path().string()));
+  if (::access(fs::path(out).parent_path().c_str(), W_OK | X_OK) != 0)
+    throw OutputError(fmt::format("-o {}: the folder {} is not writable ({})", out, fs::path(out).parent_path().string(),
+                                  std::strerror(errno)));
   if (!a.baseline.empty() && !fs::is_regular_file(a.baseline))
     throw InputError(fmt::format("--baseline {}: no such file", a.baseline));
+  if (!a.baseline.empty()) {  // a binned S(q) CSV, or refused here rather than as a missing finding
+    try {
+      read_binned_sq(a.baseline);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--baseline: {}", e.what()));
+    }
+  }
+  if (const fs::path thermo = fs::path(a.dir) / "thermo.csv"; fs::is_regular_file(thermo))
+    check_thermo_file(thermo.string());
   std::vector<double> W;
   {
     std::string rest = a.windows;
@@ -337,9 +387,21 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
 
   // Build in a fresh temporary folder beside OUT; rename into place at the end.
   const std::string work = fmt::format("{}.tmp-{}", out, ::getpid());
-  fs::remove_all(work);
-  fs::create_directories(fs::path(work) / "logs");
-  for (const ReportPacking& k : r.packings) fs::create_directories(fs::path(work) / k.name);
+  std::error_code ec;
+  fs::remove_all(work, ec);
+  fs::create_directories(fs::path(work) / "logs", ec);
+  for (const ReportPacking& k : r.packings)
+    if (!ec) fs::create_directories(fs::path(work) / k.name, ec);
+  if (ec) throw OutputError(fmt::format("-o {}: cannot create the working folder {} ({})", out, work, ec.message()));
+  // A signal (Ctrl-C) between steps: the working folder is removed and the report ends by it.
+  io::install_deferred_signals();
+  const auto stop_if_signalled = [&] {
+    if (const int sig = io::deferred_signal()) {
+      std::error_code ignored;
+      fs::remove_all(work, ignored);
+      io::end_by_signal(sig);
+    }
+  };
   std::size_t failed = 0, findings = 0;
   int first_failure = 0;
   for (std::size_t i = 0; i < r.steps.size(); ++i) {
@@ -351,6 +413,7 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
     }
     fmt::print("jampack report: [{}/{}] {}\n", i + 1, r.steps.size(), s.title);
     s.status = run_step(s, work);
+    stop_if_signalled();
     s.last_line = last_line_of((fs::path(work) / s.log).string());
     if (s.status != 0) {
       (s.optional ? findings : failed) += 1;
@@ -358,12 +421,14 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
       fmt::print("jampack report:   {} {}: {}\n", s.optional ? "not found" : "FAILED", s.status, s.last_line);
     }
   }
+  stop_if_signalled();
   write_text_file((fs::path(work) / "commands.sh").string(), "commands.sh", report_commands_script(r));
   write_text_file((fs::path(work) / "index.html").string(), "index.html", report_index_html(r, work));
   const std::string previous = out + ".old-" + std::to_string(::getpid());
-  if (fs::exists(out)) fs::rename(out, previous);
-  fs::rename(work, out);
-  fs::remove_all(previous);
+  if (fs::exists(out)) fs::rename(out, previous, ec);
+  if (!ec) fs::rename(work, out, ec);
+  if (ec) throw OutputError(fmt::format("-o {}: cannot put the report in place ({}); it is in {}", out, ec.message(), work));
+  fs::remove_all(previous, ec);
   fmt::print("jampack report: {} packing{}, {} steps ({} failed, {} without a finding) -> {}/index.html\n", r.packings.size(),
              r.packings.size() == 1 ? "" : "s", r.steps.size(), failed, findings, out);
   if (failed == 0) return;

@@ -33,12 +33,14 @@
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
 #include "core/io/h5md_frames.hpp"
+#include "core/io/run_directory.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "core/protocol.hpp"
 #include "sim/kinetic.hpp"
 #include "sim/spatial_sort.hpp"
 #include "sim/checkpoint.hpp"
+#include "sim/run_checks.hpp"
 #include "sim/stages.hpp"
 
 namespace jampack::app {
@@ -50,6 +52,7 @@ struct RunArgs {
   std::string case_file, output_dir, restart;
   KernelOptions k;
   long audit_contacts = 0;
+  bool overwrite = false;
 };
 
 std::string read_text(const std::string& path) {
@@ -92,8 +95,16 @@ class FileObserver : public sim::RunObserver {
     }
     thermo_ = nullptr;
   }
+  // Rows and frames written so far (a continued run starts from its checkpoint's counts).
+  void set_counts(std::int64_t rows, std::int64_t frames) {
+    rows_ = rows;
+    frames_ = frames;
+  }
+  std::int64_t rows() const { return rows_; }
+  std::int64_t frames() const { return frames_; }
   void thermo(const sim::ThermoRow& r) override {
     put(sim::thermo_line(r) + "\n");
+    ++rows_;
     if (std::fflush(thermo_) != 0) throw_write_error(thermo_path_, errno, "writing");
     progress(r);
   }
@@ -105,6 +116,7 @@ class FileObserver : public sim::RunObserver {
     sim::permute(p, mass, sim::id_order(p));
     io::append_h5md_frame((fs::path(dir_) / "snapshots.h5").string(), frame, prov_,
                           {{"stage", r.stage}, {"stage_step", r.step}});
+    ++frames_;
   }
   void stage_done(const StageSpec& spec, const sim::ThermoRow& r, const std::string& why) override {
     log_.push_back(fmt::format("{}: {}; phi = {:.6f}, Z = {:.4f}, P = {:.6g}", spec.label, why,
@@ -195,39 +207,8 @@ class FileObserver : public sim::RunObserver {
   int signal_ = 0;
   std::FILE* thermo_ = nullptr;
   long audit_every_ = 0, audits_ = 0;
+  std::int64_t rows_ = 0, frames_ = 0;
 };
-
-// A continued run without the thermo.csv of the run that wrote its checkpoint.
-InputError thermo_missing(const std::string& path) {
-  return InputError(fmt::format("{}: missing; --restart continues the thermo.csv of the run that "
-                                "wrote the checkpoint, in the same -o directory", path));
-}
-
-// Keeps the comment lines, the header and the rows up to (stage, step) of thermo.csv: the rows an
-// interrupted run wrote after its last checkpoint are written again by the continued run.
-void cut_thermo(const std::string& path, int stage, std::int64_t step) {
-  std::ifstream in(path);
-  if (!in) throw thermo_missing(path);
-  std::string line, kept;
-  bool header = false;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') {
-      kept += line + "\n";
-      continue;
-    }
-    if (!header) {
-      header = true;
-      kept += line + "\n";
-      continue;
-    }
-    int row_stage = 0;
-    long long row_step = 0;
-    if (std::sscanf(line.c_str(), "%d,%lld", &row_stage, &row_step) != 2) break;
-    if (row_stage > stage || (row_stage == stage && row_step > step)) break;
-    kept += line + "\n";
-  }
-  write_text_file_atomically(path, kept);
-}
 
 // The lines of an earlier run.log before its case-file copy.
 std::vector<std::string> earlier_log(const std::string& path) {
@@ -243,13 +224,54 @@ void write_log(const fs::path& dir, std::vector<std::string> log, const std::str
   write_text_file_atomically((dir / "run.log").string(), fmt::format("{}\n", fmt::join(log, "\n")));
 }
 
+// A continuation must be the run its checkpoint belongs to: the same case text (and [initial]
+// file), N, a stage still to run, and the thermo.csv and snapshots.h5 that run wrote. Returns the
+// thermo.csv text to keep (written back once the gate has passed).
+std::string check_continuation(const RunArgs& a, const Protocol& protocol, const sim::RunState& state,
+                               const sim::ProtocolPosition& position, const io::RunIdentity& id,
+                               const std::string& case_text) {
+  const fs::path dir(a.output_dir);
+  const std::int64_t n = static_cast<std::int64_t>(state.snapshot.particles.size());
+  if (n != id.particles)
+    throw InputError(fmt::format("--restart {}: holds {} particles where its run had {}; the checkpoint is damaged",
+                                 a.restart, n, id.particles));
+  if (protocol.initial.kind == InitialSpec::Kind::random && protocol.initial.n != n)
+    throw InputError(fmt::format("--restart {}: its run has N = {} particles, but {} asks for [initial] n = {}; "
+                                 "continue it with the case file it was run with",
+                                 a.restart, n, a.case_file, protocol.initial.n));
+  if (case_text != id.case_text)
+    throw InputError(fmt::format("--restart {}: its run was made from another case text than {} now holds ({}); "
+                                 "continue it with the case file it was run with, or start a fresh run",
+                                 a.restart, a.case_file, io::case_difference(id.case_text, case_text)));
+  if (protocol.initial.kind == InitialSpec::Kind::file && fs::exists(protocol.initial.file) &&
+      !id.initial_checksum.empty() && file_checksum(protocol.initial.file) != id.initial_checksum)
+    throw InputError(fmt::format("--restart {}: the [initial] file {} has changed since its run started ({}, now "
+                                 "{})", a.restart, protocol.initial.file, id.initial_checksum,
+                                 file_checksum(protocol.initial.file)));
+  if (position.stage >= static_cast<int>(protocol.stages.size()))
+    throw InputError(fmt::format("--restart {}: its run is complete (all {} stages done; final.h5 and final.data "
+                                 "hold its end); nothing to continue",
+                                 a.restart, protocol.stages.size()));
+  std::string kept = io::thermo_through((dir / "thermo.csv").string(), position.stage + 1, position.stage_step, id);
+  io::check_frames_through((dir / "snapshots.h5").string(), state.snapshot.step, id);
+  return kept;
+}
+
 void run_protocol_command(const RunArgs& a, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
+  const std::string case_text = read_text(a.case_file);
   const fs::path dir(a.output_dir);
   io::make_output_directory(a.output_dir, "-o");
   const io::DirectoryLock lock(a.output_dir, "-o");  // one run per directory at a time
-  for (const char* name : {"thermo.csv", "final.h5", "final.data", "run.log", "snapshots.h5"})
+  for (const std::string& name : io::run_file_names()) {
     io::check_output_location((dir / name).string(), "-o");
+    io::check_output_location((dir / (name + ".tmp")).string(), "-o");
+  }
+  const bool restart = !a.restart.empty();
+  // A fresh run into a directory holding an earlier run: refused, or (--overwrite) that run is
+  // removed once every check below has passed.
+  const std::vector<std::string> earlier = restart ? std::vector<std::string>{} : io::existing_run_files(a.output_dir);
+  if (!a.overwrite) io::refuse_occupied_directory(a.output_dir, earlier);
   const int threads = a.k.threads > 0 ? a.k.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
   const Scene& scene = protocol.scene;
@@ -257,8 +279,9 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   std::string initial_text, input;
   sim::RunState state;
   sim::ProtocolPosition position;
+  io::RunIdentity identity;
   std::vector<std::string> log;
-  const bool restart = !a.restart.empty();
+  std::string thermo_kept;
   if (restart) {
     state.snapshot = io::read_snapshot(a.restart);
     state.snapshot.triclinic_box = has_triclinic_stage(protocol);  // an H5MD file keeps no such flag
@@ -268,12 +291,9 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                    "([interaction], [particles], [run] dt differ)",
                                    a.restart, a.case_file));
     state.mass = sphere_masses(state.snapshot.particles, scene.particles.density);
-    sim::unpack_checkpoint(state.snapshot, a.restart, position, state.forces);
-    if (position.stage > static_cast<int>(protocol.stages.size()))
-      throw InputError(fmt::format("--restart {}: it is at stage {}, but {} has {} stages", a.restart,
-                                   position.stage + 1, a.case_file, protocol.stages.size()));
+    sim::unpack_checkpoint(state.snapshot, a.restart, position, state.forces, identity);
+    thermo_kept = check_continuation(a, protocol, state, position, identity, case_text);
     prov.set_input(a.restart);
-    if (!fs::exists(dir / "thermo.csv")) throw thermo_missing((dir / "thermo.csv").string());
     log = earlier_log((dir / "run.log").string());
     log.push_back(fmt::format("---- continued from {} at stage {}, step {} of the stage ({} steps "
                               "in all): {} threads ----", a.restart, position.stage + 1,
@@ -281,16 +301,25 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   } else {
     state = make_initial_state(protocol, a.case_file, initial_text, input);
     if (!input.empty()) prov.set_input(input);
+    identity.case_text = case_text;
+    identity.case_checksum = text_checksum(case_text);
+    identity.initial_checksum = input.empty() ? std::string() : file_checksum(input);
+    identity.particles = static_cast<std::int64_t>(state.snapshot.particles.size());
     log.push_back(fmt::format("jampack {} run, host {}, {} threads, kernel {}", prov.version,
                               host_name(), threads, a.k.kernel));
     log.push_back("command: " + prov.command_line);
-    log.push_back(fmt::format("case file: {} ({})", a.case_file, file_checksum(a.case_file)));
+    log.push_back(fmt::format("case file: {} ({})", a.case_file, identity.case_checksum));
     log.push_back("initial state: " + initial_text);
     // The particles come in the file's order; sim::Run puts them in its canonical order.
   }
+  sim::check_run_feasible(protocol, state.snapshot, state.mass, skin, a.k.kernel == "fast", a.k.max_overlap, a.case_file);
   const sim::SceneLaw law(scene);
   if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
+    io::set_signal_message(fmt::format(
+        "jampack run: interrupted during the contact-kernel check, before the run began: no checkpoint "
+        "exists yet{}\n", restart ? fmt::format(" beyond {}", a.restart) : std::string(" and -o ") + a.output_dir +
+                                                                           " is as it was"));
     try {
       const compare::ContactTolerances& tol = a.k.check_tolerances;
       const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true, tol);
@@ -302,33 +331,39 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                 k.trajectory.position_error, k.moving_box.position_error,
                                 k.moving_box.box_error, tol.force, tol.trajectory));
     } catch (const CheckFailed& e) {
-      // Only run.log is written (a continued run keeps its earlier lines); the other files of
-      // the directory stay as they were.
+      io::set_signal_message("");
+      // Only run.log is written (a continued run keeps its earlier lines), and only where it
+      // belongs to this run: a directory holding an earlier run (--overwrite) is left as it was.
       log.push_back(fmt::format("contact-kernel check FAILED: {}", e.what()));
-      write_log(dir, log, a.case_file);
+      if (earlier.empty()) write_log(dir, log, a.case_file);
       throw;
     }
+    io::set_signal_message("");
     fmt::print(stderr, "{}\n", log.back());
   } else {
     log.push_back(a.k.kernel == "fast" ? "contact-kernel check skipped (--no-check)"
                                      : "reference kernel: no check needed");
   }
-  prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
-  // The files of the directory change only once the gate has passed.
+  prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, identity.case_checksum));
+  // The files of the directory change only once every check has passed.
   if (restart) {  // the rows and frames written after the checkpoint are written again
-    cut_thermo((dir / "thermo.csv").string(), position.stage + 1, position.stage_step);
+    write_text_file_atomically((dir / "thermo.csv").string(), thermo_kept);
     if (const fs::path frames = dir / "snapshots.h5"; fs::exists(frames))
       io::truncate_h5md_frames(frames.string(), state.snapshot.step);
   } else {
-    fs::remove(dir / "snapshots.h5");  // an earlier run's frames: this run writes its own
+    if (!earlier.empty()) log.push_back(fmt::format("--overwrite: removed the earlier run's {}", fmt::join(earlier, ", ")));
+    io::remove_run_files(a.output_dir);  // (--overwrite) the earlier run, whole
   }
   const auto t0 = std::chrono::steady_clock::now();
   sim::Run run(law, scene.dt, a.k.kernel, skin, threads, state);
   const std::string checkpoint_path = (dir / "checkpoint.h5").string();
   // The checkpoint: the state in the run's particle order (the order the list was built in).
+  FileObserver* counts = nullptr;  // the observer below, which counts the rows and frames written
   auto write_checkpoint = [&] {
     run.store_springs();
-    sim::pack_checkpoint(position, state, run.list_box());
+    identity.thermo_rows = counts->rows();
+    identity.frames = counts->frames();
+    sim::pack_checkpoint(position, state, run.list_box(), identity);
     Provenance p = prov;
     p.extra.push_back(fmt::format("checkpoint: stage {}, step {} of the stage, {} steps in all",
                                   position.stage + 1, position.stage_step, state.snapshot.step));
@@ -338,6 +373,8 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
   };
   io::install_deferred_signals();
   FileObserver observer(dir.string(), prov, protocol, log, restart, write_checkpoint);
+  counts = &observer;
+  observer.set_counts(identity.thermo_rows, identity.frames);
   observer.set_particles(state.snapshot.particles.size());
   observer.set_audit(a.audit_contacts);
   sim::ProtocolResult result;
@@ -412,9 +449,13 @@ void add_run_command(CLI::App& app, const Provenance& provenance) {
                 "every N steps, recount the touching pairs of the whole packing over all pairs (O(N^2)) and stop with\n"
                 "exit 5 if the kernel's count differs (an audit of the neighbour list; default 0: off)")
       ->check(integer_in(0, std::numeric_limits<int>::max()));
+  CLI::Option* overwrite = c->add_flag("--overwrite", args->overwrite,
+              "replace an earlier run in -o DIR (its files are removed once this run has passed its checks;\n"
+              "without it a fresh run into a directory holding a run is refused)");
   c->add_option("--restart", args->restart,
                 "continue the run of -o DIR from its checkpoint (DIR/checkpoint.h5), bit for bit")
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingFile)
+      ->excludes(overwrite);
   c->callback([args, provenance] { run_protocol_command(*args, provenance); });
 }
 

@@ -12,6 +12,7 @@
 #include "core/io/snapshot_io.hpp"
 #include "sim/kinetic.hpp"
 #include "sim/random_start.hpp"
+#include "sim/run_checks.hpp"
 
 namespace jampack::app {
 
@@ -56,23 +57,13 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
   if (p.force.size() != 3 * n) p.force.assign(3 * n, 0.0);
   if (p.torque.size() != 3 * n) p.torque.assign(3 * n, 0.0);
   d.mass = sphere_masses(p, d.scene.particles.density);
-  // The fastest mode belongs to the lightest sphere (rates ~ k/m; twisting ~ k/(m R^2)).
-  if (n > 0) {
-    const std::size_t light = static_cast<std::size_t>(
-        std::min_element(d.mass.begin(), d.mass.end()) - d.mass.begin());
-    StabilityLimit lim = stability_limit(d.scene.interaction, d.mass[light], p.radius[light]);
-    if (d.scene.walls.any()) {
-      const StabilityLimit wall = wall_stability_limit(d.scene.walls.law, d.mass[light], p.radius[light]);
-      if (wall.dt_max < lim.dt_max) lim = wall;
-    }
-    if (d.scene.dt > lim.dt_max)
-      throw InputError(fmt::format(
-          "{}: [run] dt = {} exceeds the velocity-Verlet stability limit {:.6g} of the {} mode "
-          "for the lightest sphere of {} (id {}, mass {:.6g}, radius {:.6g}); expected dt well "
-          "below it",
-          case_file, d.scene.dt, lim.dt_max, lim.mode, input, p.id[light], d.mass[light],
-          p.radius[light]));
-  }
+  sim::check_time_step(d.scene, p, d.mass, case_file, input);
+  if (d.scene.walls.any() && (d.snapshot.box.xz() != 0 || d.snapshot.box.yz() != 0))
+    throw InputError(fmt::format(
+        "{}: its box is tilted along z (xz = {}, yz = {}), but {} has [walls]: the walls are planes z = const "
+        "with a box periodic in x and y only, which needs xz = yz = 0; expected an orthogonal (or xy-tilted) box, "
+        "or a case without walls",
+        input, d.snapshot.box.xz(), d.snapshot.box.yz(), case_file));
   if (d.scene.walls.any()) {
     d.snapshot.periodic = {true, true, false};
     const WallParams& w = d.scene.walls;
@@ -139,6 +130,7 @@ sim::RunState make_initial_state(const Protocol& protocol, const std::string& ca
     state.snapshot = sim::random_start(protocol.initial.n, protocol.initial.phi0, scene.particles,
                                        protocol.seed);
     state.mass = sphere_masses(state.snapshot.particles, scene.particles.density);
+    sim::check_time_step(scene, state.snapshot.particles, state.mass, case_file, "the random start");
     description = fmt::format("random: n = {}, phi0 = {}, seed = {}, polydispersity = {}",
                               protocol.initial.n, protocol.initial.phi0, protocol.seed,
                               scene.particles.polydispersity);

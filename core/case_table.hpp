@@ -61,7 +61,8 @@ class CaseTable {
     } else {
       fail(key, fmt::format("is not an integer; expected {}", expected));
     }
-    if (v < lo || v > hi) fail(key, fmt::format("= {} is out of range; expected {}", v, expected));
+    if (v < lo) fail(key, fmt::format("= {} is out of range; expected {}", v, expected));
+    if (v > hi) fail(key, fmt::format("= {} is out of range; expected {}, at most {}", v, expected, hi));
     return v;
   }
 

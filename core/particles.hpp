@@ -83,6 +83,11 @@ struct Snapshot {
   // (describe_scene(), core/contact_params.hpp; H5MD /jampack@scene), so that a run is not
   // continued under another law. Empty for plain configurations.
   std::string scene_parameters;
+  // What identifies the run a checkpoint belongs to (core/io/run_directory.hpp RunIdentity): the
+  // case file's text when the run started (H5MD /jampack@run_case) and the checksum of its
+  // [initial] file (/jampack@run_initial; empty for a random start). Empty for every other state.
+  std::string run_case;
+  std::string run_initial;
   // Extra per-particle values to write with the particles (never filled by a reader).
   std::vector<ParticleProperty> properties;
   // "key = value" lines of what the reader did beyond filling the fields above (extended XYZ: a

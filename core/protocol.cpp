@@ -72,7 +72,8 @@ StageSpec read_stage(const toml::table* t, int index, const std::string& path, d
     if (s.gamma * dt >= 1)
       st.fail("gamma", fmt::format("= {} with dt = {}: gamma dt >= 1 over-damps a step; expected "
                                    "gamma < 1/dt = {:.6g}", s.gamma, dt, 1 / dt));
-    s.steps = st.integer("steps", 0, true, 0, big, "a number of steps >= 0");
+    // (0 steps would relax nothing: a random start would reach the next stage with its overlaps)
+    s.steps = st.integer("steps", 0, true, 1, big, "a number of steps >= 1");
     s.zero_velocities = st.boolean("zero_velocities", false);
   } else if (kind == "compress") {
     s.kind = StageKind::compress;
@@ -167,6 +168,21 @@ Protocol read_protocol(const std::string& path) {
   int index = 1;
   for (const toml::node& n : *list) p.stages.push_back(read_stage(n.as_table(), index++, path, p.scene.dt));
   p.output = read_output(doc["output"].as_table(), path, p.scene);
+  // A snapshot step must be one some compress stage can reach (frames are taken in compress
+  // stages, step 0 being the state entering the stage): never silently dropped.
+  std::int64_t reach = -1;
+  for (const StageSpec& s : p.stages)
+    if (s.kind == StageKind::compress) reach = std::max(reach, s.max_steps);
+  if (!p.output.snapshots.empty()) {
+    if (reach < 0)
+      throw InputError(fmt::format("{}: [output] snapshots: frames are written at steps of compress stages, "
+                                   "and this case has none; remove snapshots or add a compress stage",
+                                   path));
+    if (p.output.snapshots.back() > reach)
+      throw InputError(fmt::format("{}: [output] snapshots: step {} lies beyond every compress stage's max_steps "
+                                   "(the largest is {}); expected steps in [0, {}]",
+                                   path, p.output.snapshots.back(), reach, reach));
+  }
   return p;
 }
 

@@ -54,4 +54,10 @@ std::string file_checksum(const std::string& path) {
   return fmt::format("crc32:{:08x}", crc);
 }
 
+std::string text_checksum(const std::string& text) {
+  const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const unsigned char*>(text.data()),
+                          static_cast<uInt>(text.size()));
+  return fmt::format("crc32:{:08x}", crc);
+}
+
 }  // namespace jampack

@@ -26,5 +26,7 @@ struct Provenance {
 
 // CRC-32 (zlib) of the whole file, as "crc32:%08x". Throws InputError if the file cannot be read.
 std::string file_checksum(const std::string& path);
+// The same of a string's bytes (file_checksum of a file holding them).
+std::string text_checksum(const std::string& text);
 
 }  // namespace jampack

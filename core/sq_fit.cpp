@@ -24,6 +24,7 @@ std::vector<SqBin> read_binned_sq(const std::string& path) {
   long line_no = 0;
   for (std::string line; std::getline(in, line);) {
     ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF line ends (a CSV saved on Windows)
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
       if (line != "q_mean,S_mean,S_sem,n_vectors")

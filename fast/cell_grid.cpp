@@ -16,7 +16,17 @@ CellGrid make_cell_grid(const Box& box, const Particles& p, double cell, int thr
   CellGrid g;
   const std::size_t n = p.size();
   const Vec w = box.perpendicular_widths();
-  for (int a = 0; a < 3; ++a) g.nc[a] = std::max(1L, static_cast<long>(std::floor(w(a) / cell)));
+  // Cells of edge >= `cell`, and at most ~2 per particle (+ 27): larger cells only make the kernels
+  // visit more candidates, while a tiny `cell` (a window or r_max far below the spacing) would
+  // otherwise ask for more cells than memory holds.
+  double nc[3];
+  for (int a = 0; a < 3; ++a) nc[a] = std::max(1.0, std::floor(std::min(w(a) / cell, 1e9)));
+  const double cap = 2.0 * static_cast<double>(n) + 27.0;
+  if (const double total = nc[0] * nc[1] * nc[2]; total > cap) {
+    const double shrink = std::cbrt(total / cap);
+    for (int a = 0; a < 3; ++a) nc[a] = std::max(1.0, std::floor(nc[a] / shrink));
+  }
+  for (int a = 0; a < 3; ++a) g.nc[a] = static_cast<long>(nc[a]);
   const std::size_t cells = static_cast<std::size_t>(g.nc[0] * g.nc[1] * g.nc[2]);
   // Every array here is as long as the particles (1e7: 80-240 MB each): huge pages advised, as
   // for the particle arrays themselves (core/memory.hpp).

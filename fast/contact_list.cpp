@@ -269,7 +269,9 @@ void ContactKernel::build(const Box& current_box, const Particles& p) {
   if (outside >= 0)
     throw NumericalError(fmt::format(
         "fast contact kernel: a particle has a non-finite position or lies more than 1e9 cell "
-        "lengths from the box (({}, {}, {}) at index {}); the state has left the model's range",
+        "lengths from the box (({}, {}, {}) at index {}): the trajectory has blown up (a time step beyond "
+        "the stability limit of the lightest sphere or of a viscous stage, or forces out of the model's "
+        "range); reduce dt",
         xb[3 * outside], xb[3 * outside + 1], xb[3 * outside + 2], outside));
   // Particles by cell (stable counting sort).
   std::vector<std::size_t> cell_begin(n_cells + 1, 0);

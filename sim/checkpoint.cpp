@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/provenance.hpp"
 
 namespace jampack::sim {
 
@@ -16,9 +17,14 @@ std::vector<double> as_vector(const std::array<double, N>& a) {
 
 }  // namespace
 
-void pack_checkpoint(const ProtocolPosition& pos, RunState& state, const std::vector<double>& list_box) {
+void pack_checkpoint(const ProtocolPosition& pos, RunState& state, const std::vector<double>& list_box,
+                     const io::RunIdentity& id) {
   auto& m = state.snapshot.run_state;
   m.clear();
+  state.snapshot.run_case = id.case_text;
+  state.snapshot.run_initial = id.initial_checksum;
+  m["identity"] = {static_cast<double>(id.particles), static_cast<double>(id.thermo_rows),
+                   static_cast<double>(id.frames)};
   // Integers are exact in a double up to 2^53 (9e15 steps).
   m["position"] = {static_cast<double>(pos.stage), static_cast<double>(pos.stage_step),
                    pos.stage_start_time, pos.stage_started ? 1.0 : 0.0};
@@ -45,8 +51,12 @@ void pack_checkpoint(const ProtocolPosition& pos, RunState& state, const std::ve
 }
 
 std::vector<double> unpack_checkpoint(const Snapshot& s, const std::string& file,
-                                      ProtocolPosition& pos, ContactForces& f) {
+                                      ProtocolPosition& pos, ContactForces& f, io::RunIdentity& id) {
   const auto& m = s.run_state;
+  if (s.run_case.empty() || !m.count("identity"))
+    throw InputError(fmt::format("{}: holds no run identity (/jampack@run_case, /jampack/run_state/identity); "
+                                 "it was not written by this jampack's run and cannot be continued",
+                                 file));
   auto get = [&](const char* name, std::size_t size) -> const std::vector<double>& {
     const auto it = m.find(name);
     if (it == m.end())
@@ -69,6 +79,13 @@ std::vector<double> unpack_checkpoint(const Snapshot& s, const std::string& file
     f.contacts.assign(c.begin(), c.end());
   }
   f.max_overlap_ratio = get("max_overlap_ratio", 1)[0];
+  const auto& ident = get("identity", 3);
+  id.case_text = s.run_case;
+  id.case_checksum = text_checksum(s.run_case);
+  id.initial_checksum = s.run_initial;
+  id.particles = static_cast<std::int64_t>(ident[0]);
+  id.thermo_rows = static_cast<std::int64_t>(ident[1]);
+  id.frames = static_cast<std::int64_t>(ident[2]);
   NoseHooverState& nh = pos.nose_hoover;
   nh = NoseHooverState{};
   if (m.count("nh_omega_dot")) {

@@ -7,18 +7,22 @@
 #pragma once
 #include <string>
 
+#include "core/io/run_directory.hpp"
 #include "sim/run.hpp"
 #include "sim/stages.hpp"
 
 namespace jampack::sim {
 
-// Fills state.snapshot.run_state (Run::store_springs must have run: springs and list reference).
+// Fills state.snapshot.run_state and the run's identity (Run::store_springs must have run: springs
+// and list reference).
 void pack_checkpoint(const ProtocolPosition& position, RunState& state,
-                     const std::vector<double>& list_box);
+                     const std::vector<double>& list_box, const io::RunIdentity& identity);
 
-// The inverse; InputError naming `file` if an entry is missing or has the wrong length.
-// Returns the list box (empty if none was recorded).
+// The inverse; InputError naming `file` if an entry is missing or has the wrong length, or if the
+// checkpoint holds no run identity (written by a jampack before it kept one). Returns the list
+// box (empty if none was recorded).
 std::vector<double> unpack_checkpoint(const Snapshot& snapshot, const std::string& file,
-                                      ProtocolPosition& position, ContactForces& forces);
+                                      ProtocolPosition& position, ContactForces& forces,
+                                      io::RunIdentity& identity);
 
 }  // namespace jampack::sim

@@ -252,6 +252,14 @@ Box NoseHooverBarostat::half_step_box(NoseHooverState& s, const Box& box) const 
     if (a == 2 && s.scale_tilt[0]) h[3] *= e;
   }
   if (tri) tilt_pass();
+  for (int a = 0; a < 3; ++a)
+    if (!(hi[a] - lo[a] > 0) || !std::isfinite(hi[a] - lo[a]))
+      throw NumericalError(fmt::format(
+          "the barostat's box collapsed: its length l{} became {:.6g} (strain rate {:.6g} per time): the "
+          "compression outran what the contacts can resist; this is a blow-up of the barostat, not of the "
+          "input: use a lower pressure, a heavier or slower barostat (larger ptemp or pdamp, or drag), or a "
+          "smaller dt",
+          "xyz"[a], hi[a] - lo[a], od[a]));
   return Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], h[5], h[4], h[3],
                           "the barostat's box");
 }

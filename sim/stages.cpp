@@ -155,6 +155,31 @@ std::string thermo_line(const ThermoRow& r) {
   return s;
 }
 
+namespace {
+
+// The compress stage's stop test (as fix halt at the end of a check_every-th step): "" if not met,
+// else the reason for run.log.
+std::string stop_test(const StageSpec& spec, const RunState& s, const OutputSpec& out, std::int64_t step) {
+  const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, true);
+  double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+  bool have_backbone = true;
+  if (spec.ke_of == KineticMeasure::non_rattlers) {
+    // No load-bearing particle (a dilute state): the rule cannot be met.
+    const NonRattlerKinetic b = non_rattler_kinetic(s.snapshot.particles, s.mass, s.forces.contacts,
+                                                    out.rattler_min_contacts);
+    have_backbone = b.particles > 0;
+    ke = have_backbone ? b.translational / static_cast<double>(b.particles) : 0.0;
+  }
+  const double dev = relative_stress_deviation(
+      stress_tensor(s.snapshot.box, k.tensor, s.forces.virial), spec.pressure, spec.couple);
+  if (!(have_backbone && ke < spec.ke_tol && dev < spec.p_tol)) return {};
+  return fmt::format("converged at step {}: KE_trans/{} = {:.3e} < {:.3e}, stress deviation / P = {:.3e} < {:.3e}",
+                     step, spec.ke_of == KineticMeasure::all ? "N" : "N of the non-rattlers", ke, spec.ke_tol,
+                     dev, spec.p_tol);
+}
+
+}  // namespace
+
 ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition& pos,
                             RunObserver& observer, double max_overlap) {
   ProtocolResult result;
@@ -165,9 +190,14 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     const StageSpec& spec = protocol.stages[pos.stage];
     const int label = pos.stage + 1;
     const bool compress = spec.kind == StageKind::compress;
+    const bool continued = pos.stage_started;  // restored from a checkpoint taken inside this stage
     if (!pos.stage_started) pos.nose_hoover = NoseHooverState{};  // (a restored one is kept)
     const std::unique_ptr<StepHooks> stage_hooks = make_stage_hooks(spec, dt, pos, s);
     StepHooks* hooks = stage_hooks.get();
+    const std::int64_t last = compress ? spec.max_steps : spec.steps;
+    std::string why = compress ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
+                               : fmt::format("steps done ({})", last);
+    std::size_t next_snapshot = 0;
     if (!pos.stage_started) {
       pos.stage_step = 0;
       pos.stage_start_time = s.snapshot.time;
@@ -180,17 +210,41 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
             "the state is not relaxed; add a relax stage before it or lengthen it",
             spec.label, s.forces.max_overlap_ratio, max_overlap));
       pos.stage_started = true;
-      observer.thermo(thermo_row(s, label, 0, out.rattler_min_contacts));
+      const ThermoRow row = thermo_row(s, label, 0, out.rattler_min_contacts);
+      observer.thermo(row);
+      // Snapshot step 0: the state entering the compress stage.
+      if (compress && !out.snapshots.empty() && out.snapshots[0] == 0) {
+        observer.snapshot(s, row);
+        ++next_snapshot;
+      }
     }
-    const std::int64_t last = compress ? spec.max_steps : spec.steps;
-    std::string why = compress ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
-                               : fmt::format("steps done ({})", last);
-    bool row_written = pos.stage_step == 0;
-    std::size_t next_snapshot = 0;
     while (next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] <= pos.stage_step) ++next_snapshot;
     bool converged = false;
+    bool row_written = pos.stage_step == 0;
+    if (continued && pos.stage_step > 0) {
+      // The checkpoint was taken after this step's row, snapshot and stop test: a stage that had
+      // converged (or reached its end) there ends here without another step.
+      if (compress && pos.stage_step % spec.check_every == 0) {
+        const std::string reason = stop_test(spec, s, out, pos.stage_step);
+        if (!reason.empty()) {
+          converged = true;
+          why = reason;
+        }
+      }
+      row_written = pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last;
+    }
     while (pos.stage_step < last && !converged) {
-      run.step(hooks);
+      try {
+        run.step(hooks);
+      } catch (const InputError& e) {
+        // The first state fitted the list (sim/run_checks.hpp); a box that no longer does has been
+        // crushed by the barostat, far past any packing of these spheres.
+        throw NumericalError(fmt::format(
+            "[{}] blow-up at step {} of the stage: {} - the barostat crushed the box far past any packing of "
+            "these spheres (phi = {:.3g}); use a lower pressure, a heavier or slower barostat (larger ptemp or "
+            "pdamp, or drag), or a smaller dt",
+            spec.label, pos.stage_step + 1, e.what(), thermo_row(s, label, pos.stage_step, 0).phi));
+      }
       ++pos.stage_step;
       ++result.steps;
       s.snapshot.time = pos.stage_start_time + static_cast<double>(pos.stage_step) * dt;
@@ -198,25 +252,10 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
                     "--max-overlap");
       row_written = false;
       if (compress && pos.stage_step % spec.check_every == 0) {
-        const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, true);
-        double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
-        bool have_backbone = true;
-        if (spec.ke_of == KineticMeasure::non_rattlers) {
-          // No load-bearing particle (a dilute state): the rule cannot be met.
-          const NonRattlerKinetic b = non_rattler_kinetic(s.snapshot.particles, s.mass, s.forces.contacts,
-                                                          out.rattler_min_contacts);
-          have_backbone = b.particles > 0;
-          ke = have_backbone ? b.translational / static_cast<double>(b.particles) : 0.0;
-        }
-        const double dev = relative_stress_deviation(
-            stress_tensor(s.snapshot.box, k.tensor, s.forces.virial), spec.pressure, spec.couple);
-        if (have_backbone && ke < spec.ke_tol && dev < spec.p_tol) {
+        const std::string reason = stop_test(spec, s, out, pos.stage_step);
+        if (!reason.empty()) {
           converged = true;
-          why = fmt::format("converged at step {}: KE_trans/{} = {:.3e} < {:.3e}, "
-                            "stress deviation / P = {:.3e} < {:.3e}",
-                            pos.stage_step,
-                            spec.ke_of == KineticMeasure::all ? "N" : "N of the non-rattlers", ke,
-                            spec.ke_tol, dev, spec.p_tol);
+          why = reason;
         }
       }
       if (pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last) {

@@ -17,6 +17,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <cmath>
+#include <fmt/format.h>
 #include <regex>
 #include <sstream>
 #include <vector>
@@ -235,9 +236,18 @@ BOOST_AUTO_TEST_CASE(a_failed_gate_exits_5_and_writes_only_run_log) {
   for (const char* name : {"thermo.csv", "final.h5", "final.data", "checkpoint.h5", "snapshots.h5"})
     BOOST_TEST(!fs::exists(tmp / (std::string("A/") + name)), name << " written by a run whose gate failed");
 
-  // A passing run records the tolerances it was held to (here tighter forces than the default).
-  const auto b = run_jampack(run + (tmp / "B") + " --check-force-tolerance 1e-13");
-  BOOST_REQUIRE_MESSAGE(b.status == 0, b.output);
+  // A passing run records the tolerances it was held to (here tighter forces than the default);
+  // stopped by SIGTERM once its first checkpoint exists, so that it can be continued.
+  std::string long_case = protocol("[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n");
+  long_case.replace(long_case.find("max_steps = 700"), 15, "max_steps = 2000000");
+  long_case += "checkpoint_every_steps = 200\n";
+  write_bytes(tmp / "long.toml", long_case);
+  const auto b = run_shell(fmt::format(
+      "{} run {} --threads 1 -o {} --check-force-tolerance 1e-13 > {} 2>&1 & pid=$!; "
+      "while [ ! -f {} ] && kill -0 $pid 2>/dev/null; do sleep 0.02; done; kill -TERM $pid; wait $pid; "
+      "echo \"status=$?\"",
+      JAMPACK_BINARY, tmp / "long.toml", tmp / "B", tmp / "B.out", tmp / "B/checkpoint.h5"));
+  BOOST_REQUIRE_MESSAGE(contains(b.output, "status=143"), b.output << read_bytes(tmp / "B.out"));
   const std::string log_b = read_bytes(tmp / "B/run.log");
   BOOST_TEST(contains(log_b, "(tolerances: force 1e-13, trajectory 1e-09)"), log_b);
 
@@ -245,13 +255,13 @@ BOOST_AUTO_TEST_CASE(a_failed_gate_exits_5_and_writes_only_run_log) {
   const std::string last_row = last_line(read_bytes(tmp / "B/thermo.csv"));
   write_bytes(tmp / "B/thermo.csv", read_bytes(tmp / "B/thermo.csv") + "9" + last_row.substr(1) + "\n");
   std::vector<std::string> before;
-  for (const char* name : {"thermo.csv", "final.h5", "final.data", "checkpoint.h5"})
+  for (const char* name : {"thermo.csv", "checkpoint.h5"})
     before.push_back(read_bytes(tmp / (std::string("B/") + name)));
-  const auto c = run_jampack(run + (tmp / "B") + " --restart " + (tmp / "B/checkpoint.h5") +
-                             " --check-trajectory-tolerance 0");
+  const auto c = run_jampack("run " + (tmp / "long.toml") + " --threads 1 -o " + (tmp / "B") + " --restart " +
+                             (tmp / "B/checkpoint.h5") + " --check-trajectory-tolerance 0");
   BOOST_TEST(c.status == 5, c.output);
   int k = 0;
-  for (const char* name : {"thermo.csv", "final.h5", "final.data", "checkpoint.h5"})
+  for (const char* name : {"thermo.csv", "checkpoint.h5"})
     BOOST_TEST(read_bytes(tmp / (std::string("B/") + name)) == before[k++], name << " changed by a continuation whose gate failed");
   const std::string log_c = read_bytes(tmp / "B/run.log");
   const std::string earlier = log_b.substr(0, log_b.find("---- case file ----"));
@@ -261,7 +271,7 @@ BOOST_AUTO_TEST_CASE(a_failed_gate_exits_5_and_writes_only_run_log) {
 
   // jampack nve: exit 5, no output file.
   write_bytes(tmp / "scene.toml", frictional_scene());
-  const auto d = run_jampack("nve " + (tmp / "B/final.data") + " --case " + (tmp / "scene.toml") +
+  const auto d = run_jampack("nve " JAMPACK_SOURCE_DIR "/tests/data/jam_N1000_mus0.3.data --case " + (tmp / "scene.toml") +
                              " --steps 10 --threads 1 -o " + (tmp / "nve.h5") + " --check-trajectory-tolerance 0");
   BOOST_TEST(d.status == 5, d.output);
   BOOST_TEST(contains(d.output, criterion), d.output);

@@ -21,15 +21,15 @@ KN, GN, XGT, REFF = 1.0, 0.2, 0.5, 0.25
 KT = 2.0 / 7.0 * KN
 
 
-def interaction(mus, mur=0.0, mut=0.0, gn=GN):
-    lines = ['[interaction]', f'kn = {KN}', 'damping = "mass_velocity"', f'gamma_n = {gn}']
+def interaction(mus, mur=0.0, mut=0.0, gn=GN, damping='mass_velocity', xgt=XGT):
+    lines = ['[interaction]', f'kn = {KN}', f'damping = "{damping}"', f'gamma_n = {gn}']
     if mus > 0 or mur > 0 or mut > 0:
-        lines += ['tangential = "linear_history"', f'kt = {KT!r}', f'xgamma_t = {XGT}', f'mu_s = {mus}']
+        lines += ['tangential = "linear_history"', f'kt = {KT!r}', f'xgamma_t = {xgt}', f'mu_s = {mus}']
     if mur > 0:
-        gr = XGT * gn * 0.5
+        gr = xgt * gn * 0.5
         lines += ['rolling = "sds"', f'k_roll = {KT!r}', f'gamma_roll = {gr!r}', f'mu_roll = {mur}']
     if mut > 0:
-        gr = XGT * gn * 0.5
+        gr = xgt * gn * 0.5
         lines += ['twisting = "sds"', f'k_twist = {KT * REFF**2!r}', f'gamma_twist = {gr * REFF**2!r}',
                   f'mu_twist = {mut * REFF!r}']
     return '\n'.join(lines)
@@ -37,13 +37,16 @@ def interaction(mus, mur=0.0, mut=0.0, gn=GN):
 
 def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_hoover',
          pressures=(1e-5,), pdamp=12.0, drag=0.2, gn=GN, max_steps=100_000_000, seed=12345,
-         thermo_every=10000, snapshots=(100000, 200000), ptemp=0.01, ke_tol=1e-12, ke_of='all'):
+         thermo_every=10000, snapshots=(100000, 200000), ptemp=0.01, ke_tol=1e-12, ke_of='all',
+         pchain=0, ploop=1, damping='mass_velocity', xgt=XGT, dt=0.03, relax_gamma=1.0, relax_steps=2000,
+         zero_velocities=True):
     out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
-           interaction(mus, mur, mut, gn), '',
+           interaction(mus, mur, mut, gn, damping, xgt), '',
            '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
-           '[run]', 'dt = 0.03', f'seed = {seed}', '',
+           '[run]', f'dt = {dt}', f'seed = {seed}', '',
            '[initial]', 'kind = "random"', f'n = {n}', f'phi0 = {phi0}', '',
-           '[[stage]]', 'kind = "relax"', 'gamma = 1.0', 'steps = 2000', 'zero_velocities = true']
+           '[[stage]]', 'kind = "relax"', f'gamma = {relax_gamma}', f'steps = {relax_steps}',
+           f'zero_velocities = {"true" if zero_velocities else "false"}']
     for p in pressures:
         out += ['', '[[stage]]', 'kind = "compress"', f'barostat = "{barostat}"']
         if barostat == 'nose_hoover':
@@ -52,8 +55,10 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
             # of the paper's P = 1e-5 whatever the target (not the whole compression: once contacts
             # carry stress the target matters).
             pt = float(f'{ptemp * p / 1e-5:.6g}')
-            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {pt}', 'pchain = 0',
-                    f'drag = {drag}']
+            out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {pt}', f'pchain = {pchain}']
+            if ploop != 1:
+                out += [f'ploop = {ploop}']
+            out += [f'drag = {drag}']
         else:
             out += ['couple = "aniso"', f'pressure = {p}', f'pdamp = {pdamp}', 'modulus = 0.001']
         out += [f'ke_tol = {ke_tol}']

@@ -226,6 +226,16 @@ void append_h5md_frame(const std::string& path, const Snapshot& frame, const Pro
   temporary.commit();
 }
 
+std::size_t count_h5md_frames_through(const std::string& path, std::int64_t last_step) {
+  FileHandle file = open_in_memory(path);
+  const Trajectory t(file, path);
+  const std::string step_path = fmt::format("{}/step", position_path);
+  const auto steps = t.read_all<std::int64_t>(step_path, H5T_NATIVE_INT64);
+  if (!std::is_sorted(steps.begin(), steps.end()))
+    t.fail(step_path, "the frames' steps are not in increasing order");
+  return static_cast<std::size_t>(std::upper_bound(steps.begin(), steps.end(), last_step) - steps.begin());
+}
+
 std::size_t truncate_h5md_frames(const std::string& path, std::int64_t last_step) {
   FileHandle file = open_in_memory(path);
   const Trajectory t(file, path);

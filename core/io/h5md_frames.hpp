@@ -38,5 +38,7 @@ void append_h5md_frame(const std::string& path, const Snapshot& frame, const Pro
 // drops what its interrupted run wrote after the checkpoint); removes the file if none remain.
 // Returns the number of frames kept.
 std::size_t truncate_h5md_frames(const std::string& path, std::int64_t last_step);
+// The number of frames of `path` whose step is at most `last_step`; the file is not changed.
+std::size_t count_h5md_frames_through(const std::string& path, std::int64_t last_step);
 
 }  // namespace jampack::io

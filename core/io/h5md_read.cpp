@@ -366,6 +366,12 @@ Snapshot read_h5md_in_process(const std::string& path, const ReadOptions& option
     if (scene.size() != 1) r.fail("/jampack@scene", "expected one string");
     s.scene_parameters = scene[0];
   }
+  for (const auto& [name, field] : {std::pair{"run_case", &s.run_case}, std::pair{"run_initial", &s.run_initial}})
+    if (r.exists("/jampack") && H5Aexists_by_name(r.file(), "/jampack", name, H5P_DEFAULT) > 0) {
+      const std::vector<std::string> text = r.string_attribute("/jampack", name);
+      if (text.size() != 1) r.fail(fmt::format("/jampack@{}", name), "expected one string");
+      *field = text[0];
+    }
   if (r.exists("/jampack/run_state")) {
     for (const std::string& name : r.string_attribute("/jampack/run_state", "names")) {
       const std::string object = "/jampack/run_state/" + name;

@@ -236,6 +236,10 @@ void write_contents(const Writer& w, const Snapshot& s, const Provenance& proven
     w.string_attribute(jampack.get(), "extra", provenance.extra, false, "/jampack");
   if (!s.scene_parameters.empty())
     w.string_attribute(jampack.get(), "scene", {s.scene_parameters}, true, "/jampack");
+  if (!s.run_case.empty()) {
+    w.string_attribute(jampack.get(), "run_case", {s.run_case}, true, "/jampack");
+    w.string_attribute(jampack.get(), "run_initial", {s.run_initial}, true, "/jampack");
+  }
   if (!s.contact_history.empty()) write_contact_history(w, jampack.get(), s.contact_history);
   if (!s.wall_history.empty()) write_contact_history(w, jampack.get(), s.wall_history, true);
   if (!s.run_state.empty()) {

@@ -289,6 +289,10 @@ Snapshot read_lammps_data(const std::string& path) {
                       "'lo hi xlo xhi' (y, z alike) or 'xy xz yz xy xz yz'",
                       content));
   }
+  if (h.atoms_line == 0 && h.box_where.empty() && !have_section)
+    throw InputError(fmt::format("{}: holds only a title line ('{}') and no header: not a LAMMPS data file "
+                                 "(expected 'N atoms', the box bounds and an Atoms section)",
+                                 path, std::string(title.substr(0, 60))));
   s.box = Box::from_lammps(
       h.bounds[0], h.bounds[1], h.bounds[2], h.bounds[3], h.bounds[4], h.bounds[5], h.tilt[0],
       h.tilt[1], h.tilt[2],

@@ -125,6 +125,15 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
                    "c_jp_press[3] c_jp_press[4] c_jp_press[5] c_jp_press[6] vol v_jp_phi lx ly lz xy xz yz\n"
                    "thermo_modify   norm no format float %.17g\nthermo          {}\n",
                    protocol.output.thermo_every);
+  if (!protocol.output.snapshots.empty()) {
+    std::string steps;
+    for (std::int64_t k : protocol.output.snapshots) steps += fmt::format("{}{}", steps.empty() ? "" : ", ", k);
+    d += fmt::format(
+        "# Not exported: [output] snapshots = [{}] (frames at these steps of each compress stage; jampack run "
+        "writes them to snapshots.h5). For frames in LAMMPS add, inside a stage, e.g.\n"
+        "#   dump jp_snap all custom <every> snap.*.dump id type radius x y z vx vy vz\n",
+        steps);
+  }
   int index = 1;
   for (const StageSpec& s : protocol.stages) {
     d += fmt::format("\n# ---- {} ----\nreset_timestep  0\n", s.label);

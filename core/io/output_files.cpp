@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
@@ -56,7 +57,15 @@ void release_temporary(int slot) {
   slot_used[slot].store(false);
 }
 
+// A line for stderr when a signal ends the process (set_signal_message), written by the handler.
+char signal_message[1024];
+std::atomic<std::size_t> signal_message_size{0};
+
 extern "C" void remove_temporaries_and_reraise(int sig) {
+  if (const std::size_t n = signal_message_size.load(); n > 0) {
+    const ssize_t ignored = ::write(STDERR_FILENO, signal_message, n);
+    (void)ignored;
+  }
   for (int k = 0; k < max_temporaries; ++k)
     if (temporary_paths[k][0] != '\0') ::unlink(temporary_paths[k]);
   ::signal(sig, SIG_DFL);
@@ -82,6 +91,15 @@ void install_deferred_signals() {
 }
 
 int deferred_signal() { return deferred.load(); }
+
+void set_signal_message(const std::string& line) {
+  signal_message_size.store(0);
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  const std::size_t n = std::min(line.size(), sizeof signal_message - 1);
+  std::memcpy(signal_message, line.data(), n);
+  std::atomic_signal_fence(std::memory_order_seq_cst);
+  signal_message_size.store(n);
+}
 
 void end_by_signal(int sig) {
   remove_temporaries_and_reraise(sig);

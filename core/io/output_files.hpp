@@ -67,6 +67,9 @@ void install_signal_cleanup();
 // install_signal_cleanup() does. Either way the exit status is 128 + the signal number.
 void install_deferred_signals();
 int deferred_signal();
+// A line (with its newline) that a signal ending the process writes to stderr first, e.g. what an
+// interrupted stage of a command leaves behind; "" for none. At most 1023 bytes are kept.
+void set_signal_message(const std::string& line);
 [[noreturn]] void end_by_signal(int sig);
 
 }  // namespace jampack::io

@@ -1,0 +1,95 @@
+#include "sim/run_checks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "core/errors.hpp"
+
+namespace jampack::sim {
+
+void check_time_step(const Scene& scene, const Particles& p, const std::vector<double>& mass,
+                     const std::string& case_file, const std::string& source) {
+  if (mass.empty()) return;
+  // The fastest mode belongs to the lightest sphere (rates ~ k/m; twisting ~ k/(m R^2)).
+  const std::size_t light = static_cast<std::size_t>(std::min_element(mass.begin(), mass.end()) - mass.begin());
+  StabilityLimit lim = stability_limit(scene.interaction, mass[light], p.radius[light]);
+  if (scene.walls.any()) {
+    const StabilityLimit wall = wall_stability_limit(scene.walls.law, mass[light], p.radius[light]);
+    if (wall.dt_max < lim.dt_max) lim = wall;
+  }
+  if (scene.dt > lim.dt_max)
+    throw InputError(fmt::format(
+        "{}: [run] dt = {} exceeds the velocity-Verlet stability limit {:.6g} of the {} mode for the "
+        "lightest sphere of {} (id {}, mass {:.6g}, radius {:.6g}); expected dt well below it",
+        case_file, scene.dt, lim.dt_max, lim.mode, source, p.id[light], mass[light], p.radius[light]));
+}
+
+void check_list_fits(std::size_t n, double sphere_volume, double r_max, double width, double skin, bool compress,
+                     const std::string& case_file) {
+  const double cutoff = 2 * r_max + skin;
+  if (width < 2 * cutoff)
+    throw InputError(fmt::format(
+        "{}: the initial box is {:.6g} wide (smallest perpendicular width), less than twice the neighbour-list "
+        "cutoff 2 R_max + skin = {:.6g}; use more spheres or a smaller --skin",
+        case_file, width, cutoff));
+  if (!compress) return;
+  const double dense = std::cbrt(sphere_volume / 0.74);  // a cube at the densest packing
+  if (dense < 2 * cutoff) {
+    const double n_min = std::ceil(static_cast<double>(n) * std::pow(2 * cutoff / dense, 3));
+    throw InputError(fmt::format(
+        "{}: {} spheres packed by the compress stage fill a box about {:.3g} wide (a cube at phi = 0.74), less "
+        "than twice the neighbour-list cutoff 2 R_max + skin = {:.6g}; use at least {} spheres ([initial] n) or a "
+        "smaller --skin",
+        case_file, n, dense, cutoff, static_cast<long long>(n_min)));
+  }
+}
+
+void check_run_feasible(const Protocol& protocol, const Snapshot& first, const std::vector<double>& mass,
+                        double skin, bool fast_kernel, double max_overlap, const std::string& case_file) {
+  const Particles& p = first.particles;
+  const std::size_t n = p.size();
+  if (n == 0) throw InputError(fmt::format("{}: the initial state holds no particle", case_file));
+  double r_max = 0, r_min = p.radius[0], volume = 0, d_mean = 0;
+  for (double r : p.radius) {
+    r_max = std::max(r_max, r);
+    r_min = std::min(r_min, r);
+    volume += 4.0 / 3.0 * M_PI * r * r * r;
+    d_mean += 2 * r;
+  }
+  d_mean /= static_cast<double>(n);
+  bool compress = false;
+  double p_max = 0;
+  for (const StageSpec& s : protocol.stages)
+    if (s.kind == StageKind::compress) {
+      compress = true;
+      p_max = std::max(p_max, s.pressure);
+    }
+  if (fast_kernel)
+    check_list_fits(n, volume, r_max, first.box.perpendicular_widths().minCoeff(), skin, compress, case_file);
+  // A relax stage's fix viscous, F -= gamma v, on a free sphere: in this step order (post_force on
+  // the half-step velocity) the half-step velocity is multiplied by 1 - gamma dt / m each step, so
+  // the explicit step is stable only for dt < 2 m / gamma, m the lightest mass.
+  const double m_min = *std::min_element(mass.begin(), mass.end());
+  for (const StageSpec& s : protocol.stages)
+    if (s.kind == StageKind::relax && s.gamma > 0 && protocol.scene.dt >= 2 * m_min / s.gamma)
+      throw InputError(fmt::format(
+          "{}: [{}] gamma = {} with [run] dt = {} is unstable for the lightest sphere (mass {:.6g}): the viscous step "
+          "needs dt < 2 m / gamma = {:.6g}; expected a smaller gamma or dt (or less polydispersity / a larger "
+          "density)",
+          case_file, s.label, s.gamma, protocol.scene.dt, m_min, 2 * m_min / s.gamma));
+  if (compress && max_overlap > 0) {
+    const InteractionParams& law = protocol.scene.interaction;
+    const double force = M_PI * d_mean * d_mean * p_max / (6 * 0.74);
+    const double overlap = force / law.kn / r_min;
+    if (overlap > max_overlap)
+      throw InputError(fmt::format(
+          "{}: a packing at pressure = {} carries contact overlaps of at least {:.3g} of the smallest radius "
+          "(mean force pi d^2 P / (Z phi) over k_n = {}), above the blow-up limit --max-overlap {}; expected a "
+          "pressure below {:.3g} (or a larger --max-overlap)",
+          case_file, p_max, overlap, law.kn, max_overlap,
+          max_overlap * r_min * law.kn * 6 * 0.74 / (M_PI * d_mean * d_mean)));
+  }
+}
+
+}  // namespace jampack::sim

@@ -1,0 +1,40 @@
+// The checks a `jampack run` makes before any dynamics (and before the gate, and before any file of
+// its directory changes): each refuses a case that would certainly fail later, with the case
+// file, the key and the value that would work.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/contact_params.hpp"
+#include "core/particles.hpp"
+#include "core/protocol.hpp"
+
+namespace jampack::sim {
+
+// [run] dt against the velocity-Verlet stability limit of the lightest sphere of `particles`
+// (pair modes, and wall modes when the scene has walls): InputError naming `case_file`, the mode,
+// the sphere (id, mass, radius) of `source` and the limit.
+void check_time_step(const Scene& scene, const Particles& particles, const std::vector<double>& mass,
+                     const std::string& case_file, const std::string& source);
+
+// The fast kernel's cell list needs every perpendicular box width >= 2 (2 R_max + skin): the box
+// `width` wide now, and (compress) n spheres of total volume `sphere_volume` packed into a cube at
+// phi = 0.74, the densest packing of equal spheres. InputError naming `case_file`, the smallest N.
+void check_list_fits(std::size_t n, double sphere_volume, double r_max, double width, double skin, bool compress,
+                     const std::string& case_file);
+
+// What the protocol will ask of the state, checked on the first state:
+//  * the fast kernel's cell list needs every perpendicular box width >= 2 (2 R_max + skin), now and
+//    when a compress stage has packed the spheres (at phi = 0.74, the densest packing of equal
+//    spheres, the box is at its smallest);
+//  * --max-overlap above the mean contact overlap a packing at a compress stage's pressure
+//    carries: f = pi d^2 P / (Z phi) per contact from P = Z phi f / (pi d^2), with Z phi <= 6 *
+//    0.74; overlap f / k_n against the smallest radius (a lower bound, so nothing feasible is
+//    refused);
+//  * a relax stage's viscous step: dt < 2 m_min / gamma (the lightest sphere's velocity would
+//    otherwise grow by |1 - gamma dt / m| > 1 per step).
+// InputError naming the case file (or `skin_option` / `overlap_option`) and what would work.
+void check_run_feasible(const Protocol& protocol, const Snapshot& first, const std::vector<double>& mass,
+                        double skin, bool fast_kernel, double max_overlap, const std::string& case_file);
+
+}  // namespace jampack::sim
