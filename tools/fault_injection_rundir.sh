@@ -71,9 +71,12 @@ start=$(date +%s.%N)
 duration=$(echo "$(date +%s.%N) - $start" | bc -l)
 strip full/final.data > full_final.txt
 strip full/thermo.csv > full_thermo.txt
+start=$(date +%s.%N)
+"$jampack" run case.toml -o full_nocheck --threads 1 --no-check > /dev/null 2>&1
+duration_nocheck=$(echo "$(date +%s.%N) - $start" | bc -l)
 "$jampack" run earlier.toml -o earlier --threads 1 --no-check > /dev/null 2>&1
 (cd earlier && md5sum "${run_files[@]}") > earlier.md5
-echo "uninterrupted run (with the gate): ${duration} s; interrupts at uniform moments in [0, d]"
+echo "uninterrupted run: ${duration} s with the gate, ${duration_nocheck} s without; interrupts at uniform moments in [0, d]"
 
 fail=0
 declare -A outcome
@@ -119,9 +122,10 @@ finish_and_compare() {
   fi
 }
 
-interrupt() {  # DIR ARGS...: start jampack run ARGS, interrupt it at a random moment
-  local delay sig pid
-  delay=$(awk -v d="$duration" -v s="$RANDOM" 'BEGIN { srand(s); printf "%.4f", rand() * d }')
+interrupt() {  # D ARGS...: start jampack run ARGS, interrupt it at a uniform random moment in [0, D]
+  local delay sig pid span=$1
+  shift
+  delay=$(awk -v d="$span" -v s="$RANDOM" 'BEGIN { srand(s); printf "%.4f", rand() * d }')
   sig=$(( RANDOM % 3 )); sig=${sig/0/INT}; sig=${sig/1/TERM}; sig=${sig/2/KILL}
   "$jampack" run "$@" > last.log 2>&1 & pid=$!
   sleep "$delay"
@@ -132,7 +136,7 @@ interrupt() {  # DIR ARGS...: start jampack run ARGS, interrupt it at a random m
 for ((t = 1; t <= trials; t++)); do
   # 1. A fresh run into an empty directory.
   rm -rf A A.restart.log
-  interrupt case.toml -o A --threads 1
+  interrupt "$duration" case.toml -o A --threads 1
   w=$(which_run A)
   case $w in
     empty) note "fresh: nothing written (interrupted before the first step)" ;;
@@ -142,7 +146,7 @@ for ((t = 1; t <= trials; t++)); do
 
   # 2. --overwrite into a directory holding the earlier run.
   rm -rf B B.restart.log && cp -r earlier B
-  interrupt case.toml -o B --threads 1 --overwrite
+  interrupt "$duration" case.toml -o B --threads 1 --overwrite
   w=$(which_run B)
   case $w in
     earlier)
@@ -158,9 +162,9 @@ for ((t = 1; t <= trials; t++)); do
   # 3. A continuation interrupted: from a checkpoint of the new run (taken by SIGTERM halfway).
   rm -rf C C.restart.log
   "$jampack" run case.toml -o C --threads 1 --no-check > /dev/null 2>&1 & pid=$!
-  sleep "$(echo "0.5 * $duration" | bc -l)"; kill -TERM "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true
+  sleep "$(echo "0.5 * $duration_nocheck" | bc -l)"; kill -TERM "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true
   if [[ ! -f C/checkpoint.h5 ]]; then note "continue: no checkpoint to continue"; continue; fi
-  interrupt case.toml -o C --threads 2 --restart C/checkpoint.h5
+  interrupt "$(echo "0.6 * $duration_nocheck" | bc -l)" case.toml -o C --threads 2 --no-check --restart C/checkpoint.h5
   w=$(which_run C)
   if [[ $w != new ]]; then bad "trial $t continue: the directory holds '$w'"; continue; fi
   finish_and_compare C continue
