@@ -177,6 +177,11 @@ void run_coord(const CoordArgs& a, Provenance prov) {
                       a.sigma > 0 ? "--sigma" : "mean diameter", phi,
                       a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,
                       rows.size(), a.slab.empty() ? "" : " (centres with " + a.slab + " in z)", a.method, gate);
+  // The periodic cell (LAMMPS bounds and tilts), for figures that draw its outline.
+  summaries += fmt::format("{}box: xlo xhi ylo yhi zlo zhi xy xz yz = {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} "
+                           "{:.17g} {:.17g}\n",
+                           where, s.box.xlo(), s.box.xhi(), s.box.ylo(), s.box.yhi(), s.box.zlo(), s.box.zhi(), s.box.xy(),
+                           s.box.xz(), s.box.yz());
   std::vector<std::vector<double>> c(W.size(), std::vector<double>(rows.size()));
   for (std::size_t k = 0; k < W.size(); ++k) {
     const double norm = phi * W[k] * W[k] * W[k];
@@ -194,8 +199,8 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   }
   for (std::size_t r = 0; rows_out && r < rows.size(); ++r) {
     const std::size_t i = rows[r];
-    rows_out->print("{}{},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
-                    p.position[3 * i + 2]);
+    rows_out->print("{}{},{:.17g},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
+                    p.position[3 * i + 2], p.has_radius() ? p.radius[i] : 0.5 * sigma);
     for (std::size_t k = 0; k < W.size(); ++k)
       rows_out->print(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
     rows_out->write("\n");
@@ -237,7 +242,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
                       a.count_self ? "" : "other ", open_z_seen ? " in x and y; z open" : "",
                       a.count_self ? ", the centre itself included (--count-self)" : "");
   text += summaries;
-  text += all ? "frame,step,id,x,y,z" : "id,x,y,z";
+  text += all ? "frame,step,id,x,y,z,radius" : "id,x,y,z,radius";
   for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
   text += "\n";
   if (xyz) {
@@ -273,7 +278,7 @@ void add_coord_command(CLI::App& app, const Provenance& provenance) {
       "W sigma / 2 (minimum image; a box periodic in x and y, z periodic or open as in a bed) and\n"
       "c_W = n_W / (phi W^3), exact integers.\n"
       "The fast kernel (cell rows, bulk prefix sums) is checked against the reference on a sample of\n"
-      "the packing before anything is written. Output CSV: id,x,y,z,n_W<W>,c_W<W>,...; # lines with\n"
+      "the packing before anything is written. Output CSV: id,x,y,z,radius,n_W<W>,c_W<W>,...; # lines with\n"
       "provenance, sigma, phi and per W the mean, standard deviation and fraction outside 1 +- 0.01.");
   c->add_option("input", args->input, "LAMMPS dump or data file, H5MD, or extended XYZ")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", args->output, "output: CSV, extended XYZ (.xyz) or H5MD (.h5)")->required();

@@ -133,6 +133,7 @@ OutputSpec read_output(const toml::table* t, const std::string& path, const Scen
     }
   }
   ot.mark_read("snapshots");
+  o.stage_end_snapshots = ot.boolean("stage_end_snapshots", false);
   o.checkpoint_every_steps =
       ot.integer("checkpoint_every_steps", 0, false, 0, big, "a number of steps >= 0 (0: none)");
   o.checkpoint_every_minutes =

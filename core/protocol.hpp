@@ -20,8 +20,10 @@
 //                KE per particle of those with at least rattler_min_contacts contacts (a rattler
 //                in free flight keeps its KE until it next meets its cage, which at low P can
 //                take longer than the backbone takes to come to rest).
-//   [output]   thermo_every, snapshots = [steps within compress stages], checkpoint_every_steps,
-//              checkpoint_every_minutes, rattler_min_contacts.
+//   [output]   thermo_every, snapshots = [steps within compress stages], stage_end_snapshots
+//              (true: also a frame at the end of every stage, relax included: e.g. the state right
+//              after overlap removal), checkpoint_every_steps, checkpoint_every_minutes,
+//              rattler_min_contacts.
 // Every error names the file, the table (for a stage "[stage 2 (compress)]"), the key and the
 // allowed range. Units: the scene's (sigma = m = k_n = 1 in the paper's cases).
 #pragma once
@@ -77,6 +79,7 @@ struct StageSpec {
 struct OutputSpec {
   std::int64_t thermo_every = 10000;
   std::vector<std::int64_t> snapshots;  // steps within compress stages (ascending)
+  bool stage_end_snapshots = false;      // a frame at the last step of every stage too
   std::int64_t checkpoint_every_steps = 0;   // 0: only at the end and on a signal
   double checkpoint_every_minutes = 30;      // 0: no wall-clock checkpoints
   // A particle with fewer contacts is a rattler (one pass). Default: 4 (the deck's rule) without

@@ -212,9 +212,10 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       pos.stage_started = true;
       const ThermoRow row = thermo_row(s, label, 0, out.rattler_min_contacts);
       observer.thermo(row);
-      // Snapshot step 0: the state entering the compress stage.
+      // Snapshot step 0: the state entering the compress stage (with stage_end_snapshots after an
+      // earlier stage, that stage's end frame is already at this step: not written twice).
       if (compress && !out.snapshots.empty() && out.snapshots[0] == 0) {
-        observer.snapshot(s, row);
+        if (!(out.stage_end_snapshots && pos.stage > 0)) observer.snapshot(s, row);
         ++next_snapshot;
       }
     }
@@ -262,10 +263,15 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
         const ThermoRow row = thermo_row(s, label, pos.stage_step, out.rattler_min_contacts);
         observer.thermo(row);
         row_written = true;
+        bool frame = false;
         if (compress && next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] == pos.stage_step) {
-          observer.snapshot(s, row);
+          frame = true;
           ++next_snapshot;
         }
+        // The stage's last step (before the relax stage zeroes the velocities, and before the
+        // checkpoint of this step, so that a continuation counts the frame).
+        if (out.stage_end_snapshots && (converged || pos.stage_step == last)) frame = true;
+        if (frame) observer.snapshot(s, row);
       } else if (compress && next_snapshot < out.snapshots.size() &&
                  out.snapshots[next_snapshot] == pos.stage_step) {
         observer.snapshot(s, thermo_row(s, label, pos.stage_step, out.rattler_min_contacts));

@@ -262,7 +262,7 @@ BOOST_AUTO_TEST_CASE(a_bed_open_in_z_is_counted_without_images_along_z) {
   BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
   const std::string text = read_bytes(tmp / "c.csv");
   BOOST_TEST(contains(text, "(minimum image in x and y; z open)"), text);
-  BOOST_TEST(contains(text, ",2.5,6,0.86805555555555558,18,"), text);  // 6 / (0.5 2.4^3), the layer z = 2.5
+  BOOST_TEST(contains(text, ",2.5,0.5,6,0.86805555555555558,18,"), text);  // 6 / (0.5 2.4^3), the layer z = 2.5
 }
 
 // jampack coord on an FCC crystal written as a LAMMPS data file: sigma = the mean diameter,
@@ -279,7 +279,7 @@ BOOST_AUTO_TEST_CASE(coord_command_writes_counts_and_normalised_fields) {
   BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
   const std::string csv = read_bytes(tmp / "c.csv");
   BOOST_TEST(contains(csv, "gate: the reference recounted 256 particles against all 2048: identical"), csv.substr(0, 800));
-  BOOST_TEST(contains(csv, fmt::format("id,x,y,z,n_W{0},c_W{0},n_W{1},c_W{1}\n", W1, W2)));
+  BOOST_TEST(contains(csv, fmt::format("id,x,y,z,radius,n_W{0},c_W{0},n_W{1},c_W{1}\n", W1, W2)));
   const std::string summary = fmt::format("# W = {}: mean c ", W1);
   BOOST_REQUIRE(contains(csv, summary));
   const std::string tail = csv.substr(csv.find(summary) + summary.size());
@@ -294,11 +294,12 @@ BOOST_AUTO_TEST_CASE(coord_command_writes_counts_and_normalised_fields) {
     std::vector<std::string> cells;
     std::istringstream fields(line);
     for (std::string c; std::getline(fields, c, ',');) cells.push_back(c);
-    BOOST_REQUIRE_EQUAL(cells.size(), 8u);
-    BOOST_TEST(cells[4] == "12");
-    BOOST_TEST(cells[6] == "42");
-    BOOST_TEST(std::stod(cells[5]) == 12 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-12));
-    BOOST_TEST(std::stod(cells[7]) == 42 / (phi * W2 * W2 * W2), boost::test_tools::tolerance(1e-12));
+    BOOST_REQUIRE_EQUAL(cells.size(), 9u);
+    BOOST_TEST(std::stod(cells[4]) == 0.5 * sigma, boost::test_tools::tolerance(1e-12));  // radius
+    BOOST_TEST(cells[5] == "12");
+    BOOST_TEST(cells[7] == "42");
+    BOOST_TEST(std::stod(cells[6]) == 12 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-12));
+    BOOST_TEST(std::stod(cells[8]) == 42 / (phi * W2 * W2 * W2), boost::test_tools::tolerance(1e-12));
     ++rows;
   }
   BOOST_TEST(rows == 2048u);
@@ -317,12 +318,12 @@ BOOST_AUTO_TEST_CASE(coord_command_writes_counts_and_normalised_fields) {
   std::vector<std::string> cells;
   std::istringstream fields(first_row.substr(0, first_row.find('\n')));
   for (std::string c; std::getline(fields, c, ',');) cells.push_back(c);
-  BOOST_REQUIRE_EQUAL(cells.size(), 8u);
+  BOOST_REQUIRE_EQUAL(cells.size(), 9u);
   BOOST_TEST(std::stod(cells[3]) >= 2.0);
   BOOST_TEST(std::stod(cells[3]) < 4.0);
-  BOOST_TEST(cells[4] == "13");  // 12 + the centre
-  BOOST_TEST(cells[6] == "43");
-  BOOST_TEST(std::stod(cells[5]) == 13 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(cells[5] == "13");  // 12 + the centre
+  BOOST_TEST(cells[7] == "43");
+  BOOST_TEST(std::stod(cells[6]) == 13 / (phi * W1 * W1 * W1), boost::test_tools::tolerance(1e-12));
   // Bad input: each refused, naming what is wrong, nothing written.
   const std::pair<std::string, std::string> bad[] = {
       {"--W 8,-1", "--W '8,-1': expected window diameters"},
@@ -353,7 +354,7 @@ BOOST_AUTO_TEST_CASE(coord_frame_all_writes_every_frame_with_frame_and_step) {
   const auto all = run_jampack("coord " + h5 + " --W 4,8 --frame all -o " + (tmp / "all.csv"));
   BOOST_REQUIRE_MESSAGE(all.status == 0, all.output);
   const std::string text = read_bytes(tmp / "all.csv");
-  BOOST_TEST(contains(text, "\nframe,step,id,x,y,z,n_W4,c_W4,n_W8,c_W8\n"));
+  BOOST_TEST(contains(text, "\nframe,step,id,x,y,z,radius,n_W4,c_W4,n_W8,c_W8\n"));
   // The rows went through a temporary of their own, gone with the output's.
   for (const auto& entry : std::filesystem::directory_iterator(tmp.path))
     BOOST_TEST(entry.path().extension() != ".tmp", entry.path());

@@ -274,3 +274,35 @@ BOOST_AUTO_TEST_CASE(an_interrupt_during_the_gate_says_no_checkpoint_exists) {
                            "yet and -o " + (tmp / "A") + " is as it was"), out);
   BOOST_TEST(run_files(tmp / "A").empty());
 }
+
+// [output] stage_end_snapshots = true: a frame at the last step of every stage too, relax included
+// (the state right after overlap removal); it stands for the next compress stage's step 0.
+BOOST_AUTO_TEST_CASE(stage_end_snapshots_add_a_frame_at_the_end_of_every_stage) {
+  TempDir tmp("jampack_rundir_stage_end");
+  std::string text = small_case(700, "[0, 400]");
+  text += "stage_end_snapshots = true\n";
+  write_bytes(tmp / "case.toml", text);
+  const auto a = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "A") + " --threads 1 --no-check");
+  BOOST_REQUIRE_MESSAGE(a.status == 0, a.output);
+  const std::int64_t steps[] = {500, 900, 1200};  // relax end (= compress step 0), compress 400, compress end 700
+  for (long k = 0; k < 3; ++k) {
+    io::ReadOptions o;
+    o.frame = k;
+    const Snapshot f = io::read_snapshot(tmp / "A/snapshots.h5", o);
+    BOOST_TEST(f.frames_in_file == 3u);
+    BOOST_TEST(f.step == steps[k]);
+  }
+  // The relax stage's end frame is taken before its velocities are zeroed.
+  io::ReadOptions first;
+  first.frame = 0;
+  double speed = 0;
+  for (double v : io::read_snapshot(tmp / "A/snapshots.h5", first).particles.velocity) speed += v * v;
+  BOOST_TEST(speed > 0);
+  // A relax-only case may ask for stage-end frames (but not for step snapshots).
+  write_bytes(tmp / "relax.toml", frictional_scene() + "[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n" +
+                                      "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 50\n[output]\n"
+                                      "stage_end_snapshots = true\n");
+  const auto b = run_jampack("run " + (tmp / "relax.toml") + " -o " + (tmp / "B") + " --threads 1 --no-check");
+  BOOST_REQUIRE_MESSAGE(b.status == 0, b.output);
+  BOOST_TEST(io::read_snapshot(tmp / "B/snapshots.h5").step == 50);
+}

@@ -112,7 +112,14 @@ which_run() {
 finish_and_compare() {
   local dir=$1 label=$2
   if ! "$jampack" run case.toml -o "$dir" --threads 2 --restart "$dir/checkpoint.h5" > "$dir.restart.log" 2>&1; then
-    if grep -q "its run is complete" "$dir.restart.log"; then note "$label: interrupted after the end"; return; fi
+    if grep -q "its run is complete" "$dir.restart.log"; then
+      if cmp -s <(strip "$dir/final.data") full_final.txt && cmp -s <(strip "$dir/thermo.csv") full_thermo.txt; then
+        note "$label: interrupted after the end (the uninterrupted end)"
+      else
+        bad "$label: a run that completed differs from the uninterrupted one"
+      fi
+      return
+    fi
     bad "$label: --restart failed: $(tail -1 "$dir.restart.log")"; return
   fi
   if cmp -s <(strip "$dir/final.data") full_final.txt && cmp -s <(strip "$dir/thermo.csv") full_thermo.txt; then

@@ -6,7 +6,8 @@ the mean contact number, with the stage boundaries as vertical lines.
 Usage: /usr/bin/python3 tools/plot_thermo.py DIR/thermo.csv -o THERMO.png [--pressure P]
 `step` counts within each stage (thermo.csv's contract); the run step is the stage's step plus the
 last step of every earlier stage. --pressure draws the target pressure as a horizontal line.
-P and KE are drawn on logarithmic axes (their non-positive values left out).
+P and KE are drawn on logarithmic axes (non-positive values, and values below 1e-20 of the
+panel's largest -- the residue of a zeroed state -- left out).
 """
 import argparse
 import sys
@@ -58,7 +59,9 @@ def main():
     fig, axes = plt.subplots(4, 1, figsize=(6, 7.5), sharex=True)
     panels = [("phi", d["phi"], False), ("P", p, True), ("KE_trans / N", d["ke_trans"], True), ("Z (mean)", d["z_mean"], False)]
     for ax, (name, y, log) in zip(axes, panels):
-        keep = y > 0 if log else np.isfinite(y)
+        # Log axes skip zeros and the rounding residue of a zeroed state (a relax stage that sets
+        # v = 0 leaves KE ~1e-46): values below 1e-20 of the panel's largest are not drawn.
+        keep = (y > 1e-20 * np.nanmax(y)) & (y > 0) if log else np.isfinite(y)
         ax.plot(step[keep], y[keep], ".-", ms=2.5, lw=0.8)
         if log:
             ax.set_yscale("log")
