@@ -243,9 +243,10 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
       }
     }
   }
-  // The paper's 22 isotropic cases; 21 small variants (all three frictions at N = 1e7 and 8e7 share
-  // jam_all0.3_N4000), the P = 1e-7 case and the two time sequences.
-  BOOST_TEST(checked == 22 + 21 + 1 + 2);
+  // The paper's 24 isotropic cases (mu_s = 0, 0.03, 0.1, 0.2, 0.3, 1.0 at 1e6 and 1e7, ...); 23 small
+  // variants (all three frictions at N = 1e7 and 8e7 share jam_all0.3_N4000), the P = 1e-7 case and
+  // the two time sequences.
+  BOOST_TEST(checked == 24 + 23 + 1 + 2);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -11,8 +11,10 @@ dilute start at any P; at P = 1e-3 with ptemp 0.01 the compression drives collis
 sigma/tau and the run stops at an overlap of half a radius within 400 steps).
 RESULTS.md records how close each case comes. Rolling and twisting follow Luding 2008 as in
 the paper's deck (in.jam): k_r = k_t, gamma_r = x_gt gamma_n m_eff(=0.5), mu_tw = mu_t R_eff.
-The sliding-friction legend of Fig. 1 is not in the text: mu_s = 0, 0.1, 0.2, 0.3, 1.0 is an
-assumption (the paper gives phi = 0.638, 0.624, 0.611, 0.595, 0.590 for its five values).
+The sliding-friction legend of Fig. 1 is not in the text: mu_s = 0, 0.1, 0.2, 0.3, 1.0 was the first
+assumption (the paper gives phi = 0.639, 0.624, 0.611, 0.594, 0.590 for its five values); the End
+Matter's sweep uses 0, 0.03, 0.1, 0.3, so mu_s = 0.03 is here too (Fig. 1b is then most likely
+0, 0.03, 0.1, 0.3 and one value above 0.3).
 """
 import os
 import re
@@ -73,7 +75,7 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
 
 def paper_cases():
     c = []
-    for mus in (0.0, 0.1, 0.2, 0.3, 1.0):
+    for mus in (0.0, 0.03, 0.1, 0.2, 0.3, 1.0):
         for n, tag in ((1_000_000, '1e6'), (10_000_000, '1e7')):
             c.append(case(f'jam_mus{mus}_N{tag}', f'Fig. 1 sliding-friction sweep, mu_s = {mus}, N = {tag}', n, mus))
     for n, tag in ((1_000_000, '1e6'), (10_000_000, '1e7'), (80_000_000, '8e7')):

@@ -17,7 +17,7 @@ src=$(cd "$(dirname "$0")/../.." && pwd)
 jp=$(cd "$build" && pwd)/jampack
 mkdir -p "$work"
 cd "$work"
-sed 's/^max_steps = .*/max_steps = 1000/' "$src/cases/small/jam_mus0.3_N1000.toml" > case.toml
+sed -e 's/^max_steps = .*/max_steps = 1000/' -e '/^snapshots/d' "$src/cases/small/jam_mus0.3_N1000.toml" > case.toml
 seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
 with=(); without=()
 for ((k = 0; k < reps; k++)); do
