@@ -75,6 +75,10 @@ StageSpec read_stage(const toml::table* t, int index, const std::string& path, d
     // (0 steps would relax nothing: a random start would reach the next stage with its overlaps)
     s.steps = st.integer("steps", 0, true, 1, big, "a number of steps >= 1");
     s.zero_velocities = st.boolean("zero_velocities", false);
+    // "until the kinetic energy vanished": with ke_tol > 0 the stage stops once KE_trans / N <
+    // ke_tol (tested every check_every steps), `steps` being then its cap.
+    s.ke_tol = st.number("ke_tol", 0, false, 0, inf, "a kinetic energy per particle >= 0 (0: run all steps)");
+    s.check_every = st.integer("check_every", 100, false, 1, big, "a number of steps >= 1");
   } else if (kind == "compress") {
     s.kind = StageKind::compress;
     s.barostat = st.choice<Barostat>("barostat", Barostat::nose_hoover,

@@ -8,7 +8,9 @@
 //              or file = "start.data" (any readable format, relative to the case file's folder),
 //              frame = K (default: the last).
 //   [[stage]]  kind = "relax": constant volume, fix viscous F -= gamma v (gamma, steps,
-//                zero_velocities: then v = omega = 0 at the end, as the paper's deck does);
+//                zero_velocities: then v = omega = 0 at the end, as the paper's deck does;
+//                ke_tol > 0: stop once KE_trans / N < ke_tol, tested every check_every steps
+//                (default 100), steps being the cap: the paper's "until the kinetic energy vanished");
 //              kind = "compress", barostat = "nose_hoover": LAMMPS fix nph/sphere (couple
 //                "iso" | "aniso" | "tri", pressure, pdamp, ptemp, pchain, ploop, drag, mtk);
 //                barostat = "berendsen": fix press/berendsen (couple "iso" | "aniso", pdamp,

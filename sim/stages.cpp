@@ -178,6 +178,15 @@ std::string stop_test(const StageSpec& spec, const RunState& s, const OutputSpec
                      dev, spec.p_tol);
 }
 
+// A relax stage with ke_tol > 0 stops once KE_trans / N < ke_tol: "" if not (or no ke_tol).
+std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64_t step) {
+  if (!(spec.ke_tol > 0)) return {};
+  const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, false);
+  const double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+  if (!(ke < spec.ke_tol)) return {};
+  return fmt::format("kinetic energy vanished at step {}: KE_trans/N = {:.3e} < {:.3e}", step, ke, spec.ke_tol);
+}
+
 }  // namespace
 
 ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition& pos,
@@ -225,8 +234,8 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     if (continued && pos.stage_step > 0) {
       // The checkpoint was taken after this step's row, snapshot and stop test: a stage that had
       // converged (or reached its end) there ends here without another step.
-      if (compress && pos.stage_step % spec.check_every == 0) {
-        const std::string reason = stop_test(spec, s, out, pos.stage_step);
+      if (pos.stage_step % spec.check_every == 0) {
+        const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
         if (!reason.empty()) {
           converged = true;
           why = reason;
@@ -252,8 +261,8 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       check_blow_up(s.snapshot, s.forces, compress ? max_overlap : 0.0, s.snapshot.step, dt,
                     "--max-overlap");
       row_written = false;
-      if (compress && pos.stage_step % spec.check_every == 0) {
-        const std::string reason = stop_test(spec, s, out, pos.stage_step);
+      if (pos.stage_step % spec.check_every == 0) {
+        const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
         if (!reason.empty()) {
           converged = true;
           why = reason;

@@ -184,6 +184,38 @@ BOOST_AUTO_TEST_CASE(non_rattler_stop_rule_leaves_the_rattlers_out_in_both_engin
   BOOST_TEST(d.position < 1e-9);
 }
 
+// A relax stage with ke_tol ("until the kinetic energy vanished"): jampack stops at the first
+// check_every-th step with KE_trans/N < ke_tol, and the exported deck's fix halt stops lmp at the
+// same step, in the same state.
+BOOST_AUTO_TEST_CASE(relax_until_the_kinetic_energy_vanishes_in_both_engines) {
+  TempDir tmp("jampack_run_relax_ke");
+  write_bytes(tmp / "case.toml", std::string(kFrictional) +
+                                     "[initial]\nkind = \"random\"\nn = 300\nphi0 = 0.05\n"
+                                     "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 100000\nke_tol = 1e-10\n"
+                                     "check_every = 10\n[output]\nthermo_every = 1000\n");
+  const auto r = run_jampack(fmt::format("run {} -o {} --no-check --threads 1", tmp / "case.toml", tmp / "A"));
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const std::string log = read_bytes(tmp / "A/run.log");
+  const auto at = log.find("kinetic energy vanished at step ");
+  BOOST_REQUIRE_MESSAGE(at != std::string::npos, log);
+  const std::int64_t stopped_at = std::stoll(log.substr(at + 32));
+  BOOST_TEST(stopped_at % 10 == 0);
+  BOOST_TEST(stopped_at > 10);
+  BOOST_TEST(stopped_at < 100000);
+  // The stage end row holds the KE below the tolerance.
+  const auto rows = read_csv(tmp / "A/thermo.csv");
+  BOOST_TEST(rows.rows.back()[3] < 1e-10);  // ke_trans of the stage end row
+  if (!have_lmp()) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` (Debian package lammps) is not installed; the exported rule did not run");
+    return;
+  }
+  const Snapshot lmp = lammps_end_of(tmp / "case.toml", tmp / "deck");
+  const Snapshot jp = io::read_snapshot(tmp / "A/final.data");
+  BOOST_TEST(lmp.step == stopped_at);
+  const StateDifference d = compare_states(lmp, jp);
+  BOOST_TEST(d.position < 1e-9);
+}
+
 // export lammps --create-atoms: LAMMPS places the random start itself (no initial.data), for a
 // start of any size. Run by lmp: N spheres, the cube at phi0 exactly (monodisperse), the stages
 // run to their end; polydisperse diameters inside [d(1-p), d(1+p)] with the mean d within 4

@@ -140,7 +140,12 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
     if (s.kind == StageKind::relax) {
       d += "fix             jp_nve all nve/sphere\n";
       if (s.gamma > 0) d += fmt::format("fix             jp_visc all viscous {}\n", s.gamma);
+      if (s.ke_tol > 0)  // "until the kinetic energy vanished", as jampack's relax stage with ke_tol
+        d += fmt::format("variable        jp_still{0} equal (v_jp_keper<{1})\n"
+                         "fix             jp_halt all halt {2} v_jp_still{0} > 0.5 error continue\n",
+                         index, s.ke_tol, s.check_every);
       d += fmt::format("run             {}\n", s.steps);
+      if (s.ke_tol > 0) d += "unfix           jp_halt\n";
       if (s.gamma > 0) d += "unfix           jp_visc\n";
       d += "unfix           jp_nve\n";
       if (s.zero_velocities)
