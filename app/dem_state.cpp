@@ -58,12 +58,6 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
   if (p.torque.size() != 3 * n) p.torque.assign(3 * n, 0.0);
   d.mass = sphere_masses(p, d.scene.particles.density);
   sim::check_time_step(d.scene, p, d.mass, case_file, input);
-  if (d.scene.walls.any() && (d.snapshot.box.xz() != 0 || d.snapshot.box.yz() != 0))
-    throw InputError(fmt::format(
-        "{}: its box is tilted along z (xz = {}, yz = {}), but {} has [walls]: the walls are planes z = const "
-        "with a box periodic in x and y only, which needs xz = yz = 0; expected an orthogonal (or xy-tilted) box, "
-        "or a case without walls",
-        input, d.snapshot.box.xz(), d.snapshot.box.yz(), case_file));
   if (d.scene.walls.any()) {
     d.snapshot.periodic = {true, true, false};
     const WallParams& w = d.scene.walls;
@@ -77,6 +71,16 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
             w.lower && w.upper ? fmt::format("zlo = {}, zhi = {}", w.z_lower, w.z_upper)
             : w.lower          ? fmt::format("zlo = {}", w.z_lower)
                                : fmt::format("zhi = {}", w.z_upper)));
+      // A sphere pressed more than half its radius into a wall (a packing made periodic in z
+      // and put between walls at its box faces): its first wall force would blow the state up.
+      const double r = p.radius[i];
+      const double into = std::max(w.lower ? r - (z - w.z_lower) : 0.0, w.upper ? r - (w.z_upper - z) : 0.0);
+      if (into > 0.5 * r)
+        throw InputError(fmt::format(
+            "{}: particle id {} at z = {} overlaps a wall of {} by {:.3g} of its radius: the state was not made "
+            "between these walls (a packing periodic in z?); expected overlaps below half a radius, e.g. walls "
+            "at least a radius outside the centres",
+            input, p.id[i], z, case_file, into / r));
     }
   }
   return d;

@@ -13,7 +13,8 @@
 //   convert  a data file of one word (exit 0, 0 particles) -> 2
 //   fit      a CRLF CSV: read as the same CSV
 //   case     steps = 9223372036854775807: the message states the largest allowed value
-//   nve      a box tilted along z with a walls case: the mismatch named, not "reduce dt"
+//   nve      a packing periodic in z between walls at its box faces: the spheres pressed into the
+//            walls named, not "blow-up ... reduce dt"
 //   run      pressure so large that the barostat crushes the box: exit 3 (a blow-up), not 2
 #define BOOST_TEST_MODULE bad_values
 #include <boost/test/unit_test.hpp>
@@ -156,10 +157,11 @@ BOOST_AUTO_TEST_CASE(convert_case_bounds_and_nve_walls_are_named) {
   expect(run_jampack(fmt::format("run {} -o {}", tmp / "big.toml", tmp / "B")), 2,
          "max_steps = 9223372036854775807 is out of range; expected a number of steps >= 1, at most 2305843009213693951");
 
-  // A walls case on a box tilted along z (the jammed packing of tests/data is triclinic).
-  write_bytes(tmp / "walls.toml", frictional_scene() + "[walls]\nzlo = -100.0\nzhi = 100.0\n");
+  // A packing made periodic in z, put between walls at its box faces: spheres pressed into the walls.
+  write_bytes(tmp / "walls.toml", frictional_scene() + "[walls]\nzlo = 13.892237468451317\nzhi = 23.51878179972946\n");
   expect(run_jampack(fmt::format("nve {} --case {} --steps 10 -o {}", packing, tmp / "walls.toml", tmp / "n.h5")), 2,
-         "the walls are planes z = const with a box periodic in x and y only, which needs xz = yz = 0");
+         "of its radius: the state was not made between these walls");
+  BOOST_TEST(!fs::exists(tmp / "n.h5"));
 }
 
 BOOST_AUTO_TEST_CASE(a_barostat_that_crushes_the_box_is_a_blow_up) {
