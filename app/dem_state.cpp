@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/io/run_directory.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "sim/kinetic.hpp"
 #include "sim/random_start.hpp"
@@ -29,22 +30,11 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
                          p.force.size() == 3 * n;
   if (has_state && !d.snapshot.scene_parameters.empty() && d.snapshot.scene_parameters != scene_now) {
     // The first line that differs, as "was ..., now ...".
-    const auto lines = [](const std::string& t) {
-      std::vector<std::string> out;
-      std::size_t at = 0;
-      for (std::size_t nl; (nl = t.find('\n', at)) != std::string::npos; at = nl + 1)
-        out.push_back(t.substr(at, nl - at));
-      return out;
-    };
-    const auto was = lines(d.snapshot.scene_parameters), now = lines(scene_now);
-    std::string differs = "the parameter lists differ";
-    for (std::size_t k = 0; k < std::max(was.size(), now.size()); ++k) {
-      const std::string a = k < was.size() ? was[k] : "(none)", b = k < now.size() ? now[k] : "(none)";
-      if (a != b) {
-        differs = fmt::format("it was run with '{}', {} has '{}'", a, case_file, b);
-        break;
-      }
-    }
+    const std::vector<io::DifferingLine> lines = io::differing_lines(d.snapshot.scene_parameters, scene_now);
+    const std::string differs =
+        lines.empty() ? std::string("the parameter lists differ")
+                      : fmt::format("it was run with '{}', {} has '{}'", lines[0].then.value_or("(none)"), case_file,
+                                    lines[0].now.value_or("(none)"));
     throw InputError(fmt::format(
         "{}: its springs and forces were computed under another scene ({}); continue it with the "
         "case file it was run with, or start afresh from its positions (jampack convert it to .data)",

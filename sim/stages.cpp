@@ -231,16 +231,19 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     while (next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] <= pos.stage_step) ++next_snapshot;
     bool converged = false;
     bool row_written = pos.stage_step == 0;
+    // The stage's stop rule at the end of every check_every-th step: sets converged and why.
+    const auto test_stop = [&] {
+      if (pos.stage_step % spec.check_every != 0) return;
+      const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
+      if (!reason.empty()) {
+        converged = true;
+        why = reason;
+      }
+    };
     if (continued && pos.stage_step > 0) {
       // The checkpoint was taken after this step's row, snapshot and stop test: a stage that had
       // converged (or reached its end) there ends here without another step.
-      if (pos.stage_step % spec.check_every == 0) {
-        const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
-        if (!reason.empty()) {
-          converged = true;
-          why = reason;
-        }
-      }
+      test_stop();
       row_written = pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last;
     }
     while (pos.stage_step < last && !converged) {
@@ -261,13 +264,7 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       check_blow_up(s.snapshot, s.forces, compress ? max_overlap : 0.0, s.snapshot.step, dt,
                     "--max-overlap");
       row_written = false;
-      if (pos.stage_step % spec.check_every == 0) {
-        const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
-        if (!reason.empty()) {
-          converged = true;
-          why = reason;
-        }
-      }
+      test_stop();
       if (pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last) {
         const ThermoRow row = thermo_row(s, label, pos.stage_step, out.rattler_min_contacts);
         observer.thermo(row);

@@ -51,9 +51,7 @@ std::map<std::string, std::string> run_files(const std::string& dir) {
 
 // Starts `jampack run CASE -o DIR ARGS`, waits for DIR/checkpoint.h5 and sends SIGTERM: a run
 // stopped partway, with a checkpoint (the run's status 143 is returned in the output).
-CommandResult interrupted_run(const TempDir& tmp, const std::string& case_file, const std::string& dir,
-                              const std::string& args = "") {
-  (void)tmp;
+CommandResult interrupted_run(const std::string& case_file, const std::string& dir, const std::string& args = "") {
   return run_shell(fmt::format(
       "{} run {} -o {} --threads 1 {} > {}.out 2>&1 & pid=$!; "
       "while [ ! -f {}/checkpoint.h5 ] && kill -0 $pid 2>/dev/null; do sleep 0.02; done; "
@@ -121,7 +119,7 @@ BOOST_AUTO_TEST_CASE(a_continuation_refuses_what_does_not_match_its_checkpoint) 
 
   // The first checkpoint at run step 700 = compress step 200, after the frames at 0 and 100.
   write_bytes(tmp / "case.toml", small_case(2000000, "[0, 100]", 700));
-  const auto a = interrupted_run(tmp, tmp / "case.toml", tmp / "A", "--no-check");
+  const auto a = interrupted_run(tmp / "case.toml", tmp / "A", "--no-check");
   BOOST_REQUIRE_MESSAGE(contains(a.output, "status=143"), a.output << read_bytes(tmp / "A.out"));
   const auto before = run_files(tmp / "A");
   const std::string restart = " -o " + (tmp / "A") + " --threads 1 --no-check --restart " + (tmp / "A/checkpoint.h5");

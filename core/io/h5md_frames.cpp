@@ -169,6 +169,17 @@ Snapshot particle_data_only(const Snapshot& frame) {
   return s;
 }
 
+// The frames of a trajectory at steps <= last_step, and all its frames (InputError if the steps
+// do not increase).
+std::pair<hsize_t, hsize_t> frames_through(const Trajectory& t, std::int64_t last_step) {
+  const std::string step_path = fmt::format("{}/step", position_path);
+  const auto steps = t.read_all<std::int64_t>(step_path, H5T_NATIVE_INT64);
+  if (!std::is_sorted(steps.begin(), steps.end()))
+    t.fail(step_path, "the frames' steps are not in increasing order");
+  return {static_cast<hsize_t>(std::upper_bound(steps.begin(), steps.end(), last_step) - steps.begin()),
+          static_cast<hsize_t>(steps.size())};
+}
+
 }  // namespace
 
 void append_h5md_frame(const std::string& path, const Snapshot& frame, const Provenance& provenance,
@@ -228,24 +239,15 @@ void append_h5md_frame(const std::string& path, const Snapshot& frame, const Pro
 
 std::size_t count_h5md_frames_through(const std::string& path, std::int64_t last_step) {
   FileHandle file = open_in_memory(path);
-  const Trajectory t(file, path);
-  const std::string step_path = fmt::format("{}/step", position_path);
-  const auto steps = t.read_all<std::int64_t>(step_path, H5T_NATIVE_INT64);
-  if (!std::is_sorted(steps.begin(), steps.end()))
-    t.fail(step_path, "the frames' steps are not in increasing order");
-  return static_cast<std::size_t>(std::upper_bound(steps.begin(), steps.end(), last_step) - steps.begin());
+  return frames_through(Trajectory(file, path), last_step).first;
 }
 
 std::size_t truncate_h5md_frames(const std::string& path, std::int64_t last_step) {
   FileHandle file = open_in_memory(path);
   const Trajectory t(file, path);
   const std::string step_path = fmt::format("{}/step", position_path);
-  const auto steps = t.read_all<std::int64_t>(step_path, H5T_NATIVE_INT64);
-  if (!std::is_sorted(steps.begin(), steps.end()))
-    t.fail(step_path, "the frames' steps are not in increasing order");
-  const auto keep = static_cast<hsize_t>(
-      std::upper_bound(steps.begin(), steps.end(), last_step) - steps.begin());
-  if (keep == steps.size()) return keep;
+  const auto [keep, frames] = frames_through(t, last_step);
+  if (keep == frames) return keep;
   if (keep == 0) {
     file.close();
     std::filesystem::remove(path);

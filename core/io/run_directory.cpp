@@ -77,19 +77,26 @@ std::string case_checksum_of_line(const std::string& line) {
 
 }  // namespace
 
-std::string case_difference(const std::string& then, const std::string& now, std::size_t limit) {
+std::vector<DifferingLine> differing_lines(const std::string& then, const std::string& now) {
   const std::vector<std::string> a = lines_of(then), b = lines_of(now);
-  std::vector<std::string> out;
-  std::size_t differing = 0;
+  std::vector<DifferingLine> out;
   for (std::size_t k = 0; k < std::max(a.size(), b.size()); ++k) {
-    const std::string* x = k < a.size() ? &a[k] : nullptr;
-    const std::string* y = k < b.size() ? &b[k] : nullptr;
-    if (x && y && *x == *y) continue;
-    if (++differing > limit) continue;
-    out.push_back(fmt::format("line {}: {} in the checkpoint's case, {} now", k + 1,
-                              x ? "'" + *x + "'" : "nothing", y ? "'" + *y + "'" : "nothing"));
+    DifferingLine d{k + 1, std::nullopt, std::nullopt};
+    if (k < a.size()) d.then = a[k];
+    if (k < b.size()) d.now = b[k];
+    if (d.then != d.now) out.push_back(std::move(d));
   }
-  if (differing > limit) out.push_back(fmt::format("and {} more", differing - limit));
+  return out;
+}
+
+std::string case_difference(const std::string& then, const std::string& now, std::size_t limit) {
+  const std::vector<DifferingLine> lines = differing_lines(then, now);
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < std::min(limit, lines.size()); ++k)
+    out.push_back(fmt::format("line {}: {} in the checkpoint's case, {} now", lines[k].line,
+                              lines[k].then ? "'" + *lines[k].then + "'" : "nothing",
+                              lines[k].now ? "'" + *lines[k].now + "'" : "nothing"));
+  if (lines.size() > limit) out.push_back(fmt::format("and {} more", lines.size() - limit));
   return fmt::format("{}", fmt::join(out, "; "));
 }
 

@@ -12,6 +12,7 @@
 // that is refused (bad input, a failed gate) leaves the earlier run as it was.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,14 @@ struct RunIdentity {
   std::int64_t thermo_rows = 0; // data rows of thermo.csv written up to the checkpoint
   std::int64_t frames = 0;      // frames of snapshots.h5 written up to the checkpoint
 };
+
+// A line that differs between two texts (1-based; a side without the line is absent).
+struct DifferingLine {
+  std::size_t line = 0;
+  std::optional<std::string> then, now;
+};
+// Every line where `then` and `now` differ, in order.
+std::vector<DifferingLine> differing_lines(const std::string& then, const std::string& now);
 
 // The lines that differ between two case texts, as "line K: 'A' in the checkpoint's case, 'B'
 // now" (at most `limit` of them, then "and M more"); empty if the texts are the same.
