@@ -224,12 +224,14 @@ void check_thermo_file(const std::string& path) {
   std::string line;
   long line_no = 0;
   bool header = false;
+  int expected_columns = 22;  // 23 with a shear stage's strain
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
-      if (line != sim::thermo_header())
+      if (line == sim::thermo_header(true)) expected_columns = 23;
+      else if (line != sim::thermo_header())
         throw InputError(fmt::format("{}: line {}: expected the header of a jampack run's thermo.csv ({}...), found '{}'",
                                      path, line_no, sim::thermo_header().substr(0, 40), line.substr(0, 60)));
       header = true;
@@ -243,8 +245,8 @@ void check_thermo_file(const std::string& path) {
         throw InputError(fmt::format("{}: line {}: column {} '{}' is not a number", path, line_no, columns + 1, c));
       ++columns;
     }
-    if (columns != 22)
-      throw InputError(fmt::format("{}: line {}: expected 22 columns, found {}", path, line_no, columns));
+    if (columns != expected_columns)
+      throw InputError(fmt::format("{}: line {}: expected {} columns, found {}", path, line_no, expected_columns, columns));
   }
   if (!header) throw InputError(fmt::format("{}: no thermo.csv header: not a jampack run's thermo.csv", path));
 }

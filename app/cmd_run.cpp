@@ -4,7 +4,7 @@
 //                (appended as the run goes, so a long run can be followed; # provenance first)
 //   final.h5     the final state with its springs (H5MD; `jampack nve` continues it)
 //   final.data   the same as a LAMMPS data file (triclinic header when a stage used tri)
-//   snapshots.h5 one H5MD frame per [output] snapshots step of a compress stage (particles in id
+//   snapshots.h5 one H5MD frame per [output] snapshots step of a compress or shear stage (ids in
 //                order; observables stage and stage_step per frame; a restart drops the frames
 //                written after its checkpoint)
 //   checkpoint.h5  everything a continued run needs (sim/checkpoint.hpp): every
@@ -14,6 +14,7 @@
 //   run.log      the case file, version, host, threads, the gate, why each stage stopped, wall time
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -82,7 +83,7 @@ class FileObserver : public sim::RunObserver {
     if (append)
       put("# continued: " + prov.command_line + "\n");
     else
-      put(prov.as_comment_lines() + sim::thermo_header() + "\n");
+      put(prov.as_comment_lines() + sim::thermo_header(has_shear_stage(protocol)) + "\n");
   }
   int signal() const { return signal_; }
   ~FileObserver() override {
@@ -103,7 +104,7 @@ class FileObserver : public sim::RunObserver {
   std::int64_t rows() const { return rows_; }
   std::int64_t frames() const { return frames_; }
   void thermo(const sim::ThermoRow& r) override {
-    put(sim::thermo_line(r) + "\n");
+    put(sim::thermo_line(r, has_shear_stage(protocol_)) + "\n");
     ++rows_;
     if (std::fflush(thermo_) != 0) throw_write_error(thermo_path_, errno, "writing");
     progress(r);
@@ -180,10 +181,12 @@ class FileObserver : public sim::RunObserver {
     last_step_ = r.step;
     last_stage_ = r.stage;
     const double p = (r.stress[0] + r.stress[1] + r.stress[2]) / 3;
-    std::string extra = spec.kind == StageKind::compress ? fmt::format(", P/P_target {:.4g}", p / spec.pressure) : "";
+    std::string extra = spec.kind == StageKind::compress ? fmt::format(", P/P_target {:.4g}", p / spec.pressure)
+                        : spec.kind == StageKind::shear  ? fmt::format(", strain {:.4g}", r.strain)
+                                                         : "";
     if (rate > 0) {
       extra += fmt::format(", {:.3g} particle-steps/s", rate * n_);
-      if (spec.kind == StageKind::relax)
+      if (spec.kind != StageKind::compress)
         extra += fmt::format(", stage ETA {:.0f} s", static_cast<double>(spec.steps - r.step) / rate);
       else
         extra += fmt::format(", at most {:.0f} s more", static_cast<double>(spec.max_steps - r.step) / rate);
@@ -322,14 +325,25 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                                                                            " is as it was"));
     try {
       const compare::ContactTolerances& tol = a.k.check_tolerances;
-      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true, tol);
+      // A case with a shear stage: the gate also shears the sample as its first shear stage does.
+      const auto shear_stage = std::find_if(protocol.stages.begin(), protocol.stages.end(),
+                                            [](const StageSpec& s) { return s.kind == StageKind::shear; });
+      const StageSpec* shear = shear_stage == protocol.stages.end() ? nullptr : &*shear_stage;
+      const auto k = compare::check_contact_kernel(law, scene.particles, scene.dt, 300, 1000, threads, true, tol, shear);
+      std::string sheared;
+      if (k.sheared_box_checked)
+        sheared = fmt::format("; and 1000 steps of fix deform {} remap {} to strain {:.2g} ({} flip{}): |dx| <= "
+                              "{:.2g}, |dH| <= {:.2g}",
+                              name_of(shear->plane), shear->remap == ShearRemap::x ? "x" : "v",
+                              k.sheared_box.strain, k.sheared_box.flips, k.sheared_box.flips == 1 ? "" : "s",
+                              k.sheared_box.position_error, k.sheared_box.box_error);
       log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps; and 1000 "
                                 "steps under nph tri, |dV/V| = {:.2g}): passed; same contacts, |dF| <= "
-                                "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g} "
+                                "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g}{} "
                                 "(tolerances: force {:.3g}, trajectory {:.3g})",
                                 k.moving_box.volume_change, k.forces.force_error,
                                 k.trajectory.position_error, k.moving_box.position_error,
-                                k.moving_box.box_error, tol.force, tol.trajectory));
+                                k.moving_box.box_error, sheared, tol.force, tol.trajectory));
     } catch (const CheckFailed& e) {
       io::set_signal_message("");
       // Only run.log is written (a continued run keeps its earlier lines), and only where it
@@ -435,7 +449,8 @@ void add_run_command(CLI::App& app, const Provenance& provenance) {
       "run",
       "Makes a packing: the initial state and the stages of a case file (relax: viscous overlap\n"
       "removal at constant volume; compress: LAMMPS fix nph/sphere or press/berendsen to a\n"
-      "target pressure until the kinetic energy and the stress deviation are below tolerance).\n"
+      "target pressure until the kinetic energy and the stress deviation are below tolerance;\n"
+      "shear: LAMMPS fix deform of one tilt at a constant rate, at constant volume or normal stress).\n"
       "Writes DIR/thermo.csv, final.h5, final.data, run.log, checkpoint.h5 (continue with\n"
       "--restart; SIGINT/SIGTERM write it and exit 128 + signal) and snapshots.h5 ([output]\n"
       "snapshots). Before the fast kernel is used it is checked against the reference on 300\n"

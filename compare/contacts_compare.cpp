@@ -449,6 +449,12 @@ std::string ContactTolerances::failure(const MovingBoxComparison& m) const {
   if (!(m.box_error <= trajectory))
     return fmt::format("box error {:.3g} > {:.3g} after {} steps under the moving box", m.box_error,
                        trajectory, m.steps);
+  if (m.strain != 0) {  // the shear check: the tilt must have passed half its length and flipped
+    if (!(std::fabs(m.strain) > 0.5) || m.flips < 1)
+      return fmt::format("the sheared box reached strain {:.3g} with {} flips: the shear check checked no flip",
+                         m.strain, m.flips);
+    return {};
+  }
   if (!(m.volume_change > 1e-6))
     return fmt::format("the box did not move (|dV/V| = {:.3g}): the moving-box check checked nothing",
                        m.volume_change);
@@ -457,7 +463,7 @@ std::string ContactTolerances::failure(const MovingBoxComparison& m) const {
 
 KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleParams& particles,
                                  double dt, std::size_t n, long steps, int threads, bool moving_box,
-                                 const ContactTolerances& tolerances) {
+                                 const ContactTolerances& tolerances, const StageSpec* shear) {
   const InteractionParams& law = scene_law.pair;
   DenseConfigSpec spec;
   spec.n = n;
@@ -492,6 +498,15 @@ KernelCheck check_contact_kernel(const sim::SceneLaw& scene_law, const ParticleP
       what = tolerances.failure(k.moving_box);
     } catch (const std::exception& e) {  // the sample's barostat run itself failed
       what = fmt::format("the moving-box run of the sample did not complete ({})", e.what());
+    }
+  }
+  if (what.empty() && moving_box && shear && !spec.walls) {
+    try {
+      k.sheared_box = compare_moving_box(s, mass, sample_law, dt, steps, 0.1 * particles.diameter, threads, shear);
+      k.sheared_box_checked = true;
+      what = tolerances.failure(k.sheared_box);
+    } catch (const std::exception& e) {
+      what = fmt::format("the sheared-box run of the sample did not complete ({})", e.what());
     }
   }
   if (!what.empty())

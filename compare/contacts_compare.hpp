@@ -128,17 +128,21 @@ struct ContactTolerances {
 // if the kernels disagree beyond `tolerances` (default ContactTolerances; `jampack run` and `nve`
 // take tighter or looser ones from --check-force-tolerance / --check-trajectory-tolerance).
 // With moving_box (jampack run), also `steps` steps of both kernels under a Nose-Hoover barostat
-// (compare/moving_box_compare.hpp) on the same sample.
+// (compare/moving_box_compare.hpp) on the same sample, and with `shear` (a run with a shear stage)
+// `steps` more under that stage's fix deform (remap v: the images' velocity shift), through a flip.
 struct KernelCheck {
   ContactComparison forces;
   TrajectoryComparison trajectory;
   bool moving_box_checked = false;
   MovingBoxComparison moving_box;
+  bool sheared_box_checked = false;
+  MovingBoxComparison sheared_box;
 };
 KernelCheck check_contact_kernel(const sim::SceneLaw& law, const ParticleParams& particles,
                                  double dt, std::size_t n = 300, long steps = 1000,
                                  int threads = 0, bool moving_box = false,
-                                 const ContactTolerances& tolerances = {});
+                                 const ContactTolerances& tolerances = {},
+                                 const StageSpec* shear = nullptr);
 
 // The audit of a run's contact list (jampack run --audit-contacts N): every pair of a periodic
 // packing tested with the exact minimum image (Box::minimum_image), |r_ij| < R_i + R_j. `ambiguous`

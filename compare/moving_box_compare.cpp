@@ -14,7 +14,7 @@ namespace jampack::compare {
 
 MovingBoxComparison compare_moving_box(const Snapshot& s, const std::vector<double>& mass,
                                        const sim::SceneLaw& law, double dt, long steps,
-                                       double skin, int threads) {
+                                       double skin, int threads, const StageSpec* shear) {
   MovingBoxComparison c;
   c.steps = steps;
   sim::RunState ref{s, mass, {}}, fast{s, mass, {}};
@@ -34,6 +34,26 @@ MovingBoxComparison compare_moving_box(const Snapshot& s, const std::vector<doub
   // strains the box by ~ (P0/2) V pdamp^2 / (2 W) = 2.5 % over one pdamp.
   stage.ptemp = 10 * std::fabs(p0) * ref.snapshot.box.volume() / static_cast<double>(s.particles.size());
   stage.drag = 0.2;
+  if (shear) {
+    // The shear stage's deformation at the gate's rate (strain 0.7 in `steps`: a flip), with the
+    // barostat above on the gradient length for normal = "pressure".
+    const StageSpec nph = stage;
+    stage = *shear;
+    stage.steps = steps;
+    stage.strain = 0.7;
+    // (towards the side the sample's tilt already leans to: the tilt passes half its length)
+    const double tilt0 = ref.snapshot.box.matrix()(stage.flow_axis(), stage.gradient_axis());
+    stage.rate = std::copysign(stage.strain / (static_cast<double>(steps) * dt), tilt0 != 0 ? tilt0 : shear->rate);
+    stage.flip = true;
+    if (stage.normal == ShearNormal::pressure) {
+      stage.pressure = nph.pressure;
+      stage.pdamp = nph.pdamp;
+      stage.ptemp = nph.ptemp;
+      stage.drag = nph.drag;
+      stage.pchain = 0;
+      stage.ploop = 1;
+    }
+  }
   sim::ProtocolPosition pos_ref, pos_fast;
   auto hooks_ref = sim::make_stage_hooks(stage, dt, pos_ref, ref);
   auto hooks_fast = sim::make_stage_hooks(stage, dt, pos_fast, fast);
@@ -51,10 +71,16 @@ MovingBoxComparison compare_moving_box(const Snapshot& s, const std::vector<doub
   };
   c.same_contact_sets = same_contacts();
   for (long step = 0; step < steps; ++step) {
+    const double tilt_before = ref.snapshot.box.matrix()(stage.flow_axis(), stage.gradient_axis());
     run_ref.step(hooks_ref.get());
     run_fast.step(hooks_fast.get());
+    pos_ref.stage_step = pos_fast.stage_step = step + 1;
     c.same_contact_sets = c.same_contact_sets && same_contacts();
+    const double tilt_after = ref.snapshot.box.matrix()(stage.flow_axis(), stage.gradient_axis());
+    if (shear && std::fabs(tilt_after - tilt_before) > 0.25 * ref.snapshot.box.matrix()(stage.flow_axis(), stage.flow_axis()))
+      ++c.flips;
   }
+  if (shear) c.strain = sim::shear_strain(stage, pos_ref.shear, steps);
   // Positions by id (the fast run re-sorts its particles at list builds).
   std::map<std::int64_t, std::size_t> index;
   const Particles& pf = fast.snapshot.particles;

@@ -13,7 +13,10 @@
 
 namespace jampack {
 
-const char* name_of(StageKind k) { return k == StageKind::relax ? "relax" : "compress"; }
+const char* name_of(StageKind k) {
+  return k == StageKind::relax ? "relax" : k == StageKind::compress ? "compress" : "shear";
+}
+const char* name_of(ShearPlane p) { return p == ShearPlane::xy ? "xy" : p == ShearPlane::xz ? "xz" : "yz"; }
 const char* name_of(Barostat b) { return b == Barostat::nose_hoover ? "nose_hoover" : "berendsen"; }
 const char* name_of(Couple c) {
   return c == Couple::iso ? "iso" : c == Couple::aniso ? "aniso" : "tri";
@@ -21,8 +24,13 @@ const char* name_of(Couple c) {
 
 bool has_triclinic_stage(const Protocol& protocol) {
   return std::any_of(protocol.stages.begin(), protocol.stages.end(), [](const StageSpec& s) {
-    return s.kind == StageKind::compress && s.couple == Couple::tri;
+    return (s.kind == StageKind::compress && s.couple == Couple::tri) || s.kind == StageKind::shear;
   });
+}
+
+bool has_shear_stage(const Protocol& protocol) {
+  return std::any_of(protocol.stages.begin(), protocol.stages.end(),
+                     [](const StageSpec& s) { return s.kind == StageKind::shear; });
 }
 
 namespace {
@@ -59,13 +67,63 @@ InitialSpec read_initial(const toml::table* t, const std::string& path) {
   return s;
 }
 
+// The keys of a Nose-Hoover barostat (pressure and pdamp read by the caller): ptemp, pchain, ploop,
+// drag, mtk.
+void read_nose_hoover_keys(CaseTable& st, StageSpec& s, double dt) {
+  s.ptemp = st.number("ptemp", 0, true, 1e-300, inf,
+                      "a temperature > 0 (it sets the barostat mass (N+1) ptemp pdamp^2; an "
+                      "athermal start has none of its own)");
+  s.pchain = static_cast<int>(st.integer("pchain", 0, false, 0, 16, "a chain length in [0, 16]"));
+  s.ploop = static_cast<int>(st.integer("ploop", 1, false, 1, 64, "a sub-cycle count in [1, 64]"));
+  s.drag = st.number("drag", 0, false, 0, inf, "a drag factor >= 0");
+  if (dt * s.drag / (s.pdamp * s.ploop) >= 1)
+    st.fail("drag", fmt::format("= {}: the drag factor 1 - dt drag / (pdamp ploop) = {:.6g} is "
+                                "not positive; expected drag < pdamp ploop / dt = {:.6g}",
+                                s.drag, 1 - dt * s.drag / (s.pdamp * s.ploop), s.pdamp * s.ploop / dt));
+  s.mtk = st.boolean("mtk", true);
+}
+
+// kind = "shear" (LAMMPS fix deform; see protocol.hpp and sim/shear.hpp).
+void read_shear_stage(CaseTable& st, StageSpec& s, double dt) {
+  s.kind = StageKind::shear;
+  s.plane = st.choice<ShearPlane>("plane", ShearPlane::xz,
+                                  {{"xy", ShearPlane::xy}, {"xz", ShearPlane::xz}, {"yz", ShearPlane::yz}});
+  s.rate = st.number("rate", 0, true, -inf, inf, "a shear rate != 0 (1/time)");
+  if (s.rate == 0) st.fail("rate", "= 0: the box would not deform; expected a shear rate != 0 (1/time)");
+  // One step may tilt the box by at most 1e-2 of its gradient length (a strain of 1 in >= 100 steps).
+  if (std::abs(s.rate) * dt > 1e-2)
+    st.fail("rate", fmt::format("= {} with dt = {}: a strain of {:.3g} per step; expected |rate| <= "
+                                "1e-2 / dt = {:.6g}", s.rate, dt, std::abs(s.rate) * dt, 1e-2 / dt));
+  s.strain = st.number("strain", 0, true, 1e-300, 1e6, "a strain > 0 (tilt change / gradient length)");
+  const double steps = std::round(s.strain / (std::abs(s.rate) * dt));
+  if (!(steps >= 1) || steps > 1e15)
+    st.fail("strain", fmt::format("= {} at rate {} and dt {}: {:.6g} steps; expected a strain that "
+                                  "takes between 1 and 1e15 steps", s.strain, s.rate, dt, steps));
+  s.steps = static_cast<std::int64_t>(steps);
+  s.remap = st.choice<ShearRemap>("remap", ShearRemap::x, {{"x", ShearRemap::x}, {"v", ShearRemap::v}});
+  s.flip = st.boolean("flip", true);
+  s.normal = st.choice<ShearNormal>("normal", ShearNormal::volume,
+                                    {{"volume", ShearNormal::volume}, {"pressure", ShearNormal::pressure}});
+  if (s.normal == ShearNormal::pressure) {
+    s.barostat = Barostat::nose_hoover;
+    s.couple = Couple::aniso;  // one length, from its own normal stress
+    s.pressure = st.number("pressure", 0, true, 1e-300, inf, "a target normal stress > 0");
+    s.pdamp = st.number("pdamp", 0, true, 1e-300, inf, "a barostat time > 0 (LAMMPS: ~1000 dt)");
+    if (s.pdamp < dt)
+      st.fail("pdamp", fmt::format("= {} is shorter than the time step dt = {}; expected pdamp of "
+                                   "order 1000 dt", s.pdamp, dt));
+    read_nose_hoover_keys(st, s, dt);
+  }
+  s.check_every = st.integer("check_every", 1000, false, 1, big, "a number of steps >= 1");
+}
+
 StageSpec read_stage(const toml::table* t, int index, const std::string& path, double dt) {
   StageSpec s;
   const auto kind_node = t->get("kind");
   const std::string kind = kind_node && kind_node->is_string() ? *kind_node->value<std::string>() : "";
   s.label = fmt::format("stage {} ({})", index, kind.empty() ? "?" : kind);
   CaseTable st(t, path, s.label);
-  st.string("kind", "", true, "\"relax\" or \"compress\"");
+  st.string("kind", "", true, "\"relax\", \"compress\" or \"shear\"");
   if (kind == "relax") {
     s.kind = StageKind::relax;
     s.gamma = st.number("gamma", 0, true, 0, inf, "a viscous coefficient >= 0 (mass/time)");
@@ -89,18 +147,7 @@ StageSpec read_stage(const toml::table* t, int index, const std::string& path, d
     if (s.barostat == Barostat::nose_hoover) {
       s.couple = st.choice<Couple>("couple", Couple::tri,
                                    {{"iso", Couple::iso}, {"aniso", Couple::aniso}, {"tri", Couple::tri}});
-      s.ptemp = st.number("ptemp", 0, true, 1e-300, inf,
-                          "a temperature > 0 (it sets the barostat mass (N+1) ptemp pdamp^2; an "
-                          "athermal start has none of its own)");
-      s.pchain = static_cast<int>(st.integer("pchain", 0, false, 0, 16, "a chain length in [0, 16]"));
-      s.ploop = static_cast<int>(st.integer("ploop", 1, false, 1, 64, "a sub-cycle count in [1, 64]"));
-      s.drag = st.number("drag", 0, false, 0, inf, "a drag factor >= 0");
-      if (dt * s.drag / (s.pdamp * s.ploop) >= 1)
-        st.fail("drag", fmt::format("= {}: the drag factor 1 - dt drag / (pdamp ploop) = {:.6g} is "
-                                    "not positive; expected drag < pdamp ploop / dt = {:.6g}",
-                                    s.drag, 1 - dt * s.drag / (s.pdamp * s.ploop),
-                                    s.pdamp * s.ploop / dt));
-      s.mtk = st.boolean("mtk", true);
+      read_nose_hoover_keys(st, s, dt);
     } else {
       s.couple = st.choice<Couple>("couple", Couple::iso, {{"iso", Couple::iso}, {"aniso", Couple::aniso}});
       s.modulus = st.number("modulus", 10, false, 1e-300, inf, "a bulk modulus > 0 (stress units)");
@@ -115,8 +162,10 @@ StageSpec read_stage(const toml::table* t, int index, const std::string& path, d
                                          {"non_rattlers", KineticMeasure::non_rattlers}});
     s.check_every = st.integer("check_every", 1000, false, 1, big, "a number of steps >= 1");
     s.max_steps = st.integer("max_steps", 0, true, 1, big, "a number of steps >= 1");
+  } else if (kind == "shear") {
+    read_shear_stage(st, s, dt);
   } else {
-    st.fail("kind", fmt::format("= \"{}\"; expected \"relax\" or \"compress\"", kind));
+    st.fail("kind", fmt::format("= \"{}\"; expected \"relax\", \"compress\" or \"shear\"", kind));
   }
   st.no_unknown_keys();
   return s;
@@ -173,18 +222,18 @@ Protocol read_protocol(const std::string& path) {
   int index = 1;
   for (const toml::node& n : *list) p.stages.push_back(read_stage(n.as_table(), index++, path, p.scene.dt));
   p.output = read_output(doc["output"].as_table(), path, p.scene);
-  // A snapshot step must be one some compress stage can reach (frames are taken in compress
+  // A snapshot step must be one some compress or shear stage can reach (frames are taken in those
   // stages, step 0 being the state entering the stage): never silently dropped.
   std::int64_t reach = -1;
   for (const StageSpec& s : p.stages)
-    if (s.kind == StageKind::compress) reach = std::max(reach, s.max_steps);
+    if (s.kind != StageKind::relax) reach = std::max(reach, s.stage_steps());
   if (!p.output.snapshots.empty()) {
     if (reach < 0)
-      throw InputError(fmt::format("{}: [output] snapshots: frames are written at steps of compress stages, "
-                                   "and this case has none; remove snapshots or add a compress stage",
+      throw InputError(fmt::format("{}: [output] snapshots: frames are written at steps of compress and shear "
+                                   "stages, and this case has none; remove snapshots or add such a stage",
                                    path));
     if (p.output.snapshots.back() > reach)
-      throw InputError(fmt::format("{}: [output] snapshots: step {} lies beyond every compress stage's max_steps "
+      throw InputError(fmt::format("{}: [output] snapshots: step {} lies beyond every compress or shear stage's length "
                                    "(the largest is {}); expected steps in [0, {}]",
                                    path, p.output.snapshots.back(), reach, reach));
   }

@@ -22,7 +22,17 @@
 //                KE per particle of those with at least rattler_min_contacts contacts (a rattler
 //                in free flight keeps its KE until it next meets its cage, which at low P can
 //                take longer than the backbone takes to come to rest).
-//   [output]   thermo_every, snapshots = [steps within compress stages], stage_end_snapshots
+//              kind = "shear": LAMMPS fix deform PLANE erate RATE remap x|v flip yes|no
+//                (sim/shear.hpp): plane "xy" | "xz" | "yz" (the tilt that grows; the gradient
+//                direction is y, z, z), rate (engineering shear rate, 1/time: d(tilt)/dt = rate
+//                L_grad with L_grad the gradient length at the stage start), strain (> 0: the stage
+//                runs strain / (|rate| dt) steps, rounded), remap "x" (positions mapped affinely
+//                with the box every step) or "v" (Lees-Edwards: an image across the gradient
+//                boundary moves with the box velocity), flip (default true), normal "volume" (box
+//                lengths fixed) or "pressure" (the gradient length barostatted to `pressure` as
+//                fix nph/sphere y|z beside fix deform, with pdamp, ptemp, pchain, ploop, drag,
+//                mtk as the compress stage; the tilts are not scaled: scalexy/xz/yz no).
+//   [output]   thermo_every, snapshots = [steps within compress and shear stages], stage_end_snapshots
 //              (true: also a frame at the end of every stage, relax included: e.g. the state right
 //              after overlap removal), checkpoint_every_steps, checkpoint_every_minutes,
 //              rattler_min_contacts.
@@ -45,7 +55,11 @@ struct InitialSpec {
   long frame = -1;        // file: frame index (negative from the end)
 };
 
-enum class StageKind { relax, compress };
+enum class StageKind { relax, compress, shear };
+// The shear plane of a shear stage: which tilt grows (LAMMPS fix deform xy / xz / yz).
+enum class ShearPlane { xy, xz, yz };
+enum class ShearRemap { x, v };
+enum class ShearNormal { volume, pressure };
 enum class Barostat { nose_hoover, berendsen };
 // Which box degrees of freedom a barostat moves (LAMMPS fix nh / press/berendsen keywords):
 // iso = one dilation from the mean diagonal pressure; aniso = the three lengths each from its own
@@ -76,11 +90,25 @@ struct StageSpec {
   KineticMeasure ke_of = KineticMeasure::all;  // N and KE_trans of all or of the non-rattlers
   std::int64_t check_every = 1000;
   std::int64_t max_steps = 0;
+  // shear (the barostat keys above serve normal = "pressure"; couple is then aniso on one axis)
+  ShearPlane plane = ShearPlane::xz;
+  double rate = 0;              // engineering shear rate, 1/time (either sign)
+  double strain = 0;            // |tilt change| / L_grad at which the stage ends (> 0)
+  ShearRemap remap = ShearRemap::x;
+  bool flip = true;
+  ShearNormal normal = ShearNormal::volume;
+  // The Voigt slot of the growing tilt (3 yz, 4 xz, 5 xy, as LAMMPS h[]), the axis of its
+  // gradient (1 for xy, 2 for xz and yz) and the axis it shears along (0 for xy, xz; 1 for yz).
+  int tilt_slot() const { return plane == ShearPlane::xy ? 5 : plane == ShearPlane::xz ? 4 : 3; }
+  int gradient_axis() const { return plane == ShearPlane::xy ? 1 : 2; }
+  int flow_axis() const { return plane == ShearPlane::yz ? 1 : 0; }
+  // The steps a shear stage (or the cap of a compress stage, the steps of a relax stage) runs.
+  std::int64_t stage_steps() const { return kind == StageKind::compress ? max_steps : steps; }
 };
 
 struct OutputSpec {
   std::int64_t thermo_every = 10000;
-  std::vector<std::int64_t> snapshots;  // steps within compress stages (ascending)
+  std::vector<std::int64_t> snapshots;  // steps within compress and shear stages (ascending)
   bool stage_end_snapshots = false;      // a frame at the last step of every stage too
   std::int64_t checkpoint_every_steps = 0;   // 0: only at the end and on a signal
   double checkpoint_every_minutes = 30;      // 0: no wall-clock checkpoints
@@ -103,9 +131,12 @@ Protocol read_protocol(const std::string& path);
 // Whether a compress stage uses couple = "tri": the box is then triclinic from the start (its data
 // files declare the xy xz yz line, the deck's region a prism), even while the tilts are zero.
 bool has_triclinic_stage(const Protocol& protocol);
+// Whether some stage is a shear stage (thermo.csv then has a strain column).
+bool has_shear_stage(const Protocol& protocol);
 
 const char* name_of(StageKind k);
 const char* name_of(Barostat b);
 const char* name_of(Couple c);
+const char* name_of(ShearPlane p);
 
 }  // namespace jampack

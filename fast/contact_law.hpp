@@ -53,6 +53,8 @@ struct ContactBatch {
   alignas(64) double xi_x[capacity], xi_y[capacity], xi_z[capacity];
   alignas(64) double roll_x[capacity], roll_y[capacity], roll_z[capacity];
   alignas(64) double twist[capacity];
+  // Sheared only: the velocity H_dot n of the image of j (Lees-Edwards), added to v_i - v_j.
+  alignas(64) double dvx[capacity], dvy[capacity], dvz[capacity];
   std::size_t n = 0;  // contacts in the batch; the finder writes slot n unconditionally and
                       // advances n only for a touching entry (no unpredictable branch per entry)
   std::size_t size() const { return n; }
@@ -295,8 +297,9 @@ template <Tangential T, bool Rolling, Twisting Tw>
 // Returns the largest overlap ratio delta / min(R_i, R_j) of the batch. Uniform: every particle
 // has the radius radius[0] and the mass mass[0] (monodisperse, one density), so R_i, R_j, m_i,
 // m_j are loop constants and R_eff, m_eff are formed once, by the same expressions (the same bits
-// as per contact), instead of four gathers and a division per contact.
-template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
+// as per contact), instead of four gathers and a division per contact. Sheared: the relative
+// velocity takes the image's box velocity, v_i - v_j + (dvx, dvy, dvz) of the batch (remap v).
+template <Tangential T, bool Rolling, Twisting Tw, bool Uniform, bool Sheared = false>
 double contact_law_batch(const InteractionParams& law, const LawInputs& in, double dt,
                          bool update_history, ContactBatch& b) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
@@ -342,6 +345,7 @@ double contact_law_batch(const InteractionParams& law, const LawInputs& in, doub
     k.lever_i = Ri - 0.5 * k.delta;
     k.lever_j = Rj - 0.5 * k.delta;
     k.vx = v[3 * i] - v[3 * j], k.vy = v[3 * i + 1] - v[3 * j + 1], k.vz = v[3 * i + 2] - v[3 * j + 2];
+    if constexpr (Sheared) k.vx += b.dvx[t], k.vy += b.dvy[t], k.vz += b.dvz[t];
     k.sx = k.sy = k.sz = k.dwx = k.dwy = k.dwz = 0;
     if constexpr (has_torque) {
       const double wix = w[3 * i], wiy = w[3 * i + 1], wiz = w[3 * i + 2];

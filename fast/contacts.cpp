@@ -54,7 +54,7 @@ void run_parity_phases(int K, int threads, Slab&& slab) {
 // cut by touching contacts, not by scanned entries, so that a step through the near list forms the
 // same batches as a full scan (the law's vector loop may round a contact's last bits differently
 // in its remainder lanes, so the batches must not depend on which list was scanned).
-template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
+template <Tangential T, bool Rolling, Twisting Tw, bool Uniform, bool Sheared>
 void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                                 double dt, bool update_history, ContactForces& out) {
   constexpr bool has_torque = T != Tangential::none || Rolling || Tw != Twisting::none;
@@ -93,6 +93,9 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     const double touch_uniform = Uniform ? Rs[0] + Rs[0] : 0.0;
     const double H00 = H(0, 0), H01 = H(0, 1), H02 = H(0, 2), H11 = H(1, 1), H12 = H(1, 2),
                  H22 = H(2, 2);  // upper triangular (LAMMPS convention)
+    // The box velocity (upper triangular as H): the image of j moves at v_j - H_dot n.
+    [[maybe_unused]] const double D00 = box_rate_(0, 0), D01 = box_rate_(0, 1), D02 = box_rate_(0, 2),
+                 D11 = box_rate_(1, 1), D12 = box_rate_(1, 2), D22 = box_rate_(2, 2);
     constexpr double eps8 = 8 * std::numeric_limits<double>::epsilon();
     // The entries to scan: the slab's near list, or all of the slab's entries (then the near list
     // is made on the way).
@@ -141,6 +144,11 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
         b.ry[count] = ry;
         b.rz[count] = rz;
         b.r2[count] = r2;
+        if constexpr (Sheared) {
+          b.dvx[count] = D00 * n0 + D01 * n1 + D02 * n2;
+          b.dvy[count] = D11 * n1 + D12 * n2;
+          b.dvz[count] = D22 * n2;
+        }
         count += touching;
         if constexpr (MakeNear) {
           const double reach = touch + near_skin;
@@ -162,7 +170,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
       else if (make_near) e = scan.template operator()<false, true>(e);
       else e = scan.template operator()<false, false>(e);
       const std::size_t count = b.n;
-      overlap = std::max(overlap, contact_law_batch<T, Rolling, Tw, Uniform>(law_, inputs, dt, update_history, b));
+      overlap = std::max(overlap, contact_law_batch<T, Rolling, Tw, Uniform, Sheared>(law_, inputs, dt, update_history, b));
       const double *const fx = b.fx, *const fy = b.fy, *const fz = b.fz;
       const double *const tix = b.ti_x, *const tiy = b.ti_y, *const tiz = b.ti_z;
       const double *const tjx = b.tj_x, *const tjy = b.tj_y, *const tjz = b.tj_z;
@@ -275,9 +283,11 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   // walls) and on uniform radii and masses.
   const bool uniform = uniform_radius_ && n > 0 &&
                        std::all_of(mass.begin(), mass.end(), [m0 = mass[0]](double m) { return m == m0; });
+  // A moving box (Lees-Edwards) runs the general-radius instance with the image velocities.
   auto with_uniform = [&]<Tangential T, bool Rl, Twisting Tw>() {
-    if (uniform) pair_forces<T, Rl, Tw, true>(box, p, mass, dt, update_history, out);
-    else pair_forces<T, Rl, Tw, false>(box, p, mass, dt, update_history, out);
+    if (sheared_) pair_forces<T, Rl, Tw, false, true>(box, p, mass, dt, update_history, out);
+    else if (uniform) pair_forces<T, Rl, Tw, true, false>(box, p, mass, dt, update_history, out);
+    else pair_forces<T, Rl, Tw, false, false>(box, p, mass, dt, update_history, out);
   };
   dispatch_features(law_, with_uniform);
 }

@@ -68,6 +68,12 @@ class ContactKernel {
   std::vector<HistoryRecord> history() const;
   // Replaces the history (e.g. from a checkpoint); taken over at the next compute, which rebuilds.
   void set_history(std::vector<HistoryRecord> records);
+  // The box velocity H_dot the images move with (Lees-Edwards, sim/shear.hpp): for
+  // r_ij = x_i - x_j + H n the relative velocity becomes v_i - v_j + H_dot n. Zero: none.
+  void set_box_rate(const Eigen::Matrix3d& rate) {
+    box_rate_ = rate;
+    sheared_ = (rate.array() != 0.0).any();
+  }
   // Also compute ContactForces::particle_virial (off by default: the dynamics do not need it).
   void set_per_particle_virial(bool on) { per_particle_virial_ = on; }
   // Whether the next compute on this state rebuilds the list (the moment to re-sort particles).
@@ -117,7 +123,7 @@ class ContactKernel {
   // largest (mapped) displacement is below s_min(M) (2 R_max + skin) - 2 R_max. Equal boxes: skin.
   double effective_skin(const Box& box, const Eigen::Matrix3d& H_then, double skin) const;
   std::vector<HistoryRecord> touching_records() const;  // unsorted, list order
-  template <Tangential T, bool Rolling, Twisting Tw, bool Uniform>
+  template <Tangential T, bool Rolling, Twisting Tw, bool Uniform, bool Sheared>
   void pair_forces(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
                    bool update_history, ContactForces& out);
 
@@ -128,6 +134,8 @@ class ContactKernel {
   bool periodic_z_;
   bool rebuild_requested_ = true;
   bool per_particle_virial_ = false;
+  bool sheared_ = false;
+  Eigen::Matrix3d box_rate_ = Eigen::Matrix3d::Zero();
   std::size_t builds_ = 0;
 
   // State at the last build (box, positions, largest radius) and at the last near-list build.

@@ -32,7 +32,9 @@ bool no_image_within(const Vec& widths, const Vec& ds, double d_z, double cutoff
 
 ContactForces contact_forces(const Box& box, const Particles& p, const std::vector<double>& mass,
                              const InteractionParams& law, HistoryMap& history, double dt,
-                             bool update_history, bool per_particle_virial, bool periodic_z) {
+                             bool update_history, bool per_particle_virial, bool periodic_z,
+                             const Eigen::Matrix3d& box_rate) {
+  const bool sheared = (box_rate.array() != 0.0).any();
   const std::size_t n = p.size();
   ContactForces out;
   out.force.assign(3 * n, 0.0);
@@ -73,6 +75,10 @@ ContactForces contact_forces(const Box& box, const Particles& p, const std::vect
       contact.lever_j = Rj - 0.5 * contact.delta;
       const Vec wi = vec3(p.omega, i), wj = vec3(p.omega, j);
       contact.v = vec3(p.velocity, i) - vec3(p.velocity, j);
+      if (sheared) {  // the image's velocity: + H_dot n, n = H^-1 (r_ij - d) (an integer vector)
+        const Vec n = (box.inverse() * (r_ij - d)).array().round().matrix();
+        contact.v += box_rate * n;
+      }
       contact.spin = Ri * wi + Rj * wj;
       contact.dw = wi - wj;
       const ContactResponse f = contact_law(law, contact, h, dt, update_history);

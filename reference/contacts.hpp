@@ -33,9 +33,12 @@ using jampack::ContactForces;
 // force call but the first of a run); without, they are read only.
 // With per_particle_virial, also fills ContactForces::particle_virial. Without periodic_z (a bed
 // between z walls) pairs are joined by their in-plane minimum image only (Box::minimum_image_xy).
+// box_rate: the box velocity H_dot (Lees-Edwards, sim/shear.hpp): for r_ij = x_i - x_j + H n the
+// image of j moves at v_j - H_dot n, so the relative velocity is v_i - v_j + H_dot n (zero: none).
 ContactForces contact_forces(const Box& box, const Particles& particles,
                              const std::vector<double>& mass, const InteractionParams& law,
                              HistoryMap& history, double dt, bool update_history,
-                             bool per_particle_virial = false, bool periodic_z = true);
+                             bool per_particle_virial = false, bool periodic_z = true,
+                             const Eigen::Matrix3d& box_rate = Eigen::Matrix3d::Zero());
 
 }  // namespace jampack::reference

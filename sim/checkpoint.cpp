@@ -33,6 +33,10 @@ void pack_checkpoint(const ProtocolPosition& pos, RunState& state, const std::ve
   if (!f.contacts.empty()) m["contacts"] = std::vector<double>(f.contacts.begin(), f.contacts.end());
   m["max_overlap_ratio"] = {f.max_overlap_ratio};
   if (!list_box.empty()) m["list_box"] = list_box;
+  const ShearState& sh = pos.shear;
+  if (sh.started)
+    m["shear"] = {sh.tilt_start, sh.tilt_stop, sh.gradient_length, sh.h_rate,
+                  static_cast<double>(sh.flip_due), sh.flip_xy, sh.flip_xz, sh.flip_yz};
   const NoseHooverState& nh = pos.nose_hoover;
   if (nh.started) {
     m["nh_omega"] = as_vector(nh.omega);
@@ -86,6 +90,20 @@ std::vector<double> unpack_checkpoint(const Snapshot& s, const std::string& file
   id.particles = static_cast<std::int64_t>(ident[0]);
   id.thermo_rows = static_cast<std::int64_t>(ident[1]);
   id.frames = static_cast<std::int64_t>(ident[2]);
+  ShearState& sh = pos.shear;
+  sh = ShearState{};
+  if (m.count("shear")) {
+    const auto& v = get("shear", 8);
+    sh.started = true;
+    sh.tilt_start = v[0];
+    sh.tilt_stop = v[1];
+    sh.gradient_length = v[2];
+    sh.h_rate = v[3];
+    sh.flip_due = static_cast<int>(v[4]);
+    sh.flip_xy = v[5];
+    sh.flip_xz = v[6];
+    sh.flip_yz = v[7];
+  }
   NoseHooverState& nh = pos.nose_hoover;
   nh = NoseHooverState{};
   if (m.count("nh_omega_dot")) {

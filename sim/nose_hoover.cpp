@@ -13,6 +13,12 @@ namespace jampack::sim {
 NoseHooverBarostat::NoseHooverBarostat(const StageSpec& stage, double dt) : stage_(stage), dt_(dt) {
   for (int a = 0; a < 6; ++a) flag_[a] = a < 3 || stage.couple == Couple::tri;
   pdim_ = 3;
+  if (stage.kind == StageKind::shear) {
+    // The normal stress of a shear stage: the gradient length alone (fix nph/sphere y|z beside fix
+    // deform); the other lengths and every tilt are not the barostat's.
+    for (int a = 0; a < 6; ++a) flag_[a] = a == stage.gradient_axis();
+    pdim_ = 1;
+  }
   // Every moved component has the period pdamp: p_freq = 1 / pdamp for all of them.
   p_freq_max_ = 1 / stage.pdamp;
   pdrag_factor_ = 1 - dt * p_freq_max_ * stage.drag / stage.ploop;
@@ -31,7 +37,8 @@ void NoseHooverBarostat::setup(NoseHooverState& s, const Box& box, std::size_t n
   // Tilts of a box that only dilates (iso, aniso) scale with their lengths, as LAMMPS's
   // scalexy/xz/yz defaults (on where the tilt is nonzero).
   s.scale_tilt = {false, false, false};
-  if (stage_.couple != Couple::tri) s.scale_tilt = {box.yz() != 0, box.xz() != 0, box.xy() != 0};
+  if (stage_.couple != Couple::tri && stage_.kind != StageKind::shear)
+    s.scale_tilt = {box.yz() != 0, box.xz() != 0, box.xy() != 0};  // (shear: fix deform owns them)
   const int m = stage_.pchain;
   if (m > 0) {
     s.etap.assign(m, 0.0);
@@ -45,7 +52,8 @@ void NoseHooverBarostat::setup(NoseHooverState& s, const Box& box, std::size_t n
 }
 
 // f_omega = (sigma_aa - P) V / W_a + K_mtk / W_a for the lengths, sigma_t V / W_t for the tilts
-// (target 0); each rate then multiplied by the drag factor. k_trace = K_xx + K_yy + K_zz.
+// (target 0); each rate then multiplied by the drag factor. k_trace = the sum of K_aa over the
+// moved lengths (flagged_kinetic; K_xx + K_yy + K_zz for iso, aniso, tri), as FixNH's mtk_term1.
 void NoseHooverBarostat::omega_dot_update(NoseHooverState& s, const Box& box,
                                           const Eigen::Matrix3d& sigma, double k_trace,
                                           std::size_t n) const {
@@ -67,6 +75,7 @@ void NoseHooverBarostat::omega_dot_update(NoseHooverState& s, const Box& box,
   const double mtk_term1 = stage_.mtk ? k_trace / (pdim_ * N) : 0.0;
   const double dthalf = 0.5 * dt_;
   for (int a = 0; a < 3; ++a) {
+    if (!flag_[a]) continue;
     const double f = (p_current[a] - p_hydro) * volume / s.omega_mass[a] + mtk_term1 / s.omega_mass[a];
     s.omega_dot[a] += f * dthalf;
     s.omega_dot[a] *= pdrag_factor_;
@@ -113,7 +122,8 @@ void NoseHooverBarostat::chain_update(NoseHooverState& s) const {
       if (flag_[a]) ke += s.omega_mass[a] * s.omega_dot[a] * s.omega_dot[a];
     return ke;
   };
-  const int pdof = stage_.couple == Couple::tri ? 6 : 3;
+  int pdof = 0;
+  for (int a = 0; a < 6; ++a) pdof += flag_[a];
   const double lkt_press = iso ? kt : pdof * kt;
   s.etap_dotdot[0] = (ke_box() - lkt_press) / s.etap_mass[0];
   const double ncfac = 1.0 / stage_.ploop;
@@ -153,7 +163,7 @@ void NoseHooverBarostat::first_half(NoseHooverState& s, const Box& box, Particle
                                     const Eigen::Matrix3d& kinetic,
                                     const Eigen::Matrix3d& virial) const {
   chain_update(s);
-  omega_dot_update(s, box, (kinetic + virial) / box.volume(), kinetic.trace(), p.size());
+  omega_dot_update(s, box, (kinetic + virial) / box.volume(), flagged_kinetic(kinetic), p.size());
   scale_velocities(s, p);
 }
 
@@ -163,7 +173,7 @@ void NoseHooverBarostat::first_half_and_kick(NoseHooverState& s, const Box& box,
                                              const Eigen::Matrix3d& virial, double kick_dt,
                                              Rotation rotation) const {
   chain_update(s);
-  omega_dot_update(s, box, (kinetic + virial) / box.volume(), kinetic.trace(), p.size());
+  omega_dot_update(s, box, (kinetic + virial) / box.volume(), flagged_kinetic(kinetic), p.size());
   const VelocityScaling f = velocity_scaling(s);
   const long n = static_cast<long>(p.size());
   double* v = p.velocity.data();
@@ -199,7 +209,7 @@ Eigen::Matrix3d NoseHooverBarostat::kick_and_second_half(NoseHooverState& s, con
               half_kick_particle<Rotation::off>(p, mass, kick_dt, i);
               f.apply(v + 3 * i);
             });
-  omega_dot_update(s, box, (k.tensor + virial) / box.volume(), k.tensor.trace(), p.size());
+  omega_dot_update(s, box, (k.tensor + virial) / box.volume(), flagged_kinetic(k.tensor), p.size());
   chain_update(s);
   return k.tensor;
 }
@@ -209,7 +219,7 @@ Eigen::Matrix3d NoseHooverBarostat::second_half(NoseHooverState& s, const Box& b
                                                 const Eigen::Matrix3d& virial) const {
   scale_velocities(s, p);
   const KineticSums k = kinetic_sums(p, mass, true);
-  omega_dot_update(s, box, (k.tensor + virial) / box.volume(), k.tensor.trace(), p.size());
+  omega_dot_update(s, box, (k.tensor + virial) / box.volume(), flagged_kinetic(k.tensor), p.size());
   chain_update(s);
   return k.tensor;
 }
@@ -244,6 +254,7 @@ Box NoseHooverBarostat::half_step_box(NoseHooverState& s, const Box& box) const 
   if (tri) tilt_pass();
   double lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
+    if (!flag_[a]) continue;  // (LAMMPS remaps the moved lengths only: set below as they were)
     const double e = std::exp(dto * od[a]);
     lo[a] = (box.origin()(a) - s.fixed_point[a]) * e + s.fixed_point[a];
     hi[a] = (box.origin()(a) + box.matrix()(a, a) - s.fixed_point[a]) * e + s.fixed_point[a];
@@ -252,7 +263,15 @@ Box NoseHooverBarostat::half_step_box(NoseHooverState& s, const Box& box) const 
     if (a == 2 && s.scale_tilt[0]) h[3] *= e;
   }
   if (tri) tilt_pass();
-  for (int a = 0; a < 3; ++a)
+  Eigen::Vector3d origin = box.origin();
+  Eigen::Matrix3d H = box.matrix();
+  H(0, 1) = h[5];
+  H(0, 2) = h[4];
+  H(1, 2) = h[3];
+  for (int a = 0; a < 3; ++a) {
+    if (!flag_[a]) continue;
+    origin(a) = lo[a];
+    H(a, a) = hi[a] - lo[a];
     if (!(hi[a] - lo[a] > 0) || !std::isfinite(hi[a] - lo[a]))
       throw NumericalError(fmt::format(
           "the barostat's box collapsed: its length l{} became {:.6g} (strain rate {:.6g} per time): the "
@@ -260,8 +279,10 @@ Box NoseHooverBarostat::half_step_box(NoseHooverState& s, const Box& box) const 
           "input: use a lower pressure, a heavier or slower barostat (larger ptemp or pdamp, or drag), or a "
           "smaller dt",
           "xyz"[a], hi[a] - lo[a], od[a]));
-  return Box::from_lammps(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2], h[5], h[4], h[3],
-                          "the barostat's box");
+  }
+  if (!std::isfinite(h[3]) || !std::isfinite(h[4]) || !std::isfinite(h[5]))
+    throw NumericalError("the barostat's box tilts became non-finite: the run has blown up (reduce dt)");
+  return Box::from_matrix(origin, H, "the barostat's box");
 }
 
 void NoseHooverBarostat::remap_half(NoseHooverState& s, Box& box, Particles& p) const {

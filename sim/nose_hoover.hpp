@@ -80,6 +80,15 @@ class NoseHooverBarostat {
  private:
   void omega_dot_update(NoseHooverState& s, const Box& box, const Eigen::Matrix3d& sigma,
                         double k_trace, std::size_t n) const;
+  // The MTK kinetic term's sum: tr K with all three lengths moved, else K_aa of the moved ones
+  // (FixNH::couple: mtk_term1 sums mvv_current[i] over p_flag[i]).
+  double flagged_kinetic(const Eigen::Matrix3d& K) const {
+    if (pdim_ == 3) return K.trace();
+    double sum = 0;
+    for (int a = 0; a < 3; ++a)
+      if (flag_[a]) sum += K(a, a);
+    return sum;
+  }
   // v_a *= exp(-dt/4 (eps_dot_a + mtk2)), the triclinic coupling, and the same factor again.
   struct VelocityScaling {
     double f[3];

@@ -75,6 +75,7 @@ void Run::compute_forces(bool update) {
   if (engine_->will_rebuild_from_current(s.box, p))
     permute(p, state_.mass, cell_order(s.box, p, sort_cell_size_));
   ContactForces& f = state_.forces;
+  engine_->set_box_rate(state_.box_rate);
   engine_->compute(s.box, p, state_.mass, dt_, update, f);
   std::swap(p.force, f.force);
   std::swap(p.torque, f.torque);

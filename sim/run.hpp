@@ -31,6 +31,9 @@ struct RunState {
   Snapshot snapshot;          // box, particles, step, time, springs, list reference
   std::vector<double> mass;   // per particle, in the particles' current order
   ContactForces forces;       // of the last force call: virial, contact numbers, overlaps
+  // The box velocity H_dot (1/time x length) that images across the periodic boundaries move with
+  // (Lees-Edwards: a shear stage under remap v, sim/shear.hpp); zero otherwise.
+  Eigen::Matrix3d box_rate = Eigen::Matrix3d::Zero();
 };
 
 class StepHooks {

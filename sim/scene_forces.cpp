@@ -50,12 +50,13 @@ class ReferenceForces : public SceneForces {
   void compute(const Box& box, const Particles& p, const std::vector<double>& mass, double dt,
                bool update, ContactForces& out) override {
     out = reference::contact_forces(box, p, mass, law_.pair, history_, dt, update,
-                                    per_particle_virial_, law_.periodic_z());
+                                    per_particle_virial_, law_.periodic_z(), box_rate_);
     if (law_.walls.any())
       reference::add_wall_forces(law_.walls, p, mass, wall_history_, dt, update, out);
     if (law_.has_gravity()) add_gravity(law_.gravity, mass, out);
   }
   void set_per_particle_virial(bool on) override { per_particle_virial_ = on; }
+  void set_box_rate(const Eigen::Matrix3d& rate) override { box_rate_ = rate; }
   std::vector<ContactHistoryRecord> history() const override {
     std::vector<ContactHistoryRecord> out;
     for (const auto& [key, h] : history_) out.push_back(record(key.first, key.second, h));
@@ -99,6 +100,7 @@ class ReferenceForces : public SceneForces {
   reference::HistoryMap history_;
   reference::WallHistoryMap wall_history_;
   bool per_particle_virial_ = false;
+  Eigen::Matrix3d box_rate_ = Eigen::Matrix3d::Zero();
 };
 
 class FastForces : public SceneForces {
@@ -121,6 +123,7 @@ class FastForces : public SceneForces {
   }
   std::vector<double> list_reference() const override { return pairs_.list_reference_positions(); }
   void set_per_particle_virial(bool on) override { pairs_.set_per_particle_virial(on); }
+  void set_box_rate(const Eigen::Matrix3d& rate) override { pairs_.set_box_rate(rate); }
   std::vector<double> list_reference_box() const override {
     if (pairs_.list_reference_positions().empty()) return {};
     const Box b = pairs_.list_box();

@@ -54,6 +54,9 @@ class SceneForces {
   virtual void set_wall_history(const std::vector<ContactHistoryRecord>& h) = 0;
   virtual std::string description() const = 0;
   virtual void set_per_particle_virial(bool on) = 0;
+  // The box velocity H_dot the pair images move with (Lees-Edwards; RunState::box_rate), taken by
+  // every compute after it; zero (the default): none.
+  virtual void set_box_rate(const Eigen::Matrix3d& rate) = 0;
   // Fast kernel only (the reference keeps no list): whether the next compute rebuilds the list
   // from the current positions (the moment to re-sort particles), the list reference positions a
   // checkpoint records, and the number of list builds.

@@ -99,8 +99,10 @@ class BerendsenHooks : public StepHooks {
 }  // namespace
 
 std::unique_ptr<StepHooks> make_stage_hooks(const StageSpec& stage, double dt,
-                                            ProtocolPosition& position, const RunState& state) {
+                                            ProtocolPosition& position, RunState& state) {
   if (stage.kind == StageKind::relax) return std::make_unique<ViscousHooks>(stage.gamma);
+  if (stage.kind == StageKind::shear)
+    return make_shear_hooks(stage, dt, position.shear, position.nose_hoover, position.stage_step, state);
   if (stage.barostat == Barostat::berendsen) return std::make_unique<BerendsenHooks>(stage, dt);
   auto h = std::make_unique<NoseHooverHooks>(stage, dt, position.nose_hoover);
   h->setup(state);
@@ -114,7 +116,14 @@ ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattle
   r.stage = stage;
   r.step = step;
   r.time = s.snapshot.time;
-  const KineticSums k = kinetic_sums(p, s.mass, true);
+  KineticSums k;
+  if ((s.box_rate.array() != 0.0).any()) {
+    Particles lab = p;
+    convert_lees_edwards_velocities(s.snapshot.box, s.box_rate, lab, true);
+    k = kinetic_sums(lab, s.mass, true);
+  } else {
+    k = kinetic_sums(p, s.mass, true);
+  }
   r.ke_trans = k.translational / n;
   r.ke_rot = k.rotational / n;
   const Eigen::Matrix3d sigma = stress_tensor(s.snapshot.box, k.tensor, s.forces.virial);
@@ -141,17 +150,19 @@ ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattle
   return r;
 }
 
-std::string thermo_header() {
-  return "stage,step,time,ke_trans,ke_rot,pxx,pyy,pzz,pxy,pxz,pyz,volume,phi,z_mean,z_nonrattler,"
-         "rattler_fraction,lx,ly,lz,xy,xz,yz";
+std::string thermo_header(bool with_strain) {
+  return std::string("stage,step,time,ke_trans,ke_rot,pxx,pyy,pzz,pxy,pxz,pyz,volume,phi,z_mean,z_nonrattler,"
+                     "rattler_fraction,lx,ly,lz,xy,xz,yz") +
+         (with_strain ? ",strain" : "");
 }
 
-std::string thermo_line(const ThermoRow& r) {
+std::string thermo_line(const ThermoRow& r, bool with_strain) {
   std::string s = fmt::format("{},{},{:.17g},{:.17g},{:.17g}", r.stage, r.step, r.time, r.ke_trans, r.ke_rot);
   for (double v : r.stress) s += fmt::format(",{:.17g}", v);
   s += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", r.volume, r.phi, r.z_mean,
                    r.z_nonrattler, r.rattler_fraction);
   for (double v : r.box) s += fmt::format(",{:.17g}", v);
+  if (with_strain) s += fmt::format(",{:.17g}", r.strain);
   return s;
 }
 
@@ -198,14 +209,31 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
   for (; pos.stage < static_cast<int>(protocol.stages.size()); ++pos.stage) {
     const StageSpec& spec = protocol.stages[pos.stage];
     const int label = pos.stage + 1;
-    const bool compress = spec.kind == StageKind::compress;
+    const bool compress = spec.kind == StageKind::compress, shear = spec.kind == StageKind::shear;
+    const bool dense = compress || shear;  // frames, the overlap limit (relax starts from overlaps)
     const bool continued = pos.stage_started;  // restored from a checkpoint taken inside this stage
-    if (!pos.stage_started) pos.nose_hoover = NoseHooverState{};  // (a restored one is kept)
+    if (!pos.stage_started) {  // (restored ones are kept)
+      pos.nose_hoover = NoseHooverState{};
+      pos.shear = ShearState{};
+    }
     const std::unique_ptr<StepHooks> stage_hooks = make_stage_hooks(spec, dt, pos, s);
     StepHooks* hooks = stage_hooks.get();
-    const std::int64_t last = compress ? spec.max_steps : spec.steps;
+    const std::int64_t last = spec.stage_steps();
     std::string why = compress ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
                                : fmt::format("steps done ({})", last);
+    // A thermo row of this stage (with the strain of a shear stage), and a frame of the state with
+    // lab-frame velocities (remap v keeps them unwrapped: sim/shear.hpp).
+    const auto row_at = [&](std::int64_t step, int rattler_min_contacts) {
+      ThermoRow r = thermo_row(s, label, step, rattler_min_contacts);
+      if (shear) r.strain = shear_strain(spec, pos.shear, step);
+      return r;
+    };
+    const auto write_frame = [&](const ThermoRow& row) {
+      if (!(s.box_rate.array() != 0.0).any()) return observer.snapshot(s, row);
+      RunState lab = s;
+      convert_lees_edwards_velocities(lab.snapshot.box, lab.box_rate, lab.snapshot.particles, true);
+      observer.snapshot(lab, row);
+    };
     std::size_t next_snapshot = 0;
     if (!pos.stage_started) {
       pos.stage_step = 0;
@@ -213,18 +241,18 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       run.setup(hooks);
       // A compress stage must start from a state without deep overlaps (a random start's are
       // removed by a relax stage): its blow-up test would otherwise blame dt at its first step.
-      if (compress && max_overlap > 0 && s.forces.max_overlap_ratio > max_overlap)
+      if (dense && max_overlap > 0 && s.forces.max_overlap_ratio > max_overlap)
         throw InputError(fmt::format(
             "[{}] starts with an overlap of {:.3g} of the smaller radius (limit --max-overlap {}): "
             "the state is not relaxed; add a relax stage before it or lengthen it",
             spec.label, s.forces.max_overlap_ratio, max_overlap));
       pos.stage_started = true;
-      const ThermoRow row = thermo_row(s, label, 0, out.rattler_min_contacts);
+      const ThermoRow row = row_at(0, out.rattler_min_contacts);
       observer.thermo(row);
-      // Snapshot step 0: the state entering the compress stage (with stage_end_snapshots after an
-      // earlier stage, that stage's end frame is already at this step: not written twice).
-      if (compress && !out.snapshots.empty() && out.snapshots[0] == 0) {
-        if (!(out.stage_end_snapshots && pos.stage > 0)) observer.snapshot(s, row);
+      // Snapshot step 0: the state entering the compress or shear stage (with stage_end_snapshots
+      // after an earlier stage, that stage's end frame is already at this step: not written twice).
+      if (dense && !out.snapshots.empty() && out.snapshots[0] == 0) {
+        if (!(out.stage_end_snapshots && pos.stage > 0)) write_frame(row);
         ++next_snapshot;
       }
     }
@@ -233,7 +261,7 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     bool row_written = pos.stage_step == 0;
     // The stage's stop rule at the end of every check_every-th step: sets converged and why.
     const auto test_stop = [&] {
-      if (pos.stage_step % spec.check_every != 0) return;
+      if (shear || pos.stage_step % spec.check_every != 0) return;  // (shear: its steps)
       const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
       if (!reason.empty()) {
         converged = true;
@@ -256,38 +284,43 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
             "[{}] blow-up at step {} of the stage: {} - the barostat crushed the box far past any packing of "
             "these spheres (phi = {:.3g}); use a lower pressure, a heavier or slower barostat (larger ptemp or "
             "pdamp, or drag), or a smaller dt",
-            spec.label, pos.stage_step + 1, e.what(), thermo_row(s, label, pos.stage_step, 0).phi));
+            spec.label, pos.stage_step + 1, e.what(), row_at(pos.stage_step, 0).phi));
       }
       ++pos.stage_step;
       ++result.steps;
       s.snapshot.time = pos.stage_start_time + static_cast<double>(pos.stage_step) * dt;
-      check_blow_up(s.snapshot, s.forces, compress ? max_overlap : 0.0, s.snapshot.step, dt,
+      check_blow_up(s.snapshot, s.forces, dense ? max_overlap : 0.0, s.snapshot.step, dt,
                     "--max-overlap");
       row_written = false;
       test_stop();
       if (pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last) {
-        const ThermoRow row = thermo_row(s, label, pos.stage_step, out.rattler_min_contacts);
+        const ThermoRow row = row_at(pos.stage_step, out.rattler_min_contacts);
         observer.thermo(row);
         row_written = true;
         bool frame = false;
-        if (compress && next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] == pos.stage_step) {
+        if (dense && next_snapshot < out.snapshots.size() && out.snapshots[next_snapshot] == pos.stage_step) {
           frame = true;
           ++next_snapshot;
         }
         // The stage's last step (before the relax stage zeroes the velocities, and before the
         // checkpoint of this step, so that a continuation counts the frame).
         if (out.stage_end_snapshots && (converged || pos.stage_step == last)) frame = true;
-        if (frame) observer.snapshot(s, row);
-      } else if (compress && next_snapshot < out.snapshots.size() &&
+        if (frame) write_frame(row);
+      } else if (dense && next_snapshot < out.snapshots.size() &&
                  out.snapshots[next_snapshot] == pos.stage_step) {
-        observer.snapshot(s, thermo_row(s, label, pos.stage_step, out.rattler_min_contacts));
+        write_frame(row_at(pos.stage_step, out.rattler_min_contacts));
         ++next_snapshot;
       }
       if (!observer.keep_going(s, pos)) return result;
     }
-    const ThermoRow row = thermo_row(s, label, pos.stage_step, out.rattler_min_contacts);
+    const ThermoRow row = row_at(pos.stage_step, out.rattler_min_contacts);
     if (!row_written) observer.thermo(row);
+    if (shear) why += fmt::format(", strain {:.6g}", row.strain);
     observer.stage_done(spec, row, why);
+    if (shear) {  // back to lab-frame velocities; the box stands still again
+      convert_lees_edwards_velocities(s.snapshot.box, s.box_rate, s.snapshot.particles, true);
+      s.box_rate.setZero();
+    }
     if (spec.kind == StageKind::relax && spec.zero_velocities) {
       Particles& p = s.snapshot.particles;
       std::fill(p.velocity.begin(), p.velocity.end(), 0.0);

@@ -7,6 +7,8 @@
 //            every check_every-th step of the stage, as fix halt), or max_steps; with ke_of =
 //            non_rattlers the KE and N are those of the particles with at least
 //            rattler_min_contacts contacts at that step (none: not met).
+//   shear    fix deform (sim/shear.hpp), with fix nph/sphere on the gradient length for normal =
+//            "pressure": its steps (strain / (|rate| dt)), no stop test.
 // Each stage starts as a LAMMPS `run` does: the forces of the current state with the springs
 // not advanced (setup), the step counter of the stage at 0 (reset_timestep); the time runs on.
 // Rows of thermodynamic output, snapshots and the end of each stage go to a RunObserver, so this
@@ -20,6 +22,7 @@
 
 #include "core/protocol.hpp"
 #include "sim/nose_hoover.hpp"
+#include "sim/shear.hpp"
 #include "sim/run.hpp"
 
 namespace jampack::sim {
@@ -30,7 +33,8 @@ struct ProtocolPosition {
   std::int64_t stage_step = 0;    // steps done in it
   double stage_start_time = 0;    // the run's time when it began
   bool stage_started = false;     // its setup was done
-  NoseHooverState nose_hoover;    // the barostat of a Nose-Hoover compress stage
+  NoseHooverState nose_hoover;    // the barostat of a Nose-Hoover compress (or shear) stage
+  ShearState shear;               // the box deformation of a shear stage
 };
 
 // One row of thermo.csv (per-particle energies, stress from temp/sphere + the pair virial).
@@ -41,11 +45,15 @@ struct ThermoRow {
   std::array<double, 6> stress{};  // xx yy zz xy xz yz
   double volume = 0, phi = 0, z_mean = 0, z_nonrattler = 0, rattler_fraction = 0;
   std::array<double, 6> box{};     // lx ly lz xy xz yz
+  double strain = 0;               // a shear stage's strain reached (sim/shear.hpp); else 0
 };
+// Kinetic terms in the lab frame (each sphere's image in the primary cell) when the box moves
+// (RunState::box_rate, remap v).
 ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattler_min_contacts);
-// The thermo.csv header line (without a newline) and one row in it (17 significant digits).
-std::string thermo_header();
-std::string thermo_line(const ThermoRow& r);
+// The thermo.csv header line (without a newline) and one row in it (17 significant digits); with
+// a shear stage in the protocol (has_shear_stage) a last column, strain.
+std::string thermo_header(bool with_strain = false);
+std::string thermo_line(const ThermoRow& r, bool with_strain = false);
 
 class RunObserver {
  public:
@@ -64,10 +72,11 @@ struct ProtocolResult {
 };
 
 // The hooks of one stage (fix viscous; fix nph/sphere, whose variables live in
-// position.nose_hoover; fix press/berendsen), ready for Run::setup / Run::step. Used by
-// run_protocol and by the gate that compares the kernels under a moving box.
+// position.nose_hoover; fix press/berendsen; fix deform, in position.shear, which also sets
+// state.box_rate), ready for Run::setup / Run::step. Used by run_protocol and by the gate that
+// compares the kernels under a moving box.
 std::unique_ptr<StepHooks> make_stage_hooks(const StageSpec& stage, double dt,
-                                            ProtocolPosition& position, const RunState& state);
+                                            ProtocolPosition& position, RunState& state);
 
 // Runs the protocol's stages from `position` to the end (or until the observer says stop).
 // max_overlap: blow-up limit of compress stages (relax stages start from overlapping random

@@ -113,7 +113,7 @@ BOOST_AUTO_TEST_CASE(a_continuation_refuses_what_does_not_match_its_checkpoint) 
   // (3e6 is beyond max_steps: refused before anything else)
   const auto bad = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "X") + " --threads 1");
   BOOST_TEST(bad.status == 2, bad.output);
-  BOOST_TEST(contains(bad.output, "[output] snapshots: step 3000000 lies beyond every compress stage's max_steps "
+  BOOST_TEST(contains(bad.output, "[output] snapshots: step 3000000 lies beyond every compress or shear stage's length "
                                   "(the largest is 2000000)"), bad.output);
   BOOST_TEST(!fs::exists(tmp / "X/thermo.csv"));
 
@@ -217,8 +217,8 @@ BOOST_AUTO_TEST_CASE(what_needs_no_dynamics_is_refused_before_the_gate_and_befor
                                                       "below"},
       {"pressure", huge_p, "", "a packing at pressure = 10000000000 carries contact overlaps of at least"},
       {"zero", zero, "", "[stage 1 (relax)] steps = 0 is out of range; expected a number of steps >= 1"},
-      {"relax_only", relax_only, "", "[output] snapshots: frames are written at steps of compress stages, and this "
-                                     "case has none"},
+      {"relax_only", relax_only, "", "[output] snapshots: frames are written at steps of compress and shear "
+                                     "stages, and this case has none"},
       {"poly", poly, "", "[stage 1 (relax)] gamma = 1 with [run] dt = 0.03 is unstable for the lightest sphere"},
       {"light", light, "", "the viscous step needs dt < 2 m / gamma = 0.0104"},
   };

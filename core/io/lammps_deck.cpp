@@ -150,6 +150,23 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       d += "unfix           jp_nve\n";
       if (s.zero_velocities)
         d += "velocity        all set 0.0 0.0 0.0\nset             group all omega 0.0 0.0 0.0\n";
+    } else if (s.kind == StageKind::shear) {
+      // fix deform after pair_style (fix neigh/history must precede a fix that migrates atoms);
+      // the barostat of normal = "pressure" moves the gradient length only, its tilts left to
+      // fix deform (scalexy/xz/yz no).
+      if (s.normal == ShearNormal::pressure)
+        d += fmt::format("fix             jp_baro all nph/sphere {0} {1} {1} {2} ptemp {3} pchain {4} ploop {5} "
+                         "drag {6} mtk {7} scalexy no scalexz no scaleyz no\n",
+                         "xyz"[s.gradient_axis()], s.pressure, s.pdamp, s.ptemp, s.pchain, s.ploop, s.drag,
+                         s.mtk ? "yes" : "no");
+      else
+        d += "fix             jp_nve all nve/sphere\n";
+      d += fmt::format("fix             jp_deform all deform 1 {} erate {} remap {} flip {}\n"
+                       "run             {}\n"
+                       "unfix           jp_deform\n"
+                       "unfix           {}\n",
+                       name_of(s.plane), s.rate, s.remap == ShearRemap::x ? "x" : "v", s.flip ? "yes" : "no",
+                       s.steps, s.normal == ShearNormal::pressure ? "jp_baro" : "jp_nve");
     } else {
       if (s.barostat == Barostat::nose_hoover) {
         d += fmt::format("fix             jp_baro all nph/sphere {} {} {} {} ptemp {} pchain {} ploop {} "
