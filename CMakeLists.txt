@@ -85,7 +85,7 @@ target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_
 
 # ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
 add_library(jampack_sim STATIC sim/scene_forces.cpp sim/kinetic.cpp sim/run.cpp sim/nose_hoover.cpp
-  sim/random_start.cpp sim/stages.cpp sim/shear.cpp sim/checkpoint.cpp sim/run_checks.cpp)
+  sim/random_start.cpp sim/stages.cpp sim/shear.cpp sim/pour.cpp sim/checkpoint.cpp sim/run_checks.cpp)
 target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----
@@ -136,6 +136,7 @@ jampack_test(test_run_directory unit)
 jampack_test(test_bad_values unit)
 jampack_test(test_stop_rule oracle)
 jampack_test(test_shear oracle)
+jampack_test(test_pour unit)
 jampack_test(test_extreme extreme)
 jampack_test(test_coord compare)
 jampack_test(test_rdf compare)

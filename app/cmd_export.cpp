@@ -37,6 +37,11 @@ void run_export(const ExportArgs& a, Provenance prov) {
   const std::string deck_path = (dir / "in.lammps").string(), data_path = (dir / "initial.data").string();
   io::check_output_location(deck_path, "DIR");
   if (!a.create_atoms) io::check_output_location(data_path, "DIR");
+  // A pour's insertion loop has no LAMMPS deck yet: refused rather than written wrong.
+  if (has_pour_stage(protocol))
+    throw InputError(fmt::format("{}: a pour stage cannot be exported to LAMMPS yet (its insertion loop of "
+                                 "create_atoms / fix pour is not written); run it with jampack run",
+                                 a.case_file));
   io::DeckOptions options;
   options.skin = a.skin > 0 ? a.skin : 0.1 * protocol.scene.particles.diameter;
   options.create_atoms = a.create_atoms;

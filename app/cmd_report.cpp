@@ -224,13 +224,14 @@ void check_thermo_file(const std::string& path) {
   std::string line;
   long line_no = 0;
   bool header = false;
-  int expected_columns = 22;  // 23 with a shear stage's strain
+  int expected_columns = 22;  // 23 with a shear stage's strain, 24 with a pour's columns
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
       if (line == sim::thermo_header(true)) expected_columns = 23;
+      else if (line == sim::thermo_header(false, true)) expected_columns = 24;
       else if (line != sim::thermo_header())
         throw InputError(fmt::format("{}: line {}: expected the header of a jampack run's thermo.csv ({}...), found '{}'",
                                      path, line_no, sim::thermo_header().substr(0, 40), line.substr(0, 60)));

@@ -83,7 +83,7 @@ class FileObserver : public sim::RunObserver {
     if (append)
       put("# continued: " + prov.command_line + "\n");
     else
-      put(prov.as_comment_lines() + sim::thermo_header(has_shear_stage(protocol)) + "\n");
+      put(prov.as_comment_lines() + sim::thermo_header(has_shear_stage(protocol), has_pour_stage(protocol)) + "\n");
   }
   int signal() const { return signal_; }
   ~FileObserver() override {
@@ -104,7 +104,7 @@ class FileObserver : public sim::RunObserver {
   std::int64_t rows() const { return rows_; }
   std::int64_t frames() const { return frames_; }
   void thermo(const sim::ThermoRow& r) override {
-    put(sim::thermo_line(r, has_shear_stage(protocol_)) + "\n");
+    put(sim::thermo_line(r, has_shear_stage(protocol_), has_pour_stage(protocol_)) + "\n");
     ++rows_;
     if (std::fflush(thermo_) != 0) throw_write_error(thermo_path_, errno, "writing");
     progress(r);
@@ -337,13 +337,19 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
                               name_of(shear->plane), shear->remap == ShearRemap::x ? "x" : "v",
                               k.sheared_box.strain, k.sheared_box.flips, k.sheared_box.flips == 1 ? "" : "s",
                               k.sheared_box.position_error, k.sheared_box.box_error);
-      log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps; and 1000 "
-                                "steps under nph tri, |dV/V| = {:.2g}): passed; same contacts, |dF| <= "
-                                "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g}{} "
-                                "(tolerances: force {:.3g}, trajectory {:.3g})",
-                                k.moving_box.volume_change, k.forces.force_error,
-                                k.trajectory.position_error, k.moving_box.position_error,
-                                k.moving_box.box_error, sheared, tol.force, tol.trajectory));
+      if (k.moving_box_checked)
+        log.push_back(fmt::format("contact-kernel check (300 spheres of this scene, 1000 steps; and 1000 "
+                                  "steps under nph tri, |dV/V| = {:.2g}): passed; same contacts, |dF| <= "
+                                  "{:.2g}, |dx| <= {:.2g} diameters, moving box |dx| <= {:.2g}, |dH| <= {:.2g}{} "
+                                  "(tolerances: force {:.3g}, trajectory {:.3g})",
+                                  k.moving_box.volume_change, k.forces.force_error,
+                                  k.trajectory.position_error, k.moving_box.position_error,
+                                  k.moving_box.box_error, sheared, tol.force, tol.trajectory));
+      else  // (a bed between walls: no barostat runs on it)
+        log.push_back(fmt::format("contact-kernel check (300 spheres of this scene between its walls, 1000 steps): "
+                                  "passed; same contacts, |dF| <= {:.2g}, |dx| <= {:.2g} diameters (tolerances: force "
+                                  "{:.3g}, trajectory {:.3g})",
+                                  k.forces.force_error, k.trajectory.position_error, tol.force, tol.trajectory));
     } catch (const CheckFailed& e) {
       io::set_signal_message("");
       // Only run.log is written (a continued run keeps its earlier lines), and only where it
@@ -369,7 +375,9 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     io::remove_run_files(a.output_dir);  // (--overwrite) the earlier run, whole
   }
   const auto t0 = std::chrono::steady_clock::now();
-  sim::Run run(law, scene.dt, a.k.kernel, skin, threads, state);
+  // (a pour's spheres arrive later: the spatial sort's cells from the largest diameter of the scene)
+  const double max_radius = has_pour_stage(protocol) ? 0.5 * scene.particles.diameter * (1 + scene.particles.polydispersity) : 0.0;
+  sim::Run run(law, scene.dt, a.k.kernel, skin, threads, state, max_radius);
   const std::string checkpoint_path = (dir / "checkpoint.h5").string();
   // The checkpoint: the state in the run's particle order (the order the list was built in).
   FileObserver* counts = nullptr;  // the observer below, which counts the rows and frames written
@@ -377,6 +385,7 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     run.store_springs();
     identity.thermo_rows = counts->rows();
     identity.frames = counts->frames();
+    identity.particles = static_cast<std::int64_t>(state.snapshot.particles.size());  // (a pour adds)
     sim::pack_checkpoint(position, state, run.list_box(), identity);
     Provenance p = prov;
     p.extra.push_back(fmt::format("checkpoint: stage {}, step {} of the stage, {} steps in all",

@@ -1,4 +1,5 @@
 #include "app/dem_state.hpp"
+#include "sim/pour.hpp"
 
 #include "app/cli_checks.hpp"
 
@@ -128,6 +129,10 @@ sim::RunState make_initial_state(const Protocol& protocol, const std::string& ca
     description = fmt::format("random: n = {}, phi0 = {}, seed = {}, polydispersity = {}",
                               protocol.initial.n, protocol.initial.phi0, protocol.seed,
                               scene.particles.polydispersity);
+  } else if (protocol.initial.kind == InitialSpec::Kind::empty) {
+    state.snapshot = sim::empty_pour_box(protocol);
+    description = fmt::format("empty: box_xy = [{}, {}] above the floor at z = {}", protocol.initial.box_xy[0],
+                              protocol.initial.box_xy[1], scene.walls.z_lower);
   } else {
     DemState d = load_dem_state(protocol.initial.file, protocol.initial.frame, case_file);
     state.snapshot = std::move(d.snapshot);

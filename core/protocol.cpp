@@ -14,7 +14,7 @@
 namespace jampack {
 
 const char* name_of(StageKind k) {
-  return k == StageKind::relax ? "relax" : k == StageKind::compress ? "compress" : "shear";
+  return k == StageKind::relax ? "relax" : k == StageKind::compress ? "compress" : k == StageKind::shear ? "shear" : "pour";
 }
 const char* name_of(ShearPlane p) { return p == ShearPlane::xy ? "xy" : p == ShearPlane::xz ? "xz" : "yz"; }
 const char* name_of(Barostat b) { return b == Barostat::nose_hoover ? "nose_hoover" : "berendsen"; }
@@ -33,6 +33,11 @@ bool has_shear_stage(const Protocol& protocol) {
                      [](const StageSpec& s) { return s.kind == StageKind::shear; });
 }
 
+bool has_pour_stage(const Protocol& protocol) {
+  return std::any_of(protocol.stages.begin(), protocol.stages.end(),
+                     [](const StageSpec& s) { return s.kind == StageKind::pour; });
+}
+
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
@@ -43,6 +48,24 @@ InitialSpec read_initial(const toml::table* t, const std::string& path) {
   if (!t) it.fail("kind", "missing: the case file has no [initial] table; expected kind = "
                           "\"random\" with n and phi0, or file = \"start.data\"");
   InitialSpec s;
+  if (it.has("kind") && !it.has("file") && t->get("kind")->is_string() && *t->get("kind")->value<std::string>() == "empty") {
+    // A box without spheres, periodic in x and y, for a pour stage to fill.
+    s.kind = InitialSpec::Kind::empty;
+    it.string("kind", "", true, "\"empty\"");
+    const toml::node* n = t->get("box_xy");
+    const toml::array* a = n ? n->as_array() : nullptr;
+    if (!a) it.fail("box_xy", "missing; expected the lateral lengths of the box, e.g. box_xy = [20.0, 20.0]");
+    it.mark_read("box_xy");
+    if (a->size() != 2) it.fail("box_xy", fmt::format("has {} values; expected two lengths [Lx, Ly]", a->size()));
+    for (std::size_t k = 0; k < 2; ++k) {
+      const auto v = (*a)[k].value<double>();
+      if (!v || !(*v > 0) || !std::isfinite(*v))
+        it.fail("box_xy", fmt::format("entry {} is not a length > 0", k + 1));
+      s.box_xy[k] = *v;
+    }
+    it.no_unknown_keys();
+    return s;
+  }
   if (it.has("file")) {
     s.kind = InitialSpec::Kind::file;
     it.mark_read("kind");
@@ -56,9 +79,9 @@ InitialSpec read_initial(const toml::table* t, const std::string& path) {
                                   "the case file's folder)", f, s.file));
     s.frame = it.integer("frame", -1, false, -big, big, "a frame index (negative from the end)");
   } else {
-    const std::string kind = it.string("kind", "", true, "\"random\" (or give file = \"...\")");
+    const std::string kind = it.string("kind", "", true, "\"random\" or \"empty\" (or give file = \"...\")");
     if (kind != "random")
-      it.fail("kind", fmt::format("= \"{}\"; expected \"random\" (or give file = \"...\")", kind));
+      it.fail("kind", fmt::format("= \"{}\"; expected \"random\" or \"empty\" (or give file = \"...\")", kind));
     s.kind = InitialSpec::Kind::random;
     s.n = it.integer("n", 0, true, 1, 10'000'000'000, "a number of spheres in [1, 1e10]");
     s.phi0 = it.number("phi0", 0, true, 1e-12, 0.6, "a packing fraction in (0, 0.6]");
@@ -117,13 +140,27 @@ void read_shear_stage(CaseTable& st, StageSpec& s, double dt) {
   s.check_every = st.integer("check_every", 1000, false, 1, big, "a number of steps >= 1");
 }
 
+// kind = "pour" (sim/pour.hpp); what the scene and the box must hold is checked by read_protocol.
+void read_pour_stage(CaseTable& st, StageSpec& s) {
+  s.kind = StageKind::pour;
+  s.pour_n = st.integer("n", 0, true, 1, 1'000'000'000, "a number of spheres in [1, 1e9]");
+  s.batch = st.integer("batch", 0, true, 1, 1'000'000'000, "a number of spheres per insertion >= 1");
+  if (s.batch > s.pour_n) st.fail("batch", fmt::format("= {} is more than n = {}; expected batch <= n", s.batch, s.pour_n));
+  s.drop_height = st.number("drop_height", 0, true, 1e-300, inf, "a height > 0 (length)");
+  s.layer = st.number("layer", 0, false, 0, inf, "a thickness > 0 (length; default 4 diameters)");
+  s.insert_every = st.integer("insert_every", 0, false, 0, big, "a number of steps >= 0 (0: when the last batch has fallen clear)");
+  s.settle_ke = st.number("settle_ke", 0, true, 1e-300, inf, "a kinetic energy per particle > 0");
+  s.check_every = st.integer("check_every", 1000, false, 1, big, "a number of steps >= 1");
+  s.max_steps = st.integer("max_steps", 0, true, 1, big, "a number of steps >= 1");
+}
+
 StageSpec read_stage(const toml::table* t, int index, const std::string& path, double dt) {
   StageSpec s;
   const auto kind_node = t->get("kind");
   const std::string kind = kind_node && kind_node->is_string() ? *kind_node->value<std::string>() : "";
   s.label = fmt::format("stage {} ({})", index, kind.empty() ? "?" : kind);
   CaseTable st(t, path, s.label);
-  st.string("kind", "", true, "\"relax\", \"compress\" or \"shear\"");
+  st.string("kind", "", true, "\"relax\", \"compress\", \"shear\" or \"pour\"");
   if (kind == "relax") {
     s.kind = StageKind::relax;
     s.gamma = st.number("gamma", 0, true, 0, inf, "a viscous coefficient >= 0 (mass/time)");
@@ -164,8 +201,10 @@ StageSpec read_stage(const toml::table* t, int index, const std::string& path, d
     s.max_steps = st.integer("max_steps", 0, true, 1, big, "a number of steps >= 1");
   } else if (kind == "shear") {
     read_shear_stage(st, s, dt);
+  } else if (kind == "pour") {
+    read_pour_stage(st, s);
   } else {
-    st.fail("kind", fmt::format("= \"{}\"; expected \"relax\", \"compress\" or \"shear\"", kind));
+    st.fail("kind", fmt::format("= \"{}\"; expected \"relax\", \"compress\", \"shear\" or \"pour\"", kind));
   }
   st.no_unknown_keys();
   return s;
@@ -207,10 +246,6 @@ Protocol read_protocol(const std::string& path) {
   CaseTable rt(doc["run"].as_table(), path, "run");
   p.seed = static_cast<std::uint64_t>(
       rt.integer("seed", 12345, false, 0, std::numeric_limits<std::int64_t>::max(), "an integer >= 0"));
-  if (p.scene.walls.any() || p.scene.has_gravity())
-    throw InputError(fmt::format("{}: [walls] / [gravity]: `jampack run` makes periodic isotropic "
-                                 "packings; pouring onto a wall is not a run stage yet",
-                                 path));
   p.initial = read_initial(doc["initial"].as_table(), path);
   const toml::node* stages = doc.get("stage");
   if (!stages)
@@ -221,6 +256,50 @@ Protocol read_protocol(const std::string& path) {
     throw InputError(fmt::format("{}: 'stage' must be an array of tables ([[stage]]), not [stage]", path));
   int index = 1;
   for (const toml::node& n : *list) p.stages.push_back(read_stage(n.as_table(), index++, path, p.scene.dt));
+  // A pour is a bed on a floor under gravity, and walls and gravity belong to pours only (the other
+  // stages make periodic packings).
+  const bool pour = has_pour_stage(p);
+  for (const StageSpec& s : p.stages) {
+    if (pour && s.kind != StageKind::pour)
+      throw InputError(fmt::format("{}: [{}]: a case with a pour stage has pour stages only (its bed lies on a "
+                                   "floor under gravity); run the {} stage on the poured bed in a case of its own",
+                                   path, s.label, name_of(s.kind)));
+  }
+  if (p.initial.kind == InitialSpec::Kind::empty && !pour)
+    throw InputError(fmt::format("{}: [initial] kind = \"empty\" is followed by [{}]; an empty box is filled by "
+                                 "a pour stage: expected kind = \"pour\"", path, p.stages.front().label));
+  if (pour) {
+    if (p.initial.kind != InitialSpec::Kind::empty)
+      throw InputError(fmt::format("{}: [initial]: a pour starts from an empty box; expected kind = \"empty\" "
+                                   "with box_xy = [Lx, Ly]", path));
+    if (!p.scene.walls.lower || p.scene.walls.upper)
+      throw InputError(fmt::format("{}: [walls]: a pour needs a floor (zlo) and no ceiling; expected [walls] "
+                                   "zlo = 0.0 only", path));
+    if (!(p.scene.gravity[2] < 0) || p.scene.gravity[0] != 0 || p.scene.gravity[1] != 0)
+      throw InputError(fmt::format("{}: [gravity]: a pour needs gravity towards the floor; expected acceleration "
+                                   "= [0.0, 0.0, -g] with g > 0", path));
+    // The insertion layer: default 4 of the largest diameters; a batch must fit in it by random
+    // sequential addition, which stays quick below a layer packing fraction of 0.3.
+    const double d_max = p.scene.particles.diameter * (1 + p.scene.particles.polydispersity);
+    for (StageSpec& s : p.stages) {
+      if (s.layer == 0) s.layer = 4 * d_max;
+      if (s.layer < d_max)
+        throw InputError(fmt::format("{}: [{}] layer = {} is thinner than the largest diameter {}; expected "
+                                     "layer >= {}", path, s.label, s.layer, d_max, d_max));
+      const double capacity = std::floor(0.3 * p.initial.box_xy[0] * p.initial.box_xy[1] * s.layer /
+                                         (M_PI / 6 * d_max * d_max * d_max));
+      if (static_cast<double>(s.batch) > capacity)
+        throw InputError(fmt::format("{}: [{}] batch = {}: at most {:.0f} spheres of diameter up to {} fit in the "
+                                     "insertion layer ({} x {} x {} at packing fraction 0.3); expected batch <= "
+                                     "{:.0f}, or a thicker layer", path, s.label, s.batch, capacity, d_max,
+                                     p.initial.box_xy[0], p.initial.box_xy[1], s.layer, capacity));
+    }
+  } else if (p.scene.walls.any() || p.scene.has_gravity()) {
+    throw InputError(fmt::format("{}: [walls] / [gravity]: relax, compress and shear stages make periodic "
+                                 "packings (a shear stage on a box with walls is not a LAMMPS fix deform "
+                                 "scene); walls and gravity belong to pour stages",
+                                 path));
+  }
   p.output = read_output(doc["output"].as_table(), path, p.scene);
   // A snapshot step must be one some compress or shear stage can reach (frames are taken in those
   // stages, step 0 being the state entering the stage): never silently dropped.

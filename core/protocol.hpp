@@ -32,6 +32,12 @@
 //                lengths fixed) or "pressure" (the gradient length barostatted to `pressure` as
 //                fix nph/sphere y|z beside fix deform, with pdamp, ptemp, pchain, ploop, drag,
 //                mtk as the compress stage; the tilts are not scaled: scalexy/xz/yz no).
+//              kind = "pour" (sim/pour.hpp; with [initial] kind = "empty", box_xy = [Lx, Ly], a
+//                [walls] zlo floor and a downward [gravity]): n spheres in batches of `batch`,
+//                each placed without overlap, at rest, in a layer `layer` thick (default 4
+//                diameters) starting drop_height above the bed's top; insert_every steps apart
+//                (0: once the last batch has fallen clear of its layer); after the last,
+//                until KE_trans / N < settle_ke (every check_every steps) or max_steps.
 //   [output]   thermo_every, snapshots = [steps within compress and shear stages], stage_end_snapshots
 //              (true: also a frame at the end of every stage, relax included: e.g. the state right
 //              after overlap removal), checkpoint_every_steps, checkpoint_every_minutes,
@@ -39,6 +45,7 @@
 // Every error names the file, the table (for a stage "[stage 2 (compress)]"), the key and the
 // allowed range. Units: the scene's (sigma = m = k_n = 1 in the paper's cases).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,14 +55,15 @@
 namespace jampack {
 
 struct InitialSpec {
-  enum class Kind { random, file } kind = Kind::random;
+  enum class Kind { random, file, empty } kind = Kind::random;
+  std::array<double, 2> box_xy{};  // empty: the lateral periodic lengths (a pour fills the box)
   std::int64_t n = 0;     // random: number of spheres
   double phi0 = 0;        // random: packing fraction of the cube
   std::string file;       // file: path (already resolved against the case file's folder)
   long frame = -1;        // file: frame index (negative from the end)
 };
 
-enum class StageKind { relax, compress, shear };
+enum class StageKind { relax, compress, shear, pour };
 // The shear plane of a shear stage: which tilt grows (LAMMPS fix deform xy / xz / yz).
 enum class ShearPlane { xy, xz, yz };
 enum class ShearRemap { x, v };
@@ -102,8 +110,16 @@ struct StageSpec {
   int tilt_slot() const { return plane == ShearPlane::xy ? 5 : plane == ShearPlane::xz ? 4 : 3; }
   int gradient_axis() const { return plane == ShearPlane::xy ? 1 : 2; }
   int flow_axis() const { return plane == ShearPlane::yz ? 1 : 0; }
-  // The steps a shear stage (or the cap of a compress stage, the steps of a relax stage) runs.
-  std::int64_t stage_steps() const { return kind == StageKind::compress ? max_steps : steps; }
+  // pour (sim/pour.hpp): spheres to deposit in all, per insertion, the insertion layer's height
+  // above the bed's top and its thickness, steps between insertions (0: when the last batch has
+  // fallen clear of its layer), and the settling rule after the last batch (KE_trans / N <
+  // settle_ke, tested every check_every steps; max_steps the cap).
+  std::int64_t pour_n = 0, batch = 0, insert_every = 0;
+  double drop_height = 0, layer = 0, settle_ke = 0;
+  // The steps a shear stage (or the cap of a compress or pour stage, the steps of a relax stage) runs.
+  std::int64_t stage_steps() const {
+    return kind == StageKind::compress || kind == StageKind::pour ? max_steps : steps;
+  }
 };
 
 struct OutputSpec {
@@ -131,8 +147,10 @@ Protocol read_protocol(const std::string& path);
 // Whether a compress stage uses couple = "tri": the box is then triclinic from the start (its data
 // files declare the xy xz yz line, the deck's region a prism), even while the tilts are zero.
 bool has_triclinic_stage(const Protocol& protocol);
-// Whether some stage is a shear stage (thermo.csv then has a strain column).
+// Whether some stage is a shear stage (thermo.csv then has a strain column), a pour stage (columns
+// n_inserted and bed_height).
 bool has_shear_stage(const Protocol& protocol);
+bool has_pour_stage(const Protocol& protocol);
 
 const char* name_of(StageKind k);
 const char* name_of(Barostat b);

@@ -37,6 +37,10 @@ void pack_checkpoint(const ProtocolPosition& pos, RunState& state, const std::ve
   if (sh.started)
     m["shear"] = {sh.tilt_start, sh.tilt_stop, sh.gradient_length, sh.h_rate,
                   static_cast<double>(sh.flip_due), sh.flip_xy, sh.flip_xz, sh.flip_yz};
+  const PourState& po = pos.pour;
+  if (po.started)
+    m["pour"] = {static_cast<double>(po.inserted), static_cast<double>(po.batches),
+                 static_cast<double>(po.last_batch_size), static_cast<double>(po.last_insert_step), po.layer_bottom};
   const NoseHooverState& nh = pos.nose_hoover;
   if (nh.started) {
     m["nh_omega"] = as_vector(nh.omega);
@@ -103,6 +107,17 @@ std::vector<double> unpack_checkpoint(const Snapshot& s, const std::string& file
     sh.flip_xy = v[5];
     sh.flip_xz = v[6];
     sh.flip_yz = v[7];
+  }
+  PourState& po = pos.pour;
+  po = PourState{};
+  if (m.count("pour")) {
+    const auto& v = get("pour", 5);
+    po.started = true;
+    po.inserted = static_cast<std::int64_t>(v[0]);
+    po.batches = static_cast<std::int64_t>(v[1]);
+    po.last_batch_size = static_cast<std::int64_t>(v[2]);
+    po.last_insert_step = static_cast<std::int64_t>(v[3]);
+    po.layer_bottom = v[4];
   }
   NoseHooverState& nh = pos.nose_hoover;
   nh = NoseHooverState{};

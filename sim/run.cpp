@@ -23,7 +23,7 @@ void permute_state(RunState& s, const std::vector<std::size_t>& order) {
 }  // namespace
 
 Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin, int threads,
-         RunState& state)
+         RunState& state, double max_radius)
     : law_(law), dt_(dt), skin_(skin), state_(state),
       engine_(make_scene_forces(kernel, law, skin, threads)), rotation_(law.has_torque()) {
   Snapshot& s = state_.snapshot;
@@ -31,10 +31,13 @@ Run::Run(const SceneLaw& law, double dt, const std::string& kernel, double skin,
     engine_->set_history(s.contact_history);
     engine_->set_wall_history(s.wall_history);
   }
-  sort_cell_size_ = sort_cell_size(s.particles, skin);
+  sort_cell_size_ = std::max(sort_cell_size(s.particles, skin), 2 * max_radius + skin);
   // The list of the run this state came from, if written with the same skin: the continued run
   // then rebuilds exactly that list (and re-sorts at exactly the same steps).
-  const bool list_taken_over = !s.list_reference_position.empty() && s.list_skin == skin;
+  // (Not after a pour's insertion, whose new spheres the list has not seen: the uninterrupted run
+  // rebuilds from the current positions at its next force call, as this one then does.)
+  const bool list_taken_over = !s.list_reference_position.empty() && s.list_skin == skin &&
+                               s.list_reference_position.size() == s.particles.position.size();
   std::vector<double> list_box;
   if (list_taken_over) {
     const auto box = s.run_state.find("list_box");  // a checkpoint's (sim/checkpoint.hpp)

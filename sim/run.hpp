@@ -51,9 +51,11 @@ class StepHooks {
 class Run {
  public:
   // The kernel ("fast" | "reference"), its skin (length) and threads; the springs and neighbour
-  // list reference recorded in state.snapshot are taken over (a continued run).
+  // list reference recorded in state.snapshot are taken over (a continued run). max_radius: the
+  // largest radius the run will hold, for a run whose spheres arrive later (a pour): the cells of
+  // the spatial sort are then 2 max_radius + skin from the start, whatever is in the box.
   Run(const SceneLaw& law, double dt, const std::string& kernel, double skin, int threads,
-      RunState& state);
+      RunState& state, double max_radius = 0);
   // LAMMPS's setup at the start of a run command: the forces of the current state with the
   // springs not advanced, then post_force. Skipped by a continued `nve` whose state carries its
   // forces (then a continued run equals an uninterrupted one bit for bit).

@@ -49,6 +49,24 @@ void check_run_feasible(const Protocol& protocol, const Snapshot& first, const s
                         double skin, bool fast_kernel, double max_overlap, const std::string& case_file) {
   const Particles& p = first.particles;
   const std::size_t n = p.size();
+  if (n == 0 && protocol.initial.kind == InitialSpec::Kind::empty) {
+    // A pour: the box's lateral widths must hold the list, and dt the lightest sphere it can insert.
+    const ParticleParams& pp = protocol.scene.particles;
+    const double r_max = 0.5 * pp.diameter * (1 + pp.polydispersity), r_min = 0.5 * pp.diameter * (1 - pp.polydispersity);
+    if (fast_kernel) {
+      const double cutoff = 2 * r_max + skin, width = std::min(first.box.lx(), first.box.ly());
+      if (width < 2 * cutoff)
+        throw InputError(fmt::format("{}: [initial] box_xy: the box is {:.6g} wide, less than twice the neighbour-list "
+                                     "cutoff 2 R_max + skin = {:.6g}; expected box_xy of at least {:.6g}",
+                                     case_file, width, cutoff, 2 * cutoff));
+    }
+    Particles lightest;
+    lightest.resize(1);
+    lightest.radius = {r_min};
+    check_time_step(protocol.scene, lightest, {pp.density * 4.0 / 3.0 * M_PI * r_min * r_min * r_min}, case_file,
+                    "the pour");
+    return;
+  }
   if (n == 0) throw InputError(fmt::format("{}: the initial state holds no particle", case_file));
   double r_max = 0, r_min = p.radius[0], volume = 0, d_mean = 0;
   for (double r : p.radius) {

@@ -150,19 +150,20 @@ ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattle
   return r;
 }
 
-std::string thermo_header(bool with_strain) {
+std::string thermo_header(bool with_strain, bool with_pour) {
   return std::string("stage,step,time,ke_trans,ke_rot,pxx,pyy,pzz,pxy,pxz,pyz,volume,phi,z_mean,z_nonrattler,"
                      "rattler_fraction,lx,ly,lz,xy,xz,yz") +
-         (with_strain ? ",strain" : "");
+         (with_strain ? ",strain" : "") + (with_pour ? ",n_inserted,bed_height" : "");
 }
 
-std::string thermo_line(const ThermoRow& r, bool with_strain) {
+std::string thermo_line(const ThermoRow& r, bool with_strain, bool with_pour) {
   std::string s = fmt::format("{},{},{:.17g},{:.17g},{:.17g}", r.stage, r.step, r.time, r.ke_trans, r.ke_rot);
   for (double v : r.stress) s += fmt::format(",{:.17g}", v);
   s += fmt::format(",{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", r.volume, r.phi, r.z_mean,
                    r.z_nonrattler, r.rattler_fraction);
   for (double v : r.box) s += fmt::format(",{:.17g}", v);
   if (with_strain) s += fmt::format(",{:.17g}", r.strain);
+  if (with_pour) s += fmt::format(",{},{:.17g}", r.n_inserted, r.bed_height);
   return s;
 }
 
@@ -198,6 +199,16 @@ std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64
   return fmt::format("kinetic energy vanished at step {}: KE_trans/N = {:.3e} < {:.3e}", step, ke, spec.ke_tol);
 }
 
+// A pour stage stops once every sphere is in and KE_trans / N < settle_ke: "" if not.
+std::string pour_stop_test(const StageSpec& spec, const RunState& s, const PourState& pour, std::int64_t step) {
+  if (pour.inserted < spec.pour_n) return {};
+  const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, false);
+  const double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+  if (!(ke < spec.settle_ke)) return {};
+  return fmt::format("settled at step {}: all {} spheres in, KE_trans/N = {:.3e} < {:.3e}", step, pour.inserted, ke,
+                     spec.settle_ke);
+}
+
 }  // namespace
 
 ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition& pos,
@@ -210,22 +221,30 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     const StageSpec& spec = protocol.stages[pos.stage];
     const int label = pos.stage + 1;
     const bool compress = spec.kind == StageKind::compress, shear = spec.kind == StageKind::shear;
-    const bool dense = compress || shear;  // frames, the overlap limit (relax starts from overlaps)
+    const bool pour = spec.kind == StageKind::pour;
+    const bool dense = compress || shear || pour;  // frames, the overlap limit (relax starts from overlaps)
     const bool continued = pos.stage_started;  // restored from a checkpoint taken inside this stage
     if (!pos.stage_started) {  // (restored ones are kept)
       pos.nose_hoover = NoseHooverState{};
       pos.shear = ShearState{};
+      pos.pour = PourState{};
     }
-    const std::unique_ptr<StepHooks> stage_hooks = make_stage_hooks(spec, dt, pos, s);
+    const std::unique_ptr<StepHooks> stage_hooks =
+        pour ? make_pour_hooks(spec, protocol.scene, protocol.seed, pos.pour, pos.stage_step, s)
+             : make_stage_hooks(spec, dt, pos, s);
     StepHooks* hooks = stage_hooks.get();
     const std::int64_t last = spec.stage_steps();
-    std::string why = compress ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
+    std::string why = compress || pour ? fmt::format("max_steps reached ({} steps) before the stop criteria", last)
                                : fmt::format("steps done ({})", last);
     // A thermo row of this stage (with the strain of a shear stage), and a frame of the state with
     // lab-frame velocities (remap v keeps them unwrapped: sim/shear.hpp).
     const auto row_at = [&](std::int64_t step, int rattler_min_contacts) {
       ThermoRow r = thermo_row(s, label, step, rattler_min_contacts);
       if (shear) r.strain = shear_strain(spec, pos.shear, step);
+      if (pour) {
+        r.n_inserted = pos.pour.inserted;
+        r.bed_height = bed_height(s, protocol.scene.walls.z_lower);
+      }
       return r;
     };
     const auto write_frame = [&](const ThermoRow& row) {
@@ -262,7 +281,9 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     // The stage's stop rule at the end of every check_every-th step: sets converged and why.
     const auto test_stop = [&] {
       if (shear || pos.stage_step % spec.check_every != 0) return;  // (shear: its steps)
-      const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step) : relax_stop_test(spec, s, pos.stage_step);
+      const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step)
+                                 : pour   ? pour_stop_test(spec, s, pos.pour, pos.stage_step)
+                                          : relax_stop_test(spec, s, pos.stage_step);
       if (!reason.empty()) {
         converged = true;
         why = reason;

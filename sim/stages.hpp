@@ -9,6 +9,8 @@
 //            rattler_min_contacts contacts at that step (none: not met).
 //   shear    fix deform (sim/shear.hpp), with fix nph/sphere on the gradient length for normal =
 //            "pressure": its steps (strain / (|rate| dt)), no stop test.
+//   pour     insertions onto the floor under gravity (sim/pour.hpp), then until KE_trans / N <
+//            settle_ke (every check_every steps) or max_steps.
 // Each stage starts as a LAMMPS `run` does: the forces of the current state with the springs
 // not advanced (setup), the step counter of the stage at 0 (reset_timestep); the time runs on.
 // Rows of thermodynamic output, snapshots and the end of each stage go to a RunObserver, so this
@@ -22,6 +24,7 @@
 
 #include "core/protocol.hpp"
 #include "sim/nose_hoover.hpp"
+#include "sim/pour.hpp"
 #include "sim/shear.hpp"
 #include "sim/run.hpp"
 
@@ -35,6 +38,7 @@ struct ProtocolPosition {
   bool stage_started = false;     // its setup was done
   NoseHooverState nose_hoover;    // the barostat of a Nose-Hoover compress (or shear) stage
   ShearState shear;               // the box deformation of a shear stage
+  PourState pour;                 // the insertions of a pour stage
 };
 
 // One row of thermo.csv (per-particle energies, stress from temp/sphere + the pair virial).
@@ -46,14 +50,17 @@ struct ThermoRow {
   double volume = 0, phi = 0, z_mean = 0, z_nonrattler = 0, rattler_fraction = 0;
   std::array<double, 6> box{};     // lx ly lz xy xz yz
   double strain = 0;               // a shear stage's strain reached (sim/shear.hpp); else 0
+  std::int64_t n_inserted = 0;     // a pour stage's spheres placed so far (sim/pour.hpp)
+  double bed_height = 0;           // and its bed's height above the floor
 };
 // Kinetic terms in the lab frame (each sphere's image in the primary cell) when the box moves
 // (RunState::box_rate, remap v).
 ThermoRow thermo_row(const RunState& s, int stage, std::int64_t step, int rattler_min_contacts);
 // The thermo.csv header line (without a newline) and one row in it (17 significant digits); with
-// a shear stage in the protocol (has_shear_stage) a last column, strain.
-std::string thermo_header(bool with_strain = false);
-std::string thermo_line(const ThermoRow& r, bool with_strain = false);
+// a shear stage in the protocol (has_shear_stage) a last column, strain; with a pour stage
+// (has_pour_stage) two, n_inserted and bed_height.
+std::string thermo_header(bool with_strain = false, bool with_pour = false);
+std::string thermo_line(const ThermoRow& r, bool with_strain = false, bool with_pour = false);
 
 class RunObserver {
  public:

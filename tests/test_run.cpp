@@ -614,7 +614,7 @@ BOOST_AUTO_TEST_CASE(bad_protocols_are_refused_naming_stage_and_key) {
       {std::string(kFrictional) + kRelax, "[initial] kind missing"},
       {head, "no [[stage]] table"},
       {head + "[stage]\nkind = \"relax\"\n", "array of tables"},
-      {head + "[[stage]]\nkind = \"shake\"\n", "[stage 1 (shake)] kind = \"shake\"; expected \"relax\", \"compress\" or \"shear\""},
+      {head + "[[stage]]\nkind = \"shake\"\n", "[stage 1 (shake)] kind = \"shake\"; expected \"relax\", \"compress\", \"shear\" or \"pour\""},
       {head + kRelax + "[[stage]]\nkind = \"compress\"\npressure = 1e-5\npdamp = 12.0\nke_tol = 1e-12\n"
                        "p_tol = 1e-3\nmax_steps = 100\n",
        "[stage 2 (compress)] ptemp missing"},

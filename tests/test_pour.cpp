@@ -1,0 +1,242 @@
+// The pour stage of `jampack run` (sim/pour.hpp): deposition under gravity onto a flat floor.
+//  * the case file's keys and the refusals of what cannot be poured (no floor, no gravity, a batch
+//    that does not fit its layer, an empty box followed by another stage, walls beside a compress
+//    stage, a box narrower than the list);
+//  * one sphere falls as the closed form says (z = z0 - g t^2 / 2 to rounding: velocity Verlet is
+//    exact for a constant force), touches the floor at the step sqrt(2 h / g) / dt gives, and
+//    bounces to e^2 h (e of the damped Hookean floor contact);
+//  * a small frictional bed at rest: the floor carries its weight (sum of the floor forces = N m g),
+//    every sphere was inserted, the batches came one after the other as the rule says;
+//  * a pour continued from its checkpoint ends bit for bit where an uninterrupted one ends.
+#define BOOST_TEST_MODULE pour
+#include <boost/test/unit_test.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+#include "core/errors.hpp"
+#include "core/io/snapshot_io.hpp"
+#include "core/protocol.hpp"
+#include "sim/scene_forces.hpp"
+#include "tests/fixtures.hpp"
+
+using namespace jampack;
+using namespace jampack::testing;
+
+namespace {
+
+// Frictionless or frictional spheres of unit mass and diameter on a frictionless floor at z = 0.
+std::string pour_scene(double g, bool friction, double gamma_n = 0.3) {
+  return fmt::format(R"([interaction]
+kn = 1.0
+damping = "mass_velocity"
+gamma_n = {}
+{}[particles]
+diameter = 1.0
+density = 1.909859317102744
+[run]
+dt = 0.03
+seed = 3
+[walls]
+zlo = 0.0
+tangential = "none"
+[gravity]
+acceleration = [0.0, 0.0, {}]
+)",
+                     gamma_n,
+                     friction ? "tangential = \"linear_history\"\nkt = 0.2857142857142857\nxgamma_t = 0.5\nmu_s = 0.3\n" : "",
+                     -g);
+}
+
+std::string pour_case(double g, bool friction, const std::string& box, const std::string& stage_keys,
+                      int thermo_every = 1000, const std::string& output = "") {
+  return pour_scene(g, friction) + "[initial]\nkind = \"empty\"\nbox_xy = " + box + "\n[[stage]]\nkind = \"pour\"\n" +
+         stage_keys + fmt::format("[output]\nthermo_every = {}\n", thermo_every) + output;
+}
+
+std::vector<double> column(const Table& t, const std::string& name) {
+  std::vector<std::string> names;
+  std::stringstream ss(t.header);
+  for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  const auto it = std::find(names.begin(), names.end(), name);
+  BOOST_REQUIRE_MESSAGE(it != names.end(), "no column " << name << " in " << t.header);
+  std::vector<double> out;
+  for (const auto& row : t.rows) out.push_back(row[static_cast<std::size_t>(it - names.begin())]);
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_SUITE(pour_stage)
+
+BOOST_AUTO_TEST_CASE(the_case_file_states_the_pour_and_refuses_what_cannot_be_poured) {
+  TempDir tmp("jampack_pour_keys");
+  write_bytes(tmp / "ok.toml", pour_case(1e-3, true, "[20.0, 20.0]",
+                                         "n = 5000\nbatch = 500\ndrop_height = 10.0\nsettle_ke = 1e-12\nmax_steps = 100\n"));
+  const Protocol p = read_protocol(tmp / "ok.toml");
+  BOOST_TEST((p.initial.kind == InitialSpec::Kind::empty));
+  BOOST_TEST(p.initial.box_xy[0] == 20.0);
+  BOOST_REQUIRE_EQUAL(p.stages.size(), 1u);
+  BOOST_TEST((p.stages[0].kind == StageKind::pour));
+  BOOST_TEST(p.stages[0].pour_n == 5000);
+  BOOST_TEST(p.stages[0].layer == 4.0);  // the default: 4 of the largest diameters
+  BOOST_TEST(has_pour_stage(p));
+
+  struct Bad {
+    std::string text, message;
+  };
+  const std::string keys = "n = 100\nbatch = 50\ndrop_height = 5.0\nsettle_ke = 1e-12\nmax_steps = 100\n";
+  const std::string no_floor = pour_case(1e-3, false, "[6.0, 6.0]", keys);
+  const Bad bad[] = {
+      {pour_case(1e-3, false, "[6.0, 6.0]", "n = 100\nbatch = 90\ndrop_height = 5.0\nsettle_ke = 1e-12\nmax_steps = 100\n"),
+       "batch = 90: at most 82 spheres"},
+      {pour_case(1e-3, false, "[6.0, 6.0]", "n = 10\nbatch = 20\ndrop_height = 5.0\nsettle_ke = 1e-12\nmax_steps = 100\n"),
+       "batch = 20 is more than n = 10"},
+      {pour_case(1e-3, false, "[6.0, 6.0]", "n = 10\nbatch = 5\ndrop_height = 0.0\nsettle_ke = 1e-12\nmax_steps = 100\n"),
+       "drop_height = 0 is out of range"},
+      {pour_case(1e-3, false, "[6.0, -1.0]", keys), "box_xy entry 2 is not a length > 0"},
+      {pour_case(1e-3, false, "[6.0]", keys), "box_xy has 1 values"},
+      {[&] {
+         std::string t = no_floor;
+         t.replace(t.find("zlo = 0.0"), 9, "zhi = 9.0");
+         return t;
+       }(),
+       "a pour needs a floor (zlo) and no ceiling"},
+      {pour_case(-1e-3, false, "[6.0, 6.0]", keys), "a pour needs gravity towards the floor"},
+      {pour_case(1e-3, false, "[6.0, 6.0]", keys) + "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 10\n",
+       "[stage 2 (relax)]: a case with a pour stage has pour stages only"},
+      {pour_scene(1e-3, false) +
+           "[initial]\nkind = \"random\"\nn = 100\nphi0 = 0.1\n[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 10\n",
+       "walls and gravity belong to pour stages"},
+  };
+  for (const Bad& b : bad) {
+    BOOST_TEST_CONTEXT(b.message) {
+      write_bytes(tmp / "bad.toml", b.text);
+      const std::string m = error_message<InputError>([&] { read_protocol(tmp / "bad.toml"); });
+      BOOST_TEST(contains(m, b.message), m);
+    }
+  }
+  // An empty box followed by another stage (no walls: the scene of a periodic packing).
+  write_bytes(tmp / "empty.toml", frictional_scene() + "[initial]\nkind = \"empty\"\nbox_xy = [6.0, 6.0]\n"
+                                  "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 10\n");
+  BOOST_TEST(contains(error_message<InputError>([&] { read_protocol(tmp / "empty.toml"); }),
+                      "[initial] kind = \"empty\" is followed by [stage 1 (relax)]"));
+  // The LAMMPS export of a pour is refused, not written wrong.
+  const auto e = run_jampack("export lammps " + (tmp / "ok.toml") + " " + (tmp / "deck"));
+  BOOST_TEST(e.status == 2, e.output);
+  BOOST_TEST(contains(e.output, "a pour stage cannot be exported to LAMMPS yet"), e.output);
+  BOOST_TEST(!fs::exists(tmp / "deck/in.lammps"));
+  // A box narrower than twice the list cutoff: refused by jampack run before anything is written.
+  write_bytes(tmp / "narrow.toml", pour_case(1e-3, false, "[2.0, 2.0]",
+                                             "n = 2\nbatch = 1\ndrop_height = 5.0\nsettle_ke = 1e-12\nmax_steps = 100\n"));
+  const auto r = run_jampack("run " + (tmp / "narrow.toml") + " -o " + (tmp / "narrow") + " --threads 1");
+  BOOST_TEST(r.status == 2, r.output);
+  BOOST_TEST(contains(r.output, "[initial] box_xy: the box is 2 wide, less than twice the neighbour-list cutoff"), r.output);
+}
+
+// One frictionless sphere released at rest with its bottom h = 10 above the floor (layer = one
+// diameter: its centre at z0 = h + R), g = 1e-3.
+BOOST_AUTO_TEST_CASE(one_sphere_falls_as_the_closed_form_and_bounces_to_e_squared_h) {
+  TempDir tmp("jampack_pour_one");
+  const double g = 1e-3, h = 10.0, dt = 0.03, gamma = 0.3;
+  write_bytes(tmp / "case.toml", pour_case(g, false, "[6.0, 6.0]",
+                                           fmt::format("n = 1\nbatch = 1\ndrop_height = {}\nlayer = 1.0\n"
+                                                       "settle_ke = 1e-30\nmax_steps = 20000\n", h), 1));
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --threads 1");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const Table t = read_csv(tmp / "out/thermo.csv");
+  const auto step = column(t, "step"), ke = column(t, "ke_trans"), height = column(t, "bed_height"),
+             inserted = column(t, "n_inserted");
+  BOOST_TEST(inserted.front() == 1);
+  // Free fall: KE = m (g t)^2 / 2 (m = 1) until the floor is touched at t_c = sqrt(2 h / g).
+  const double t_c = std::sqrt(2 * h / g);
+  const long touch = static_cast<long>(std::ceil(t_c / dt));
+  for (long n = 1; n < touch - 1; n += 97)
+    BOOST_TEST(ke[n] == 0.5 * (g * n * dt) * (g * n * dt), boost::test_tools::tolerance(1e-9));
+  // The bed (a sphere touching the floor) appears at the step the closed form says, +- 1.
+  long first_touch = -1;
+  for (std::size_t n = 0; n < step.size(); ++n)
+    if (height[n] > 0) {
+      first_touch = static_cast<long>(step[n]);
+      break;
+    }
+  BOOST_TEST(std::abs(first_touch - touch) <= 1, "first touch at step " << first_touch << ", closed form " << touch);
+  // The rebound: the KE right after contact over the impact KE is e^2, e = exp(-beta pi / omega) of
+  // m x'' = -k x - gamma m x' (beta = gamma / 2, omega = sqrt(k/m - beta^2)); then it rises to e^2 h.
+  const double beta = gamma / 2, omega = std::sqrt(1 - beta * beta), e = std::exp(-beta * std::numbers::pi / omega);
+  long after = -1;
+  for (long n = first_touch; n < static_cast<long>(step.size()); ++n)
+    if (height[n] == 0) {
+      after = n;
+      break;
+    }
+  BOOST_REQUIRE(after > 0);
+  const double impact = 0.5 * 2 * g * h;  // m g h at the floor (m = 1)
+  BOOST_TEST(ke[after] / impact == e * e, boost::test_tools::tolerance(0.03));
+}
+
+// 300 frictional spheres poured in batches of 60 into a 6 x 6 box, settled: the floor carries the
+// weight of the bed and the batches entered one after the other.
+BOOST_AUTO_TEST_CASE(a_settled_bed_rests_its_weight_on_the_floor) {
+  TempDir tmp("jampack_pour_bed");
+  const double g = 1e-3;
+  write_bytes(tmp / "case.toml", pour_case(g, true, "[6.0, 6.0]",
+                                           "n = 300\nbatch = 60\ndrop_height = 3.0\nsettle_ke = 1e-14\n"
+                                           "max_steps = 400000\n", 500));
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --threads 2");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  BOOST_TEST(contains(read_bytes(tmp / "out/run.log"), "settled at step"));
+  const Table t = read_csv(tmp / "out/thermo.csv");
+  const auto inserted = column(t, "n_inserted"), bed = column(t, "bed_height");
+  BOOST_TEST(inserted.front() == 60);
+  BOOST_TEST(inserted.back() == 300);
+  BOOST_TEST(std::is_sorted(inserted.begin(), inserted.end()));
+  // ~300 spheres at phi ~ 0.6 over 36 sigma^2: a bed ~ 7 sigma high.
+  BOOST_TEST(bed.back() > 5.0);
+  BOOST_TEST(bed.back() < 10.0);
+  const Snapshot s = io::read_snapshot(tmp / "out/final.h5");
+  BOOST_REQUIRE_EQUAL(s.particles.size(), 300u);
+  const Protocol p = read_protocol(tmp / "case.toml");
+  const auto forces = sim::make_scene_forces("reference", sim::SceneLaw(p.scene), 0.1);
+  forces->set_history(s.contact_history);
+  forces->set_wall_history(s.wall_history);
+  ContactForces out;
+  const std::vector<double> mass = sphere_masses(s.particles, p.scene.particles.density);
+  forces->compute(s.box, s.particles, mass, 0.03, false, out);
+  double weight = 0;
+  for (double m : mass) weight += m * g;
+  BOOST_TEST_MESSAGE(fmt::format("floor force {:.10g}, weight {:.10g}", out.wall_force(2), weight));
+  BOOST_TEST(out.wall_force(2) == weight, boost::test_tools::tolerance(1e-4));
+  BOOST_TEST(std::abs(out.wall_force(0)) < 1e-9 * weight);  // a frictionless floor pushes along z only
+}
+
+// SIGTERM during a pour writes a checkpoint; --restart ends bit for bit where the whole run ends.
+BOOST_AUTO_TEST_CASE(a_pour_continues_bit_for_bit_from_its_checkpoint) {
+  TempDir tmp("jampack_pour_restart");
+  write_bytes(tmp / "case.toml", pour_case(1e-3, true, "[6.0, 6.0]",
+                                           "n = 180\nbatch = 60\ndrop_height = 3.0\nsettle_ke = 1e-30\n"
+                                           "max_steps = 12000\n", 100, "checkpoint_every_steps = 1000\n"));
+  const auto whole = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "whole") + " --no-check --threads 1");
+  BOOST_REQUIRE_MESSAGE(whole.status == 0, whole.output);
+  const auto cut = run_shell(fmt::format(
+      "{0} run {1} -o {2} --no-check --threads 1 > {2}.out 2>&1 & pid=$!; "
+      "while ! grep -q '^1,5000,' {2}/thermo.csv 2>/dev/null && kill -0 $pid 2>/dev/null; do sleep 0.01; done; "
+      "kill -TERM $pid; wait $pid; echo \"status=$?\"",
+      JAMPACK_BINARY, tmp / "case.toml", tmp / "part"));
+  BOOST_TEST_MESSAGE(cut.output);
+  const auto rest = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "part") + " --restart " +
+                                (tmp / "part/checkpoint.h5") + " --no-check --threads 2");
+  BOOST_REQUIRE_MESSAGE(rest.status == 0, rest.output);
+  const Snapshot a = io::read_snapshot(tmp / "whole/final.h5"), b = io::read_snapshot(tmp / "part/final.h5");
+  BOOST_REQUIRE_EQUAL(a.particles.size(), 180u);
+  BOOST_TEST((a.box == b.box));
+  BOOST_TEST(a.particles.position == b.particles.position, boost::test_tools::per_element());
+  BOOST_TEST(a.particles.velocity == b.particles.velocity, boost::test_tools::per_element());
+}
+
+BOOST_AUTO_TEST_SUITE_END()
