@@ -283,11 +283,16 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   // walls) and on uniform radii and masses.
   const bool uniform = uniform_radius_ && n > 0 &&
                        std::all_of(mass.begin(), mass.end(), [m0 = mass[0]](double m) { return m == m0; });
-  // A moving box (Lees-Edwards) runs the general-radius instance with the image velocities.
+  // A moving box (Lees-Edwards) runs the instances with the image velocities.
   auto with_uniform = [&]<Tangential T, bool Rl, Twisting Tw>() {
-    if (sheared_) pair_forces<T, Rl, Tw, false, true>(box, p, mass, dt, update_history, out);
-    else if (uniform) pair_forces<T, Rl, Tw, true, false>(box, p, mass, dt, update_history, out);
-    else pair_forces<T, Rl, Tw, false, false>(box, p, mass, dt, update_history, out);
+    if (sheared_) {
+      if (uniform) pair_forces<T, Rl, Tw, true, true>(box, p, mass, dt, update_history, out);
+      else pair_forces<T, Rl, Tw, false, true>(box, p, mass, dt, update_history, out);
+    } else if (uniform) {
+      pair_forces<T, Rl, Tw, true, false>(box, p, mass, dt, update_history, out);
+    } else {
+      pair_forces<T, Rl, Tw, false, false>(box, p, mass, dt, update_history, out);
+    }
   };
   dispatch_features(law_, with_uniform);
 }
