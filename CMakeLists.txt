@@ -34,7 +34,7 @@ add_library(jampack_core STATIC
   core/box.cpp core/particles.cpp core/qvectors.cpp core/binning.cpp core/provenance.cpp
   core/memory.cpp core/contact_params.cpp core/protocol.cpp core/window_counts.cpp core/rdf.cpp core/sq_fit.cpp sim/spatial_sort.cpp
   core/io/text_reader.cpp core/io/lammps_dump.cpp core/io/lammps_data.cpp core/io/xyz.cpp
-  core/io/h5md_read.cpp core/io/h5md_write.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/run_directory.cpp core/io/lammps_deck.cpp
+  core/io/h5md_read.cpp core/io/h5md_write.cpp core/io/h5md_frames.cpp core/io/hdf5_image.cpp core/io/snapshot_io.cpp core/io/output_files.cpp core/io/run_directory.cpp core/io/lammps_deck.cpp core/io/lammps_pour_deck.cpp
   core/io/isolated_read.cpp)
 target_include_directories(jampack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(jampack_core PUBLIC JAMPACK_VERSION="${PROJECT_VERSION}")

@@ -37,11 +37,6 @@ void run_export(const ExportArgs& a, Provenance prov) {
   const std::string deck_path = (dir / "in.lammps").string(), data_path = (dir / "initial.data").string();
   io::check_output_location(deck_path, "DIR");
   if (!a.create_atoms) io::check_output_location(data_path, "DIR");
-  // A pour's insertion loop has no LAMMPS deck yet: refused rather than written wrong.
-  if (has_pour_stage(protocol))
-    throw InputError(fmt::format("{}: a pour stage cannot be exported to LAMMPS yet (its insertion loop of "
-                                 "create_atoms / fix pour is not written); run it with jampack run",
-                                 a.case_file));
   io::DeckOptions options;
   options.skin = a.skin > 0 ? a.skin : 0.1 * protocol.scene.particles.diameter;
   options.create_atoms = a.create_atoms;
@@ -71,6 +66,18 @@ void run_export(const ExportArgs& a, Provenance prov) {
     const double volume = static_cast<double>(n) * M_PI / 6 * d * d * d * (1 + p * p);
     sim::check_list_fits(n, volume, 0.5 * d * (1 + p), std::cbrt(volume / protocol.initial.phi0), options.skin,
                          compress, a.case_file);
+  }
+  if (has_pour_stage(protocol)) {
+    // A pour starts from an empty box: LAMMPS inserts every sphere itself (no initial.data).
+    std::string description, input;
+    sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+    sim::check_run_feasible(protocol, state.snapshot, state.mass, options.skin, true, 0.0, a.case_file);
+    write_text_file_atomically(deck_path, deck);
+    std::int64_t total = 0;
+    for (const StageSpec& s : protocol.stages) total += s.pour_n;
+    fmt::print("jampack export lammps: {} pour stage{}, {} spheres inserted by LAMMPS (fix pour) -> {}\n",
+               protocol.stages.size(), protocol.stages.size() == 1 ? "" : "s", total, deck_path);
+    return;
   }
   if (!a.create_atoms) {
     std::string description, input;

@@ -7,6 +7,7 @@
 //    bounces to e^2 h (e of the damped Hookean floor contact);
 //  * a small frictional bed at rest: the floor carries its weight (sum of the floor forces = N m g),
 //    every sphere was inserted, the batches came one after the other as the rule says;
+//  * the exported deck (fix pour batches) gives the same bed in LAMMPS to seed scatter;
 //  * a pour continued from its checkpoint ends bit for bit where an uninterrupted one ends.
 #define BOOST_TEST_MODULE pour
 #include <boost/test/unit_test.hpp>
@@ -126,11 +127,6 @@ BOOST_AUTO_TEST_CASE(the_case_file_states_the_pour_and_refuses_what_cannot_be_po
                                   "[[stage]]\nkind = \"relax\"\ngamma = 1.0\nsteps = 10\n");
   BOOST_TEST(contains(error_message<InputError>([&] { read_protocol(tmp / "empty.toml"); }),
                       "[initial] kind = \"empty\" is followed by [stage 1 (relax)]"));
-  // The LAMMPS export of a pour is refused, not written wrong.
-  const auto e = run_jampack("export lammps " + (tmp / "ok.toml") + " " + (tmp / "deck"));
-  BOOST_TEST(e.status == 2, e.output);
-  BOOST_TEST(contains(e.output, "a pour stage cannot be exported to LAMMPS yet"), e.output);
-  BOOST_TEST(!fs::exists(tmp / "deck/in.lammps"));
   // A box narrower than twice the list cutoff: refused by jampack run before anything is written.
   write_bytes(tmp / "narrow.toml", pour_case(1e-3, false, "[2.0, 2.0]",
                                              "n = 2\nbatch = 1\ndrop_height = 5.0\nsettle_ke = 1e-12\nmax_steps = 100\n"));
@@ -180,6 +176,20 @@ BOOST_AUTO_TEST_CASE(one_sphere_falls_as_the_closed_form_and_bounces_to_e_square
   BOOST_TEST(ke[after] / impact == e * e, boost::test_tools::tolerance(0.03));
 }
 
+// The packing fraction of the slab lo <= z < hi of a bed (the exact sphere-slab volumes) over Lx Ly.
+double slab_phi(const Snapshot& s, double lo, double hi, double area) {
+  const auto below = [](double zc, double R, double z) {
+    const double h = std::clamp(z - (zc - R), 0.0, 2 * R);
+    return std::numbers::pi * h * h * (3 * R - h) / 3;
+  };
+  double v = 0;
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const double zc = s.particles.position[3 * i + 2], R = s.particles.radius[i];
+    v += below(zc, R, hi) - below(zc, R, lo);
+  }
+  return v / (area * (hi - lo));
+}
+
 // 300 frictional spheres poured in batches of 60 into a 6 x 6 box, settled: the floor carries the
 // weight of the bed and the batches entered one after the other.
 BOOST_AUTO_TEST_CASE(a_settled_bed_rests_its_weight_on_the_floor) {
@@ -213,6 +223,27 @@ BOOST_AUTO_TEST_CASE(a_settled_bed_rests_its_weight_on_the_floor) {
   BOOST_TEST_MESSAGE(fmt::format("floor force {:.10g}, weight {:.10g}", out.wall_force(2), weight));
   BOOST_TEST(out.wall_force(2) == weight, boost::test_tools::tolerance(1e-4));
   BOOST_TEST(std::abs(out.wall_force(0)) < 1e-9 * weight);  // a frictionless floor pushes along z only
+  const double phi = slab_phi(s, 1.0, 5.0, 36.0);
+  BOOST_TEST_MESSAGE(fmt::format("jampack bed: phi in 1 <= z < 5: {:.4f}", phi));
+  BOOST_TEST(phi > 0.58);
+  BOOST_TEST(phi < 0.66);
+  // The exported deck in LAMMPS (fix pour batches, its own random numbers): the same bed to seed
+  // scatter (the slab's phi within 0.02), every sphere in, settled by the same rule.
+  if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the LAMMPS pour did not run");
+    return;
+  }
+  const auto e = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck"));
+  BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
+  BOOST_TEST(!fs::exists(tmp / "deck/initial.data"));
+  const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
+  BOOST_REQUIRE_MESSAGE(l.status == 0, "lmp failed: " << l.output);
+  BOOST_TEST(contains(read_bytes(tmp / "deck/log.lammps"), "Fix halt condition for fix-id jp_halt met"));
+  const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
+  BOOST_REQUIRE_EQUAL(lmp.particles.size(), 300u);
+  const double phi_lmp = slab_phi(lmp, 1.0, 5.0, 36.0);
+  BOOST_TEST_MESSAGE(fmt::format("LAMMPS bed: phi in 1 <= z < 5: {:.4f}", phi_lmp));
+  BOOST_TEST(std::abs(phi_lmp - phi) < 0.02);
 }
 
 // SIGTERM during a pour writes a checkpoint; --restart ends bit for bit where the whole run ends.

@@ -75,9 +75,10 @@ std::string create_atoms_lines(const Protocol& protocol, const std::string& case
 
 std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
                         const DeckOptions& o, const std::string& version) {
+  if (has_pour_stage(protocol)) return lammps_pour_deck(protocol, case_name, o, version);
   const Scene& sc = protocol.scene;
   if (sc.walls.any() || sc.has_gravity())
-    throw InputError(fmt::format("{}: the deck export covers periodic protocols only", case_name));
+    throw InputError(fmt::format("{}: the deck export covers periodic protocols and pours only", case_name));
   std::string d = fmt::format(
       "# LAMMPS deck of the jampack protocol {} (jampack {} export lammps).\n"
       "# Run: lmp -in in.lammps   or   mpirun -np 4 lmp -in in.lammps\n"

@@ -32,8 +32,14 @@ struct DeckOptions {
   bool create_atoms = false;
 };
 
-// The whole deck as text; its header comment names the case file and jampack's version.
+// The whole deck as text; its header comment names the case file and jampack's version. A pour
+// protocol gets lammps_pour_deck's.
 std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
                         const DeckOptions& options, const std::string& version);
+
+// The deck of a pour protocol (core/io/lammps_pour_deck.cpp): the same scene and insertion rule with
+// fix pour batches in LAMMPS's random numbers; no initial data file.
+std::string lammps_pour_deck(const Protocol& protocol, const std::string& case_name,
+                             const DeckOptions& options, const std::string& version);
 
 }  // namespace jampack::io
