@@ -405,6 +405,13 @@ void run_protocol_command(const RunArgs& a, Provenance prov) {
     result = sim::run_protocol(protocol, run, position, observer, a.k.max_overlap);
   } catch (const InputError& e) {  // a stage the state does not fit: name the case file
     throw InputError(fmt::format("{}: {}", a.case_file, e.what()));
+  } catch (const sim::StageBlocked& e) {  // the state is whole: keep it before stopping
+    observer.close();
+    write_checkpoint();
+    log.push_back(fmt::format("stopped at stage {}, step {} of the stage: {}; checkpoint {} written",
+                              position.stage + 1, position.stage_step, e.what(), checkpoint_path));
+    write_log(dir, log, a.case_file);
+    throw NumericalError(fmt::format("{}: {} (checkpoint {} written)", a.case_file, e.what(), checkpoint_path));
   }
   observer.close();
   if (!result.completed) {

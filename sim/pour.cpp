@@ -20,9 +20,9 @@ double top_of_spheres(const Particles& p, double floor_z) {
 }
 
 // Random sequential addition of `m` spheres into [0, Lx) x [0, Ly) x [bottom, top] (x, y periodic),
-// appended to `p` and `mass` at rest. Throws NumericalError naming the batch if a sphere finds no
-// free place in 1000 tries.
-void place_batch(const StageSpec& stage, const Scene& scene, std::uint64_t seed, std::int64_t batch_index,
+// appended to `p` and `mass` at rest. Returns "" or, if a sphere finds no free place in 1000 tries,
+// the reason, the state untouched.
+std::string place_batch(const StageSpec& stage, const Scene& scene, std::uint64_t seed, std::int64_t batch_index,
                  std::int64_t m, double bottom, double top, const Box& box, Particles& p, std::vector<double>& mass) {
   // (seed_seq takes 32-bit words: the seed's two halves, the batch index's, and a tag)
   const auto u = static_cast<std::uint64_t>(seed), b = static_cast<std::uint64_t>(batch_index);
@@ -44,7 +44,13 @@ void place_batch(const StageSpec& stage, const Scene& scene, std::uint64_t seed,
     k = std::clamp(static_cast<int>((z - bottom) / cz), 0, nz - 1);
   };
   const auto key = [&](int i, int j, int k) { return (static_cast<long>(k) * ny + j) * nx + i; };
+  // The batch is built apart and appended whole: a batch that finds no place leaves the state as it was.
+  Particles batch;
   const std::size_t first = p.size();
+  const auto x_of = [&](std::size_t q) -> const double* {
+    return q < first ? &p.position[3 * q] : &batch.position[3 * (q - first)];
+  };
+  const auto r_of = [&](std::size_t q) { return q < first ? p.radius[q] : batch.radius[q - first]; };
   for (std::int64_t s = 0; s < m; ++s) {
     double d = pp.diameter;
     if (pp.polydispersity > 0) d *= 1 + pp.polydispersity * (2 * uniform() - 1);
@@ -64,11 +70,12 @@ void place_batch(const StageSpec& stage, const Scene& scene, std::uint64_t seed,
             const auto it = cells.find(key((ci + di + nx) % nx, (cj + dj + ny) % ny, k));
             if (it == cells.end()) continue;
             for (std::size_t q : it->second) {
-              double dx = x - p.position[3 * q], dy = y - p.position[3 * q + 1];
-              const double dz = z - p.position[3 * q + 2];
+              const double* xq = x_of(q);
+              double dx = x - xq[0], dy = y - xq[1];
+              const double dz = z - xq[2];
               dx -= Lx * std::nearbyint(dx / Lx);
               dy -= Ly * std::nearbyint(dy / Ly);
-              const double reach = R + p.radius[q];
+              const double reach = R + r_of(q);
               if (dx * dx + dy * dy + dz * dz < reach * reach) {
                 free = false;
                 break;
@@ -77,29 +84,35 @@ void place_batch(const StageSpec& stage, const Scene& scene, std::uint64_t seed,
           }
       }
       if (!free) continue;
-      const std::size_t q = p.size();
-      p.id.push_back(static_cast<std::int64_t>(q) + 1);
-      p.type.push_back(1);
-      for (double c : {x, y, z}) p.position.push_back(c);
-      p.radius.push_back(R);
-      if (p.has_density() || q == 0) p.density.push_back(pp.density);
-      if (p.has_image() || q == 0) p.image.insert(p.image.end(), {0, 0, 0});
-      p.velocity.insert(p.velocity.end(), {0.0, 0.0, 0.0});
-      p.omega.insert(p.omega.end(), {0.0, 0.0, 0.0});
-      p.force.insert(p.force.end(), {0.0, 0.0, 0.0});
-      p.torque.insert(p.torque.end(), {0.0, 0.0, 0.0});
-      // (the arithmetic of sphere_masses, which a continued run recomputes the masses with)
-      mass.push_back(4.0 / 3.0 * 3.14159265358979323846 * R * R * R * pp.density);
+      const std::size_t q = first + batch.radius.size();
+      for (double c : {x, y, z}) batch.position.push_back(c);
+      batch.radius.push_back(R);
       cells[key(ci, cj, ck)].push_back(q);
       placed = true;
     }
     if (!placed)
-      throw NumericalError(fmt::format(
+      return fmt::format(
           "[{}] batch {}: sphere {} of {} found no place without overlap in its insertion layer ({} x {} x {:.6g}) "
           "after 1000 tries; expected a smaller batch or a thicker layer",
-          stage.label, batch_index + 1, s + 1, m, Lx, Ly, top - bottom));
+          stage.label, batch_index + 1, s + 1, m, Lx, Ly, top - bottom);
   }
-  (void)first;
+  for (std::size_t k = 0; k < batch.radius.size(); ++k) {
+    const std::size_t q = p.size();
+    const double R = batch.radius[k];
+    p.id.push_back(static_cast<std::int64_t>(q) + 1);
+    p.type.push_back(1);
+    for (int c = 0; c < 3; ++c) p.position.push_back(batch.position[3 * k + c]);
+    p.radius.push_back(R);
+    if (p.has_density() || q == 0) p.density.push_back(pp.density);
+    if (p.has_image() || q == 0) p.image.insert(p.image.end(), {0, 0, 0});
+    p.velocity.insert(p.velocity.end(), {0.0, 0.0, 0.0});
+    p.omega.insert(p.omega.end(), {0.0, 0.0, 0.0});
+    p.force.insert(p.force.end(), {0.0, 0.0, 0.0});
+    p.torque.insert(p.torque.end(), {0.0, 0.0, 0.0});
+    // (the arithmetic of sphere_masses, which a continued run recomputes the masses with)
+    mass.push_back(4.0 / 3.0 * 3.14159265358979323846 * R * R * R * pp.density);
+  }
+  return {};
 }
 
 class PourHooks : public StepHooks {
@@ -113,7 +126,10 @@ class PourHooks : public StepHooks {
     pour_ = PourState{};
     pour_.started = true;
     insert(s, 0);
+    if (!blocked_.empty()) throw NumericalError(blocked_);  // (the first batch: nothing to keep)
   }
+
+  std::string blocked() const override { return blocked_; }
 
   void end_of_step(RunState& s) override {
     if (pour_.inserted >= stage_.pour_n) return;
@@ -137,7 +153,8 @@ class PourHooks : public StepHooks {
     const double bottom = top_of_spheres(snap.particles, floor_z) + stage_.drop_height;
     const double top = bottom + stage_.layer;
     const std::int64_t m = std::min(stage_.batch, stage_.pour_n - pour_.inserted);
-    place_batch(stage_, scene_, seed_, pour_.batches, m, bottom, top, snap.box, snap.particles, s.mass);
+    blocked_ = place_batch(stage_, scene_, seed_, pour_.batches, m, bottom, top, snap.box, snap.particles, s.mass);
+    if (!blocked_.empty()) return;
     if (top > snap.box.zhi())
       snap.box = Box::from_lammps(snap.box.xlo(), snap.box.xhi(), snap.box.ylo(), snap.box.yhi(), snap.box.zlo(),
                                   top, 0, 0, 0, "the pour's box");
@@ -153,6 +170,7 @@ class PourHooks : public StepHooks {
   std::uint64_t seed_;
   PourState& pour_;
   const std::int64_t& done_;
+  std::string blocked_;
 };
 
 }  // namespace

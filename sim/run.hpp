@@ -46,6 +46,9 @@ class StepHooks {
   virtual void drift(RunState& s, double dt);
   virtual void post_force(RunState&) {}
   virtual void end_of_step(RunState&) {}
+  // Non-empty once the stage cannot go on (a pour's batch that found no place): the run then ends
+  // after this step, its state consistent (sim/stages.cpp throws StageBlocked with the reason).
+  virtual std::string blocked() const { return {}; }
 };
 
 class Run {

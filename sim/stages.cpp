@@ -313,6 +313,10 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
       check_blow_up(s.snapshot, s.forces, dense ? max_overlap : 0.0, s.snapshot.step, dt,
                     "--max-overlap");
       row_written = false;
+      if (const std::string reason = hooks->blocked(); !reason.empty()) {
+        observer.thermo(row_at(pos.stage_step, out.rattler_min_contacts));
+        throw StageBlocked(reason);
+      }
       test_stop();
       if (pos.stage_step % out.thermo_every == 0 || converged || pos.stage_step == last) {
         const ThermoRow row = row_at(pos.stage_step, out.rattler_min_contacts);

@@ -22,6 +22,7 @@
 #include <memory>
 #include <string>
 
+#include "core/errors.hpp"
 #include "core/protocol.hpp"
 #include "sim/nose_hoover.hpp"
 #include "sim/pour.hpp"
@@ -84,6 +85,13 @@ struct ProtocolResult {
 // compares the kernels under a moving box.
 std::unique_ptr<StepHooks> make_stage_hooks(const StageSpec& stage, double dt,
                                             ProtocolPosition& position, RunState& state);
+
+// A stage that cannot go on (StepHooks::blocked): thrown by run_protocol after the step, with the
+// state and `position` consistent, so that the caller can write a checkpoint before it stops.
+class StageBlocked : public NumericalError {
+ public:
+  using NumericalError::NumericalError;
+};
 
 // Runs the protocol's stages from `position` to the end (or until the observer says stop).
 // max_overlap: blow-up limit of compress stages (relax stages start from overlapping random
