@@ -140,7 +140,7 @@ BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_
   BOOST_TEST((p.walls.law.tangential == Tangential::none));
   BOOST_TEST((p.interaction.tangential == Tangential::linear_history));
   BOOST_TEST(p.walls.law.kn == p.interaction.kn);
-  BOOST_TEST(p.walls.law.gamma_n == 0.5);
+  BOOST_TEST(p.walls.law.gamma_n == 0.3);
   const Scene j = read_scene(std::string(JAMPACK_SOURCE_DIR) + "/cases/jam_mus0.3.toml");
   BOOST_TEST(!j.walls.any());
   BOOST_TEST(!j.has_gravity());
@@ -178,14 +178,14 @@ BOOST_AUTO_TEST_CASE(walls_and_gravity_load_with_the_wall_law_defaulting_to_the_
 // The shipped protocol cases (cases/paper at full size, cases/small at N = 1000 / 4000,
 // cases/timeline the N = 1e5 time sequences of Fig. 4, written by tools/make_cases.py) all load,
 // and each holds what its name says: N, the frictions, the barostat and the pressures; every one
-// shares the documented defaults (gamma_n 0.2, Pdamp 12, ptemp 0.01 x P / 1e-5, drag 0.2, ke_tol
+// shares the documented defaults (gamma_n 0.3, Pdamp 12, ptemp 0.08 x P / 1e-5, drag 0, ke_tol
 // 1e-12) unless its variant changes one, and the step cap is the paper's 1e8 or the small cases'
 // 2e6 (3e7 for P = 1e-7; the time sequences stop at 2e5 / 4e5 steps and keep snapshots along the
 // way). Names: jam_<mus|all><mu>[_variant]_N<n>.toml.
 BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says) {
   const std::regex name_rule(R"(jam_(mus|all)([0-9.]+)(_[A-Za-z0-9_.-]+)?_N([0-9e.]+)\.toml)");
   int checked = 0;
-  for (const char* folder : {"cases/paper", "cases/small", "cases/timeline"}) {
+  for (const char* folder : {"cases/paper", "cases/small", "cases/timeline", "cases/iro"}) {
     for (const auto& entry : fs::directory_iterator(fs::path(JAMPACK_SOURCE_DIR) / folder)) {
       const std::string file = entry.path().filename().string();
       std::smatch m;
@@ -198,7 +198,7 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
         BOOST_TEST((p.initial.kind == InitialSpec::Kind::random));
         BOOST_TEST(static_cast<double>(p.initial.n) == std::stod(m[4].str()));
         BOOST_TEST(p.scene.interaction.mu_s == mu);
-        BOOST_TEST(p.scene.interaction.gamma_n == 0.2);
+        BOOST_TEST(p.scene.interaction.gamma_n == 0.3);
         const bool all = m[1].str() == "all";
         BOOST_TEST(p.scene.interaction.mu_roll == (all ? mu : 0.0));
         BOOST_TEST(p.scene.interaction.mu_twist == (all ? mu * 0.25 : 0.0));  // mu_t R_eff
@@ -215,14 +215,17 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
           BOOST_TEST(s.pdamp == (berendsen ? 30.0 : 12.0));
           if (!berendsen) {
             BOOST_TEST((s.couple == Couple::tri));
-            BOOST_TEST(s.drag == (variant == "_drag2" ? 2.0 : 0.2));
-            // ptemp scales with the stage's pressure (0.01 at 1e-5): the same drive of the dilute gas
-            BOOST_TEST(s.ptemp == 0.01 * s.pressure / 1e-5, boost::test_tools::tolerance(1e-12));
+            BOOST_TEST(s.drag == (variant == "_drag2" ? 2.0 : 0.0));
+            // ptemp scales with the stage's pressure (0.08 at 1e-5): the same drive of the dilute gas;
+            // but P x 10 keeps the default barostat ("maintaining our original packing strategy")
+            const double ptemp = variant == "_P10x" ? 0.08 : 0.08 * s.pressure / 1e-5;
+            BOOST_TEST(s.ptemp == ptemp, boost::test_tools::tolerance(1e-12));
           }
           BOOST_TEST(s.ke_tol == (stiff ? 1e-18 : 1e-12));
           BOOST_TEST((s.ke_of == (stiff ? KineticMeasure::non_rattlers : KineticMeasure::all)));
           const bool timeline = variant == "_timeline";
-          BOOST_TEST(s.max_steps == (std::string(folder) == "cases/paper" ? 100000000
+          const bool full = std::string(folder) == "cases/paper" || std::string(folder) == "cases/iro";
+          BOOST_TEST(s.max_steps == (full ? 100000000
                                      : stiff                           ? 30000000
                                      : timeline                        ? (mu > 0 ? 200000 : 400000)
                                                                        : 2000000));
@@ -245,8 +248,8 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
   }
   // The paper's 24 isotropic cases (mu_s = 0, 0.03, 0.1, 0.2, 0.3, 1.0 at 1e6 and 1e7, ...); 23 small
   // variants (all three frictions at N = 1e7 and 8e7 share jam_all0.3_N4000), the P = 1e-7 case and
-  // the two time sequences.
-  BOOST_TEST(checked == 24 + 23 + 1 + 2);
+  // the two time sequences; the three N = 3e5 packings of cases/iro.
+  BOOST_TEST(checked == 24 + 23 + 1 + 2 + 3);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

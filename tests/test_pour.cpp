@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -268,6 +269,32 @@ BOOST_AUTO_TEST_CASE(a_pour_continues_bit_for_bit_from_its_checkpoint) {
   BOOST_TEST((a.box == b.box));
   BOOST_TEST(a.particles.position == b.particles.position, boost::test_tools::per_element());
   BOOST_TEST(a.particles.velocity == b.particles.velocity, boost::test_tools::per_element());
+}
+
+// The shipped pours (cases/pour, written by tools/make_cases.py): the End Matter's four beds and a
+// small variant of each, all loading, each holding what its name says.
+BOOST_AUTO_TEST_CASE(every_shipped_pour_loads_and_holds_what_its_name_says) {
+  const std::regex name_rule(R"(pour_mus([0-9.]+)_N([0-9e.]+)\.toml)");
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(JAMPACK_SOURCE_DIR) / "cases/pour")) {
+    const std::string file = entry.path().filename().string();
+    std::smatch m;
+    BOOST_TEST_CONTEXT(file) {
+      BOOST_REQUIRE(std::regex_match(file, m, name_rule));
+      const Protocol p = read_protocol(entry.path().string());
+      BOOST_TEST(p.scene.interaction.mu_s == std::stod(m[1].str()));
+      BOOST_TEST(p.scene.interaction.gamma_n == 0.3);
+      BOOST_TEST(p.scene.gravity[2] == -1e-7);
+      BOOST_TEST(p.scene.walls.lower);
+      BOOST_TEST((p.scene.walls.law.tangential == Tangential::none));
+      BOOST_REQUIRE_EQUAL(p.stages.size(), 1u);
+      BOOST_TEST(static_cast<double>(p.stages[0].pour_n) == std::stod(m[2].str()));
+      BOOST_TEST(p.stages[0].drop_height == 10.0);
+      BOOST_TEST(p.initial.box_xy[0] == (p.stages[0].pour_n == 2000000 ? 160.0 : 10.0));
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked == 8);  // mu_s = 0, 0.03, 0.1, 0.3, full size and small
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,14 +1,20 @@
 #!/usr/bin/env python3
 """Writes the protocol case files of the paper's isotropic packings (cases/paper/) and a small
-variant of each that runs on a laptop in minutes (cases/small/), and the N = 1e5 time sequence of
-Fig. 4 (cases/timeline/), so that every case shares one set of defaults. Run from the repository root: /usr/bin/python3 tools/make_cases.py
+variant of each that runs on a laptop in minutes (cases/small/), the N = 1e5 time sequence of
+Fig. 4 (cases/timeline/) and the End Matter's poured beds (cases/pour/), so that every case
+shares one set of defaults. Run from the repository root: /usr/bin/python3 tools/make_cases.py
 
-Defaults (the paper states neither its damping nor its barostat): the LAMMPS study of
-../shared/lammps/README.md (last sections) -- gamma_n = 0.2 (mass_velocity), Pdamp = 12,
-ptemp = 0.01, drag = 0.2 -- matched the paper's early time line and jammed phi within ~0.005.
-ptemp is scaled with the target pressure (ptemp = 0.01 P / 1e-5: the same barostat drive of the
-dilute start at any P; at P = 1e-3 with ptemp 0.01 the compression drives collisions of speed ~1
-sigma/tau and the run stops at an overlap of half a radius within 400 steps).
+Defaults (the paper states neither its damping nor its barostat): the protocol search of RESULTS.md
+("The protocol search for the paper's intermediate-range order", tools/iro_search.py) --
+gamma_n = 0.3 (mass_velocity), Pdamp = 12, ptemp = 0.08, drag = 0, pchain = 0. Without drag (the
+LAMMPS default) the barostat's box has inertia: it collapses onto the dilute gas and bounces, the
+collapse packs clusters that friction keeps (the paper's early low-q peak), and gamma_n = 0.3 lets
+the frictionless gas follow the box (the paper's frictionless time line). The earlier defaults
+(gamma_n 0.2, ptemp 0.01, drag 0.2: the LAMMPS study of ../shared/lammps/README.md) matched phi(t)
+but left almost no early structure (R = 0.11) and a frictionless phi(1e5) of 0.45.
+ptemp is scaled with the target pressure (ptemp = 0.08 P / 1e-5: the same barostat drive of the
+dilute start at any P; at P = 1e-3 with an unscaled ptemp the compression drives collisions of
+speed ~1 sigma/tau and the run stops at an overlap of half a radius within a few hundred steps).
 RESULTS.md records how close each case comes. Rolling and twisting follow Luding 2008 as in
 the paper's deck (in.jam): k_r = k_t, gamma_r = x_gt gamma_n m_eff(=0.5), mu_tw = mu_t R_eff.
 The sliding-friction legend of Fig. 1 is not in the text: mu_s = 0, 0.1, 0.2, 0.3, 1.0 was the first
@@ -19,7 +25,8 @@ Matter's sweep uses 0, 0.03, 0.1, 0.3, so mu_s = 0.03 is here too (Fig. 1b is th
 import os
 import re
 
-KN, GN, XGT, REFF = 1.0, 0.2, 0.5, 0.25
+KN, GN, XGT, REFF = 1.0, 0.3, 0.5, 0.25
+DRAG, PTEMP, PDAMP = 0.0, 0.08, 12.0   # the barostat at P = 1e-5 (ptemp scales with P)
 KT = 2.0 / 7.0 * KN
 
 
@@ -38,10 +45,10 @@ def interaction(mus, mur=0.0, mut=0.0, gn=GN, damping='mass_velocity', xgt=XGT):
 
 
 def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_hoover',
-         pressures=(1e-5,), pdamp=12.0, drag=0.2, gn=GN, max_steps=100_000_000, seed=12345,
-         thermo_every=10000, snapshots=(100000, 200000), ptemp=0.01, ke_tol=1e-12, ke_of='all',
+         pressures=(1e-5,), pdamp=PDAMP, drag=DRAG, gn=GN, max_steps=100_000_000, seed=12345,
+         thermo_every=10000, snapshots=(100000, 200000), ptemp=PTEMP, ke_tol=1e-12, ke_of='all',
          pchain=0, ploop=1, damping='mass_velocity', xgt=XGT, dt=0.03, relax_gamma=1.0, relax_steps=2000,
-         zero_velocities=True):
+         zero_velocities=True, scale_ptemp=True):
     out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
            interaction(mus, mur, mut, gn, damping, xgt), '',
            '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
@@ -56,7 +63,7 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
             # drive of the dilute gas, (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, is then that
             # of the paper's P = 1e-5 whatever the target (not the whole compression: once contacts
             # carry stress the target matters).
-            pt = float(f'{ptemp * p / 1e-5:.6g}')
+            pt = float(f'{ptemp * p / 1e-5:.6g}') if scale_ptemp else ptemp
             out += ['couple = "tri"', f'pressure = {p}', f'pdamp = {pdamp}', f'ptemp = {pt}', f'pchain = {pchain}']
             if ploop != 1:
                 out += [f'ploop = {ploop}']
@@ -88,15 +95,21 @@ def paper_cases():
     c.append(case('jam_mus0.3_drag2_N1e6', 'strong barostat drag (drag 2.0)', 1_000_000, drag=2.0))
     c.append(case('jam_mus0.3_overcompress_N1e6', 'over-compression: P = 1e-3, then 1e-5', 1_000_000,
                   pressures=(1e-3, 1e-5)))
-    for f in (10, 100):
-        c.append(case(f'jam_mus0.3_P{f}x_N1e6', f'target pressure x {f}', 1_000_000, pressures=(1e-5 * f,)))
+    # "maintaining our original packing strategy": P x 10 keeps the default barostat (ptemp 0.08);
+    # P x 100 cannot -- its drive of the dilute gas, (P - sigma) V / W, is 100 times the default's and
+    # the run stops at an overlap of half a radius after ~1000 compress steps (N = 1000; RESULTS.md) --
+    # so it scales ptemp with P as every other stage does.
+    c.append(case('jam_mus0.3_P10x_N1e6', 'target pressure x 10, the default barostat', 1_000_000,
+                  pressures=(1e-4,), scale_ptemp=False))
+    c.append(case('jam_mus0.3_P100x_N1e6', 'target pressure x 100, ptemp x 100 (the default blows up)', 1_000_000,
+                  pressures=(1e-3,)))
     return c
 
 
 def extreme_cases():
     # Stiff and extreme variants that exist only at small N (RESULTS.md, "Stiff and extreme").
     # P = 1e-7: overlaps 100 times smaller than at 1e-5. The barostat's drive is
-    # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (1e-4, as every
+    # (P - sigma) V / W with W = (N+1) ptemp Pdamp^2, so ptemp falls with P (8e-4, as every
     # stage's ptemp scales with its pressure: case()), and the stop
     # rule's kinetic energy with P^2 (elastic energy ~ k delta^2, delta ~ P sigma / k). The rule
     # measures the non-rattlers: at 1e-7 the rattlers in free flight hold KE_trans/N ~ 1e-15 for
@@ -116,6 +129,49 @@ def timeline_cases():
                  max_steps=200_000, thermo_every=5000, snapshots=(50000, 100000, 200000)),
             case('jam_mus0.0_timeline_N1e5', 'Fig. 4 time sequence, frictionless, N = 1e5', 100_000, mus=0.0,
                  max_steps=400_000, thermo_every=5000, snapshots=(50000, 100000, 200000, 400000))]
+
+
+def iro_cases():
+    # Issue 32 section 2: the jammed prepeak at the largest N this machine can jam (N = 3e5, L ~ 67
+    # sigma, q_min sigma ~ 0.094), the three frictions from the same start, frames where the paper
+    # shows them (1e5, 2e5 steps) and checkpoints every 30 minutes (runs longer than a session).
+    return [case(f'jam_{tag}_iro_N3e5', f'the jammed prepeak at N = 3e5, {label}', 300_000, mus, mur, mut,
+                 snapshots=(100000, 200000))
+            for tag, label, mus, mur, mut in (('mus0.3', 'mu_s = 0.3', 0.3, 0.0, 0.0),
+                                              ('all0.3', 'mu_s = mu_r = mu_t = 0.3', 0.3, 0.3, 0.3),
+                                              ('mus0.0', 'frictionless', 0.0, 0.0, 0.0))]
+
+
+def pour_case(name, comment, n, mus, box, batch, layer=None, g=1e-7, drop=10.0, settle_ke=1e-18,
+              max_steps=50_000_000, thermo_every=100000):
+    # The End Matter's beds: spheres released at rest drop_height above the bed onto a flat
+    # frictionless floor under g = 1e-7 k sigma / m, periodic laterally (sim/pour.hpp).
+    out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
+           interaction(mus), '',
+           '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
+           '[run]', 'dt = 0.03', 'seed = 12345', '',
+           '[walls]', 'zlo = 0.0', 'tangential = "none"   # the frictionless floor', '',
+           '[gravity]', f'acceleration = [0.0, 0.0, {-g}]', '',
+           '[initial]', 'kind = "empty"', f'box_xy = [{box}, {box}]', '',
+           '[[stage]]', 'kind = "pour"', f'n = {n}', f'batch = {batch}', f'drop_height = {drop}']
+    if layer:
+        out += [f'layer = {layer}']
+    out += [f'settle_ke = {settle_ke}', f'max_steps = {max_steps}', '',
+            '[output]', f'thermo_every = {thermo_every}', 'checkpoint_every_minutes = 30', '']
+    return name, '\n'.join(out)
+
+
+def pour_cases():
+    # The four beds of the End Matter (phi_s in 48 <= z <= 52 sigma: 0.641, 0.637, 0.630, 0.616)
+    # and a small variant of each that runs here in minutes (10 x 10 sigma, 2000 spheres, a bed
+    # ~17 sigma deep: too shallow for the 48-52 sigma slab, a check of the protocol only).
+    c = []
+    for mus in (0.0, 0.03, 0.1, 0.3):
+        c.append(pour_case(f'pour_mus{mus}_N2e6', f'End Matter pour, mu_s = {mus}, 160 x 160 sigma, N = 2e6',
+                           2_000_000, mus, 160.0, 20000))
+        c.append(pour_case(f'pour_mus{mus}_N2000', f'Small variant of pour_mus{mus}_N2e6 (10 x 10 sigma, N = 2000)',
+                           2000, mus, 10.0, 500, layer=12.0, max_steps=20_000_000, thermo_every=20000))
+    return c
 
 
 def small(name, text):
@@ -138,6 +194,14 @@ def main():
             f.write(stext)
     for name, text in extreme_cases():
         with open(f'cases/small/{name}.toml', 'w') as f:
+            f.write(text)
+    os.makedirs('cases/iro', exist_ok=True)
+    for name, text in iro_cases():
+        with open(f'cases/iro/{name}.toml', 'w') as f:
+            f.write(text)
+    os.makedirs('cases/pour', exist_ok=True)
+    for name, text in pour_cases():
+        with open(f'cases/pour/{name}.toml', 'w') as f:
             f.write(text)
     os.makedirs('cases/timeline', exist_ok=True)
     for name, text in timeline_cases():
