@@ -263,4 +263,18 @@ BOOST_AUTO_TEST_CASE(a_shear_stage_continues_bit_for_bit_from_its_checkpoint) {
   BOOST_TEST(ta.rows.back() == tb.rows.back(), boost::test_tools::per_element());
 }
 
+// The shipped validation case (cases/shear): it loads, and its steps and frames are those its
+// comment states (strain 1 at rate 2.3e-6: 14 492 754 steps, frames at 0, half and the end).
+BOOST_AUTO_TEST_CASE(the_shipped_shear_case_loads_as_it_says) {
+  const Protocol p = read_protocol(JAMPACK_SOURCE_DIR "/cases/shear/shear_mus0.3_N1000.toml");
+  BOOST_REQUIRE_EQUAL(p.stages.size(), 1u);
+  const StageSpec& s = p.stages[0];
+  BOOST_TEST((s.kind == StageKind::shear));
+  BOOST_TEST(s.steps == 14492754);
+  BOOST_TEST((s.normal == ShearNormal::pressure));
+  BOOST_TEST(s.pressure == 1e-5);
+  BOOST_TEST(p.output.snapshots.back() == s.steps);
+  BOOST_TEST((p.initial.kind == InitialSpec::Kind::file));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
