@@ -360,8 +360,11 @@ void flip_box_if_needed(Box& box, Particles& p) {
   if (xy < -xmax) { xy += box.lx(); flip_xy = 1; }
   else if (xy >= xmax) { xy -= box.lx(); flip_xy = -1; }
   if (!flip_yz && !flip_xz && !flip_xy) return;
-  const Box next = Box::from_lammps(box.xlo(), box.xhi(), box.ylo(), box.yhi(), box.zlo(),
-                                    box.zhi(), xy, xz, yz, "the flipped box");
+  change_lattice_basis(box, Box::from_lammps(box.xlo(), box.xhi(), box.ylo(), box.yhi(), box.zlo(),
+                                             box.zhi(), xy, xz, yz, "the flipped box"), p);
+}
+
+void change_lattice_basis(Box& box, const Box& next, Particles& p) {
   if (p.has_image()) {
     // old H n = new H n'  =>  n' = H_new^-1 H_old n, an integer matrix.
     const Eigen::Matrix3d M = (next.inverse() * box.matrix()).array().round().matrix();

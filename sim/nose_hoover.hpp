@@ -128,4 +128,8 @@ void map_affinely(const Box& from, const Box& to, Particles& p);
 // follow). Called after every barostat step.
 void flip_box_if_needed(Box& box, Particles& p);
 
+// box -> next, the same lattice in another basis (a flip: of fix nh here, of fix deform in
+// sim/shear.cpp): the image flags follow (old H n = new H n'), the positions stay.
+void change_lattice_basis(Box& box, const Box& next, Particles& p);
+
 }  // namespace jampack::sim

@@ -23,19 +23,6 @@ Box with_tilts(const Box& b, double xy, double xz, double yz, const char* where)
   return Box::from_matrix(b.origin(), H, where);
 }
 
-// The same lattice in another basis: image flags n follow (old H n = new H n'), positions stay.
-void change_basis(Box& box, const Box& next, Particles& p) {
-  if (p.has_image()) {
-    const Eigen::Matrix3d M = (next.inverse() * box.matrix()).array().round().matrix();
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const Eigen::Vector3d n(p.image[3 * i], p.image[3 * i + 1], p.image[3 * i + 2]);
-      const Eigen::Vector3d m = M * n;
-      for (int c = 0; c < 3; ++c) p.image[3 * i + c] = static_cast<int>(m(c));
-    }
-  }
-  box = next;
-}
-
 class ShearHooks : public StepHooks {
  public:
   ShearHooks(const StageSpec& stage, double dt, ShearState& shear, NoseHooverState& nh,
@@ -79,7 +66,7 @@ class ShearHooks : public StepHooks {
     if (shear_.flip_due != 0) {
       Box& box = s.snapshot.box;
       const Box next = with_tilts(box, shear_.flip_xy, shear_.flip_xz, shear_.flip_yz, "the flipped box");
-      change_basis(box, next, s.snapshot.particles);
+      change_lattice_basis(box, next, s.snapshot.particles);
       shear_.flip_due = 0;
     }
   }

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <stdexcept>
+#include <algorithm>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -187,5 +188,31 @@ inline Table read_csv(const std::string& path) {
   }
   return t;
 }
+
+// A column of a Table by its header name (the thermo.csv of jampack run, say).
+inline std::vector<double> column(const Table& t, const std::string& name) {
+  std::vector<std::string> names;
+  std::stringstream ss(t.header);
+  for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  const auto it = std::find(names.begin(), names.end(), name);
+  BOOST_REQUIRE_MESSAGE(it != names.end(), "no column " << name << " in " << t.header);
+  std::vector<double> out;
+  for (const auto& row : t.rows) out.push_back(row[static_cast<std::size_t>(it - names.begin())]);
+  return out;
+}
+
+#ifdef JAMPACK_BINARY
+// Starts `jampack run CASE -o DIR --no-check --threads 1`, waits until DIR/thermo.csv holds a row
+// beginning with `row` (e.g. "1,2000,") and sends SIGTERM: a run stopped partway, with the
+// checkpoint of whatever step the signal met.
+inline CommandResult run_interrupted_after_row(const std::string& case_file, const std::string& dir,
+                                               const std::string& row) {
+  return run_shell(fmt::format(
+      "{0} run {1} -o {2} --no-check --threads 1 > {2}.out 2>&1 & pid=$!; "
+      "while ! grep -q '^{3}' {2}/thermo.csv 2>/dev/null && kill -0 $pid 2>/dev/null; do sleep 0.01; done; "
+      "kill -TERM $pid; wait $pid; echo \"status=$?\"",
+      JAMPACK_BINARY, case_file, dir, row));
+}
+#endif
 
 }  // namespace jampack::testing

@@ -40,18 +40,6 @@ std::string shear_case(const std::string& stage_keys, int thermo_every = 100, co
          fmt::format("[output]\nthermo_every = {}\n", thermo_every) + output;
 }
 
-// A column of thermo.csv by name.
-std::vector<double> column(const Table& t, const std::string& name) {
-  std::vector<std::string> names;
-  std::stringstream ss(t.header);
-  for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  const auto it = std::find(names.begin(), names.end(), name);
-  BOOST_REQUIRE_MESSAGE(it != names.end(), "no column " << name << " in " << t.header);
-  std::vector<double> out;
-  for (const auto& row : t.rows) out.push_back(row[static_cast<std::size_t>(it - names.begin())]);
-  return out;
-}
-
 }  // namespace
 
 BOOST_AUTO_TEST_SUITE(shear_stage)
@@ -245,11 +233,7 @@ BOOST_AUTO_TEST_CASE(a_shear_stage_continues_bit_for_bit_from_its_checkpoint) {
   BOOST_REQUIRE_MESSAGE(whole.status == 0, whole.output);
   // SIGTERM once the row of step 2000 is out (the flip is due near step 2080): the checkpoint is
   // of whatever step the signal met.
-  const auto cut = run_shell(fmt::format(
-      "{0} run {1} -o {2} --no-check --threads 1 > {2}.out 2>&1 & pid=$!; "
-      "while ! grep -q '^1,2000,' {2}/thermo.csv 2>/dev/null && kill -0 $pid 2>/dev/null; do sleep 0.01; done; "
-      "kill -TERM $pid; wait $pid; echo \"status=$?\"",
-      JAMPACK_BINARY, tmp / "case.toml", tmp / "part"));
+  const auto cut = run_interrupted_after_row(tmp / "case.toml", tmp / "part", "1,2000,");
   BOOST_TEST_MESSAGE(cut.output);
   const auto rest = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "part") + " --restart " +
                                 (tmp / "part/checkpoint.h5") + " --no-check --threads 2");
