@@ -1,6 +1,7 @@
 #include "sim/stages.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
@@ -103,6 +104,8 @@ std::unique_ptr<StepHooks> make_stage_hooks(const StageSpec& stage, double dt,
   if (stage.kind == StageKind::relax) return std::make_unique<ViscousHooks>(stage.gamma);
   if (stage.kind == StageKind::shear)
     return make_shear_hooks(stage, dt, position.shear, position.nose_hoover, position.stage_step, state);
+  if (stage.kind == StageKind::pour)  // (it needs the scene and the seed: run_protocol makes it)
+    throw std::logic_error("make_stage_hooks: a pour stage's hooks come from make_pour_hooks");
   if (stage.barostat == Barostat::berendsen) return std::make_unique<BerendsenHooks>(stage, dt);
   auto h = std::make_unique<NoseHooverHooks>(stage, dt, position.nose_hoover);
   h->setup(state);
@@ -191,10 +194,13 @@ std::string stop_test(const StageSpec& spec, const RunState& s, const OutputSpec
 }
 
 // A relax stage with ke_tol > 0 stops once KE_trans / N < ke_tol: "" if not (or no ke_tol).
+double ke_trans_per_particle(const RunState& s) {
+  return kinetic_sums(s.snapshot.particles, s.mass, false).translational / static_cast<double>(s.snapshot.particles.size());
+}
+
 std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64_t step) {
   if (!(spec.ke_tol > 0)) return {};
-  const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, false);
-  const double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+  const double ke = ke_trans_per_particle(s);
   if (!(ke < spec.ke_tol)) return {};
   return fmt::format("kinetic energy vanished at step {}: KE_trans/N = {:.3e} < {:.3e}", step, ke, spec.ke_tol);
 }
@@ -202,8 +208,7 @@ std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64
 // A pour stage stops once every sphere is in and KE_trans / N < settle_ke: "" if not.
 std::string pour_stop_test(const StageSpec& spec, const RunState& s, const PourState& pour, std::int64_t step) {
   if (pour.inserted < spec.pour_n) return {};
-  const KineticSums k = kinetic_sums(s.snapshot.particles, s.mass, false);
-  const double ke = k.translational / static_cast<double>(s.snapshot.particles.size());
+  const double ke = ke_trans_per_particle(s);
   if (!(ke < spec.settle_ke)) return {};
   return fmt::format("settled at step {}: all {} spheres in, KE_trans/N = {:.3e} < {:.3e}", step, pour.inserted, ke,
                      spec.settle_ke);

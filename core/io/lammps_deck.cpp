@@ -40,6 +40,14 @@ std::string granular_pair_coeff(const InteractionParams& p) {
 
 namespace {
 
+// fix nph/sphere of a Nose-Hoover stage on the box degrees of freedom `dims` (iso | aniso | tri, or
+// the one length y | z of a shear stage's normal stress), with `extra` keywords after mtk.
+std::string nph_fix(const std::string& dims, const StageSpec& s, const std::string& extra = "") {
+  return fmt::format("fix             jp_baro all nph/sphere {0} {1} {1} {2} ptemp {3} pchain {4} ploop {5} "
+                     "drag {6} mtk {7}{8}\n",
+                     dims, s.pressure, s.pdamp, s.ptemp, s.pchain, s.ploop, s.drag, s.mtk ? "yes" : "no", extra);
+}
+
 // The random start placed by LAMMPS (DeckOptions::create_atoms).
 std::string create_atoms_lines(const Protocol& protocol, const std::string& case_name) {
   const InitialSpec& init = protocol.initial;
@@ -156,10 +164,7 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
       // the barostat of normal = "pressure" moves the gradient length only, its tilts left to
       // fix deform (scalexy/xz/yz no).
       if (s.normal == ShearNormal::pressure)
-        d += fmt::format("fix             jp_baro all nph/sphere {0} {1} {1} {2} ptemp {3} pchain {4} ploop {5} "
-                         "drag {6} mtk {7} scalexy no scalexz no scaleyz no\n",
-                         "xyz"[s.gradient_axis()], s.pressure, s.pdamp, s.ptemp, s.pchain, s.ploop, s.drag,
-                         s.mtk ? "yes" : "no");
+        d += nph_fix(std::string(1, "xyz"[s.gradient_axis()]), s, " scalexy no scalexz no scaleyz no");
       else
         d += "fix             jp_nve all nve/sphere\n";
       d += fmt::format("fix             jp_deform all deform 1 {} erate {} remap {} flip {}\n"
@@ -170,10 +175,7 @@ std::string lammps_deck(const Protocol& protocol, const std::string& case_name,
                        s.steps, s.normal == ShearNormal::pressure ? "jp_baro" : "jp_nve");
     } else {
       if (s.barostat == Barostat::nose_hoover) {
-        d += fmt::format("fix             jp_baro all nph/sphere {} {} {} {} ptemp {} pchain {} ploop {} "
-                         "drag {} mtk {}\n",
-                         name_of(s.couple), s.pressure, s.pressure, s.pdamp, s.ptemp, s.pchain,
-                         s.ploop, s.drag, s.mtk ? "yes" : "no");
+        d += nph_fix(name_of(s.couple), s);
       } else {
         d += "fix             jp_nve all nve/sphere\n";
         d += fmt::format("fix             jp_baro all press/berendsen {} {} {} {} modulus {}\n",
