@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     std::printf("spreading rate (median) %.3g points/s/thread, best of %d %.3g\n",
                 spread_points / median(spread), repeats, spread_points / minimum(spread));
     // Sort + spread is what FINUFFT's perftest/spreadtestnd reports ("setpts + exec", spreading
-    // only): the figure to set beside its published rates (BENCHMARKS.md, session 12).
+    // only): the figure to set beside its published rates (BENCHMARKS.md, 2026-12-17, 03bf194).
     const double sort_spread_rate = all_points / median(sort_spread);
     std::printf("sort + spread rate (median) %.3g points/s in all, %.3g points/s/thread\n",
                 sort_spread_rate, sort_spread_rate / threads);

@@ -9,7 +9,7 @@
 //   g++ -O2 -march=native -o /tmp/fma_probe compare/bench/fma_probe.cpp && /tmp/fma_probe
 //
 // Prints ns per iteration (median of 5 timings of 1e8 iterations) and the row-loop ceiling in
-// points per second it implies. BENCHMARKS.md (session 12) has the figures of the Xeon VM.
+// points per second it implies. BENCHMARKS.md (2026-12-17, 03bf194) has the figures of the Xeon VM.
 #if !defined(__AVX512F__) || !defined(__x86_64__)
 #include <cstdio>
 int main() {
