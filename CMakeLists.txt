@@ -15,6 +15,14 @@ if(JAMPACK_NATIVE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# The Python module links the static libraries into a shared object: position-independent code,
+# without semantic interposition so that calls within a library still inline as in an executable.
+option(JAMPACK_PYTHON "Build the jampack Python module (pybind11) into build/python/" ON)
+if(JAMPACK_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(GSL REQUIRED)
@@ -94,12 +102,26 @@ add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp c
   compare/moving_box_compare.cpp compare/coord_compare.cpp)
 target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
+# ---- analysis: the compute objects (structure factor, coordination, g(r)) the CLI and Python share ----
+add_library(jampack_analysis STATIC analysis/structure_factor.cpp analysis/coordination.cpp analysis/rdf.cpp)
+target_link_libraries(jampack_analysis PUBLIC jampack_compare)
+
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
   app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/report_index.cpp app/dem_state.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
-target_link_libraries(jampack PRIVATE jampack_compare CLI11::CLI11)
+target_link_libraries(jampack PRIVATE jampack_analysis CLI11::CLI11)
 
+# ---- python: the jampack module, a second thin client of the same objects ----
+if(JAMPACK_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian's python3 (numpy, h5py)")
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(jampack_python MODULE python/module.cpp python/convert.cpp python/analysis_bindings.cpp)
+  set_target_properties(jampack_python PROPERTIES OUTPUT_NAME jampack
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(jampack_python PRIVATE jampack_analysis)
+endif()
 
 # ---- tests (Boost.Test, one executable per suite, registered in CTest) ----
 enable_testing()
@@ -141,6 +163,12 @@ jampack_test(test_extreme extreme)
 jampack_test(test_coord compare)
 jampack_test(test_rdf compare)
 jampack_test(test_fit unit)
+if(JAMPACK_PYTHON)
+  # The Python module against the CLI (pytest, Debian's python3-pytest).
+  add_test(NAME test_python COMMAND ${SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/python)
+  set_tests_properties(test_python PROPERTIES LABELS unit ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;JAMPACK_BINARY=$<TARGET_FILE:jampack>;JAMPACK_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
 jampack_test(test_report unit)
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)

@@ -17,15 +17,13 @@
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/output.hpp"
-#include "compare/coord_compare.hpp"
+#include "analysis/coordination.hpp"
 #include "core/errors.hpp"
 #include "core/io/h5md_frames.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "core/io/text_writer.hpp"
 #include "core/io/xyz.hpp"
-#include "fast/window_counts.hpp"
-#include "reference/window_counts.hpp"
 
 namespace jampack::app {
 namespace {
@@ -60,8 +58,16 @@ std::string label(double w) { return fmt::format("{}", w); }
 void run_coord(const CoordArgs& a, Provenance prov) {
   const auto t_start = std::chrono::steady_clock::now();
   const std::vector<double> W = parse_windows(a.W);
-  double z0 = 0, z1 = 0;
-  if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
+  analysis::CoordinationParams params;
+  params.W = W;
+  params.sigma = a.sigma;
+  params.phi = a.phi;
+  params.count_self = a.count_self;
+  if (!a.slab.empty()) params.slab = parse_slab(a.slab);
+  params.method = analysis::parse_method(a.method, "--method");
+  params.threads = a.threads;
+  params.check = static_cast<std::size_t>(a.check);
+  const analysis::Coordination coordination(params);
   const auto ends_with = [&](const char* e) {
     const std::string x(e);
     return a.output.size() > x.size() && a.output.compare(a.output.size() - x.size(), x.size(), x) == 0;
@@ -122,57 +128,14 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   const std::string where = all ? fmt::format("# frame {} (step {}): ", frame, s.step) : std::string("# ");
   const Particles& p = s.particles;
   n = p.size();
-  if (n < 2) throw InputError(fmt::format("{}: {} particle(s); window counts need at least 2", a.input, n));
-  // sigma: the mean diameter unless given; phi: of the packing, or of the slab's centres.
-  double sigma = a.sigma;
-  if (sigma == 0) {
-    if (!p.has_radius())
-      throw InputError(fmt::format("{}: the file has no radii; give the diameter unit with --sigma", a.input));
-    for (double r : p.radius) sigma += 2 * r;
-    sigma /= static_cast<double>(n);
-  }
-  std::vector<std::size_t> rows;
-  for (std::size_t i = 0; i < n; ++i)
-    if (a.slab.empty() || (p.position[3 * i + 2] >= z0 && p.position[3 * i + 2] < z1)) rows.push_back(i);
-  if (rows.empty()) throw InputError(fmt::format("{}: no particle centre in the slab {}", a.input, a.slab));
-  const bool open_z = !s.periodic[2];
-  open_z_seen = open_z_seen || open_z;
-  if (open_z && a.slab.empty() && a.phi == 0)
-    throw UsageError(fmt::format("{}: the box is open in z (a bed): its volume is not the packing's; give the slab "
-                                 "to normalise by (--slab Z0:Z1, e.g. 48:52 as the paper) or the packing fraction "
-                                 "(--phi)", a.input));
-  double phi = a.phi;
-  if (phi == 0) {
-    if (!p.has_radius())
-      throw InputError(fmt::format("{}: the file has no radii; give the packing fraction with --phi", a.input));
-    double volume = 0;
-    for (std::size_t i : rows) volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
-    const double region = a.slab.empty() ? s.box.volume() : s.box.lx() * s.box.ly() * (z1 - z0);
-    phi = volume / region;
-  }
-  std::vector<double> radii;
-  for (double w : W) radii.push_back(0.5 * w * sigma);
-  // A bed open in z is counted in a box whose z period leaves no image within reach.
-  const Box box = open_z ? box_for_open_z(s.box, s.periodic, p, *std::max_element(radii.begin(), radii.end()), a.input)
-                         : s.box;
-  check_window_radii(box, open_z ? std::array<bool, 3>{true, true, true} : s.periodic, radii, a.input);
-
-  auto t0 = std::chrono::steady_clock::now();
-  const WindowCounts counts = a.method == "fast" ? fast::window_counts(box, p, radii, threads)
-                                                 : reference::window_counts(box, p, radii, threads);
-  t_count += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::string gate = "reference kernel: no check needed";
-  if (a.method == "fast" && a.check > 0) {
-    const auto t1 = std::chrono::steady_clock::now();
-    const compare::CoordComparison c = compare::check_window_counts(box, p, counts, static_cast<std::size_t>(a.check), threads);
-    t_check += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    gate = fmt::format("gate: the reference recounted {} particles against all {}: identical", c.queries, n);
-  } else if (a.method == "fast") {
-    gate = "gate skipped (--check 0)";
-  }
-
-  // Per window: mean, standard deviation and fraction outside +-1 % of c over the rows.
-  const double self = a.count_self ? 1.0 : 0.0;
+  const analysis::CoordinationResult res = coordination.compute(s, a.input);
+  const std::vector<std::size_t>& rows = res.rows;
+  const double sigma = res.sigma, phi = res.phi;
+  const auto& c = res.c;
+  open_z_seen = open_z_seen || res.open_z;
+  t_count += res.seconds_count;
+  t_check += res.seconds_check;
+  const std::string gate = a.method == "fast" && a.check == 0 ? "gate skipped (--check 0)" : res.gate;
   summaries += fmt::format("{}sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", where, sigma,
                       a.sigma > 0 ? "--sigma" : "mean diameter", phi,
                       a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,
@@ -182,27 +145,17 @@ void run_coord(const CoordArgs& a, Provenance prov) {
                            "{:.17g} {:.17g}\n",
                            where, s.box.xlo(), s.box.xhi(), s.box.ylo(), s.box.yhi(), s.box.zlo(), s.box.zhi(), s.box.xy(),
                            s.box.xz(), s.box.yz());
-  std::vector<std::vector<double>> c(W.size(), std::vector<double>(rows.size()));
   for (std::size_t k = 0; k < W.size(); ++k) {
-    const double norm = phi * W[k] * W[k] * W[k];
-    double sum = 0, outside = 0;
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      c[k][r] = (counts.count[k][rows[r]] + self) / norm;
-      sum += c[k][r];
-      outside += std::fabs(c[k][r] - 1) > 0.01;
-    }
-    const double m = sum / rows.size();
-    double squares = 0;  // two passes: the deviations are small against the mean
-    for (const double x : c[k]) squares += (x - m) * (x - m);
+    const analysis::WindowStatistics& st = res.statistics[k];
     summaries += fmt::format("{}W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
-                        where, label(W[k]), m, std::sqrt(squares / rows.size()), outside / rows.size());
+                        where, label(W[k]), st.mean, st.standard_deviation, st.fraction_outside);
   }
   for (std::size_t r = 0; rows_out && r < rows.size(); ++r) {
     const std::size_t i = rows[r];
     rows_out->print("{}{},{:.17g},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
                     p.position[3 * i + 2], p.has_radius() ? p.radius[i] : 0.5 * sigma);
     for (std::size_t k = 0; k < W.size(); ++k)
-      rows_out->print(",{},{:.17g}", counts.count[k][i] + static_cast<std::uint32_t>(self), c[k][r]);
+      rows_out->print(",{},{:.17g}", res.n(k, r), c[k][r]);
     rows_out->write("\n");
   }
   if (xyz || h5md) {  // the rows' particles, with their counts and fields as properties
@@ -222,7 +175,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     }
     for (std::size_t k = 0; k < W.size(); ++k) {
       ParticleProperty nk{fmt::format("n_W{}", label(W[k])), true, {}}, ck{fmt::format("c_W{}", label(W[k])), false, c[k]};
-      for (std::size_t r = 0; r < rows.size(); ++r) nk.values.push_back(counts.count[k][rows[r]] + self);
+      for (std::size_t r = 0; r < rows.size(); ++r) nk.values.push_back(res.n(k, r));
       rows_snapshot.properties.push_back(std::move(nk));
       rows_snapshot.properties.push_back(std::move(ck));
     }

@@ -16,14 +16,11 @@
 #include "app/commands.hpp"
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
-#include "compare/sq_checked.hpp"
-#include "compare/sq_compare.hpp"
+#include "analysis/structure_factor.hpp"
 #include "core/binning.hpp"
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "fast/structure_factor.hpp"
-#include "reference/structure_factor.hpp"
 
 namespace jampack::app {
 namespace {
@@ -61,14 +58,24 @@ double parse_upsampling(const std::string& s) {
 // Returns the step of the frame read.
 std::int64_t run_sq(const SqArgs& a, Provenance prov) {
   // Everything the command line can get wrong is refused before any work (values out of range
-  // are refused by the option validators).
-  const double upsampling = parse_upsampling(a.upsampling);
+  // are refused by the option validators, the parameters by the StructureFactor's constructor).
+  analysis::StructureFactorParams params;
+  params.upsampling = parse_upsampling(a.upsampling);
   if (a.method != "fast" && a.method != "reference")
     throw UsageError(fmt::format("--method '{}': expected 'fast' or 'reference'", a.method));
+  params.method = analysis::parse_method(a.method, "--method");
   if (!a.slab.empty() && !a.two_d)
     throw UsageError("--slab selects the particles of a bed for the 2D (q_z = 0) S(q); add --2d");
-  double z0 = 0, z1 = 0;
-  if (!a.slab.empty()) std::tie(z0, z1) = parse_slab(a.slab);
+  if (!a.slab.empty()) params.slab = parse_slab(a.slab);
+  params.q_max = a.q_max;
+  params.dq = a.dq;
+  params.tol = a.tol;
+  params.fold = a.fold;
+  params.dims = a.two_d ? 2 : 3;
+  params.threads = a.threads;
+  params.memory_limit_gb = a.max_memory_gb;
+  params.check = a.check;
+  const analysis::StructureFactor sq(params);
   io::check_output_location(a.output, "-o");
   if (!a.per_vector.empty()) io::check_output_location(a.per_vector, "--per-vector");
   if (!a.plot.empty()) io::check_output_location(a.plot, "--plot");
@@ -87,114 +94,20 @@ std::int64_t run_sq(const SqArgs& a, Provenance prov) {
   prov.set_input(a.input, snap.reader_notes);
   const double t_read = since(t0);
 
-  const int dims = a.two_d ? 2 : 3;
-  const FractionalPoints pts = fractional_points(snap.box, snap.particles, dims, z0, z1);
+  const FractionalPoints pts = analysis::structure_factor_points(snap.box, snap.particles, params);
   snap.particles = Particles{};  // only the fractional copy is used from here (N = 1e7: -0.3 GB peak)
-  if (pts.size() == 0)
-    throw InputError(fmt::format("{}: no particles {}", a.input,
-                                 a.slab.empty() ? "in the file" : "in the slab " + a.slab));
-  const double q_max = a.q_max > 0 ? a.q_max : default_q_max(snap.box, pts.size(), dims);
-  // --fold M: every vector up to q_max / M, and the sub-lattice M (h,k,l) b above it; both on
-  // grids of the same size.
-  const QVectorSet low = half_space_vectors(snap.box, q_max / a.fold, dims, 1);
-  const QVectorSet high =
-      a.fold > 1 ? half_space_vectors(snap.box, q_max, dims, a.fold) : QVectorSet{};
-  const QVectorSet set = a.fold > 1 ? concatenate(low, high) : low;
-  if (set.size() == 0)
-    throw UsageError(fmt::format(
-        "no wavevector of {}'s reciprocal lattice has 0 < |q| <= {:.6g}{}; the shortest reciprocal basis vector has |q| = "
-        "{:.6g} (raise --qmax{})",
-        a.input, q_max / a.fold, a.fold > 1 ? fmt::format(" (--qmax / --fold), nor a multiple of {} below --qmax", a.fold) : "",
-        reciprocal_basis(snap.box, dims).colwise().norm().head(dims).minCoeff(),
-        a.fold > 1 ? " or lower --fold" : ""));
-  const double dq = a.dq > 0 ? a.dq : default_bin_width(snap.box, dims);
-
-  prov.extra.push_back(fmt::format("structure factor: {}D, N = {}{}, q_max = {:.17g}, dq = {:.17g}, "
-                                   "fold = {}, vectors (half space) = {}",
-                                   dims, pts.size(),
-                                   a.slab.empty() ? "" : " in slab " + a.slab, q_max, dq, a.fold,
-                                   set.size()));
-  prov.extra.push_back("S(q) = |sum_j exp(-i q.r_j)|^2 / N; q = 0 excluded; S(-q) = S(q)");
-
-  std::vector<double> S;
-  fast::SqReport rep;
-  double s_bound_guess = fast::SqOptions{}.s_bound_guess;
-  const double t_compute_start = since(t_start);
-  if (a.method == "reference") {
-    progress(fmt::format("direct sum over {} vectors x {} particles", set.size(), pts.size()));
-    S = reference::structure_factor(pts, set);
-    prov.extra.push_back("method: reference (direct sum, double precision)");
-  } else {
-    progress(fmt::format("NUFFT over {} vectors x {} particles, tol {:.1e}", set.size(),
-                         pts.size(), a.tol));
-    prov.extra.push_back(fmt::format("method: fast, absolute tolerance per S value {:.3g}", a.tol));
-  }
-  double t_check = 0;
-  int attempts = 0;
-  if (a.method == "fast") {
-    // The fast method with its own bound, then the gate on --check vectors (the strongest peaks
-    // first), repeating with a larger image bound if the gate finds an error above tol
-    // (compare/sq_checked.hpp).
-    fast::SqOptions o;
-    o.tol = a.tol;
-    o.upsampling = upsampling;
-    o.threads = a.threads;
-    o.memory_limit_gb = a.max_memory_gb;
-    o.s_bound_guess = s_bound_guess;
-    std::string folded_summary;
-    auto evaluate = [&](const fast::SqOptions& opt, fast::SqReport& rep_out) {
-      std::vector<double> values = fast::structure_factor(pts, low, opt, &rep_out);
-      folded_summary.clear();
-      if (a.fold > 1) {
-        fast::SqReport rep_high;
-        const std::vector<double> S_high = fast::structure_factor(pts, high, opt, &rep_high);
-        for (const std::size_t i : above(high, low.q_max)) values.push_back(S_high[i]);
-        folded_summary = "folded part: " + rep_high.summary();
-        rep_out.seconds_sort += rep_high.seconds_sort;
-        rep_out.seconds_spread += rep_high.seconds_spread;
-        rep_out.seconds_fft += rep_high.seconds_fft;
-        rep_out.seconds_deconvolve += rep_high.seconds_deconvolve;
-        rep_out.predicted_error = std::max(rep_out.predicted_error, rep_high.predicted_error);
-      }
-      return values;
-    };
-    auto check = [&](const std::vector<double>& values) {
-      if (a.check == 0) return compare::SqComparison{};  // no gate asked for: passes
-      const compare::SqComparison c = compare::spot_check_sq(pts, set, values, a.tol, a.check);
-      if (!c.passed())
-        progress(fmt::format("spot check max |dS| = {:.3g} > tol; repeating with a larger image bound",
-                             c.max_abs_error));
-      return c;
-    };
-    const compare::CheckedSq result = compare::checked_structure_factor(o, evaluate, check);
-    S = result.S;
-    rep = result.report;
-    attempts = result.attempts;
-    t_check = result.seconds_check;
-    prov.extra.push_back(rep.summary());
-    if (!folded_summary.empty()) prov.extra.push_back(folded_summary);
-    if (a.check > 0)
-      prov.extra.push_back(fmt::format(
-          "spot check against the direct sum on {} vectors: max |dS| = {:.3g} (tol {:.3g}){}",
-          result.check.n_compared, result.check.max_abs_error, a.tol,
-          attempts > 1 ? fmt::format(", after {} repeat(s) with a larger image bound", attempts - 1)
-                       : ""));
-  }
-  const double t_compute = since(t_start) - t_compute_start - t_check;
+  const analysis::StructureFactorResult r = sq.compute(snap.box, pts, a.input, progress);
+  for (const std::string& line : r.provenance) prov.extra.push_back(line);
 
   t0 = Clock::now();
-  const std::vector<SqBin> bins = bin_by_q(set, S, dq);
-  for (const double v : S)
-    if (!std::isfinite(v))
-      throw NumericalError("S(q) has a non-finite value; nothing written (please report the input)");
   // Every output is written to its temporary and renamed into place only when all are complete:
   // a failed plot leaves no CSV behind, and existing files are kept.
   io::TemporaryOutput csv(a.output);
-  write_text_file(csv.temporary(), a.output, binned_sq_csv(bins, prov));
+  write_text_file(csv.temporary(), a.output, binned_sq_csv(r.bins, prov));
   std::unique_ptr<io::TemporaryOutput> per_vector, png;
   if (!a.per_vector.empty()) {
     per_vector = std::make_unique<io::TemporaryOutput>(a.per_vector);
-    write_text_file(per_vector->temporary(), a.per_vector, per_vector_sq_csv(set, S, prov));
+    write_text_file(per_vector->temporary(), a.per_vector, per_vector_sq_csv(r.vectors, r.S, prov));
   }
   if (!a.plot.empty()) {
     png = std::make_unique<io::TemporaryOutput>(a.plot);
@@ -207,18 +120,19 @@ std::int64_t run_sq(const SqArgs& a, Provenance prov) {
 
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
-  fmt::print("jampack sq: N = {}, {} vectors (|q| <= {:.4g}), {} bins -> {}\n", pts.size(),
-             2 * set.size(), q_max, bins.size(), a.output);
-  if (a.method == "fast")
+  const fast::SqReport& rep = r.report;
+  fmt::print("jampack sq: N = {}, {} vectors (|q| <= {:.4g}), {} bins -> {}\n", r.n_points,
+             2 * r.vectors.size(), r.q_max, r.bins.size(), a.output);
+  if (params.method == analysis::Method::fast)
     fmt::print("  kernel w = {}, grid {}x{}x{}, predicted max |dS| <= {:.2g}\n", rep.kernel.width,
                rep.grid[0], rep.grid[1], rep.grid[2], rep.predicted_error);
   fmt::print("  time: read {:.3f} s, {} {:.3f} s{} (sort {:.3f}, spread {:.3f}, fft {:.3f}, "
              "deconvolve {:.3f}), spot check {:.3f} s, write/plot {:.3f} s, total {:.3f} s; peak "
              "memory {:.3f} GB\n",
-             t_read, a.method, t_compute,
-             attempts > 1 ? fmt::format(" in {} attempts, the last", attempts) : "",
+             t_read, a.method, r.seconds_compute,
+             r.attempts > 1 ? fmt::format(" in {} attempts, the last", r.attempts) : "",
              rep.seconds_sort, rep.seconds_spread, rep.seconds_fft, rep.seconds_deconvolve,
-             t_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
+             r.seconds_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
   return snap.step;
 }
 

@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
     return status == 0 ? app::exit_ok : app::exit_usage;
   } catch (const app::UsageError& e) {
     return fail("usage error", e.what(), app::exit_usage);
+  } catch (const ParameterError& e) {  // an analysis parameter given on the command line
+    return fail("usage error", e.what(), app::exit_usage);
   } catch (const InputError& e) {
     return fail("input error", e.what(), app::exit_input_error);
   } catch (const NumericalError& e) {

@@ -13,6 +13,13 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Parameters of an analysis that cannot act on this input (e.g. a q_max below the box's shortest
+// reciprocal vector): an InputError the command line reports as a usage error.
+class ParameterError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
 // A computation that cannot meet its stated accuracy or has left the physical regime
 // (NaN, tolerance below the achievable floor, a blown-up trajectory).
 class NumericalError : public std::runtime_error {

@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libfftw3-dev libgsl-dev libhdf5-dev hdf5-tools
   libboost-test-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev zlib1g-dev
   python3-numpy python3-matplotlib python3-h5py
+  pybind11-dev python3-dev python3-pytest  # the Python module (build/python/jampack) and its tests
   python3-ase  # ASE, the reference reader and writer of extended XYZ (tests/test_xyz.cpp)
 )
 # Optional peers: LAMMPS (oracle for the DEM tests) and MDAnalysis (second H5MD reader).

@@ -65,6 +65,11 @@ void validate_against_box(const Snapshot& s, const std::string& where) {
 
 }  // namespace
 
+void validate_snapshot(const Snapshot& s, const std::string& where) {
+  s.particles.validate(where);
+  validate_against_box(s, where);
+}
+
 Format parse_format(const std::string& name) {
   const std::string n = to_lower(name);
   if (n == "dump" || n == "lammpstrj" || n == "lammps_dump") return Format::lammps_dump;
@@ -131,8 +136,7 @@ Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions
       break;
     }
   }
-  s.particles.validate(path);
-  validate_against_box(s, path);
+  validate_snapshot(s, path);
   return s;
 }
 

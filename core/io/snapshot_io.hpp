@@ -38,6 +38,10 @@ struct ReadOptions {
   bool h5md_in_process = false;
 };
 
+// What every reader and writer checks: array sizes, finite values, positive radii, unique ids,
+// positions within 2^20 cell lengths of the box. InputError naming `where`.
+void validate_snapshot(const Snapshot& snapshot, const std::string& where);
+
 Snapshot read_snapshot(const std::string& path, Format format, const ReadOptions& options = {});
 inline Snapshot read_snapshot(const std::string& path, const ReadOptions& options = {}) {
   return read_snapshot(path, format_from_path(path), options);

@@ -1,0 +1,42 @@
+// Conversions between numpy arrays and jampack's containers for the Python module: input arrays
+// are checked (shape, a real numeric dtype, finite values) with messages that name the argument;
+// output arrays are views of the C++ result (no copy), kept alive by the Python object that owns it.
+#pragma once
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/errors.hpp"
+
+namespace jampack::python {
+
+namespace py = pybind11;
+
+// A (rows, cols) (cols > 0) or (rows,) (cols == 0) array of a real numeric dtype as float64, C order;
+// InputError naming `what` otherwise. rows < 0: any number of rows.
+py::array_t<double, py::array::c_style> as_float_array(const py::handle& obj, const std::string& what, long rows, long cols);
+// The same for integers (int64); a float array is refused.
+py::array_t<std::int64_t, py::array::c_style> as_int_array(const py::handle& obj, const std::string& what, long rows);
+
+// A read-only numpy view of `data` (shape `shape`), owned by `owner`.
+template <typename T>
+py::array view(const T* data, std::vector<py::ssize_t> shape, const py::handle& owner) {
+  std::vector<py::ssize_t> strides(shape.size());
+  py::ssize_t step = sizeof(T);
+  for (std::size_t k = shape.size(); k-- > 0;) {
+    strides[k] = step;
+    step *= shape[k];
+  }
+  py::array a(py::dtype::of<T>(), shape, strides, data, owner);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+// A new float64 / int64 numpy array holding a copy of `v` (for results that are not stored contiguously).
+py::array_t<double> copy_of(const std::vector<double>& v);
+
+}  // namespace jampack::python
