@@ -93,13 +93,14 @@ target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_
 
 # ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
 add_library(jampack_sim STATIC sim/scene_forces.cpp sim/kinetic.cpp sim/run.cpp sim/nose_hoover.cpp
-  sim/random_start.cpp sim/stages.cpp sim/shear.cpp sim/pour.cpp sim/checkpoint.cpp sim/run_checks.cpp)
+  sim/random_start.cpp sim/stages.cpp sim/shear.cpp sim/pour.cpp sim/checkpoint.cpp sim/run_checks.cpp sim/dem_state.cpp
+  sim/run_files.cpp sim/case_run.cpp)
 target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----
 add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp compare/test_configurations.cpp
   compare/error_sweep.cpp compare/contacts_compare.cpp compare/sq_checked.cpp
-  compare/moving_box_compare.cpp compare/coord_compare.cpp)
+  compare/moving_box_compare.cpp compare/coord_compare.cpp compare/case_run_checks.cpp)
 target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- analysis: the compute objects (structure factor, coordination, g(r)) the CLI and Python share ----
@@ -108,7 +109,7 @@ target_link_libraries(jampack_analysis PUBLIC jampack_compare)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/report_index.cpp app/dem_state.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/report_index.cpp app/kernel_options.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_analysis CLI11::CLI11)
 

@@ -10,7 +10,10 @@
 
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
-#include "app/dem_state.hpp"
+#include "app/kernel_options.hpp"
+#include "sim/dem_state.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/run_checks.hpp"
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
 #include "compare/contacts_compare.hpp"

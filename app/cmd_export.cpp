@@ -12,12 +12,14 @@
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/output.hpp"
-#include "app/dem_state.hpp"
+#include "app/kernel_options.hpp"
+#include "sim/dem_state.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/run_checks.hpp"
 #include "core/errors.hpp"
 #include "core/io/lammps_deck.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "sim/run_checks.hpp"
 
 namespace jampack::app {
 namespace {
@@ -70,7 +72,7 @@ void run_export(const ExportArgs& a, Provenance prov) {
   if (has_pour_stage(protocol)) {
     // A pour starts from an empty box: LAMMPS inserts every sphere itself (no initial.data).
     std::string description, input;
-    sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+    sim::RunState state = sim::make_initial_state(protocol, a.case_file, description, input);
     sim::check_run_feasible(protocol, state.snapshot, state.mass, options.skin, true, 0.0, a.case_file);
     write_text_file_atomically(deck_path, deck);
     std::int64_t total = 0;
@@ -81,7 +83,7 @@ void run_export(const ExportArgs& a, Provenance prov) {
   }
   if (!a.create_atoms) {
     std::string description, input;
-    sim::RunState state = make_initial_state(protocol, a.case_file, description, input);
+    sim::RunState state = sim::make_initial_state(protocol, a.case_file, description, input);
     sim::check_run_feasible(protocol, state.snapshot, state.mass, options.skin, true, 0.0, a.case_file);
     if (!state.snapshot.box.is_orthogonal())
       refuse_triclinic(fmt::format("the initial state {} is tilted", description),

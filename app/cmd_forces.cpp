@@ -12,7 +12,10 @@
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "app/dem_state.hpp"
+#include "app/kernel_options.hpp"
+#include "sim/dem_state.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/run_checks.hpp"
 
 namespace jampack::app {
 namespace {
@@ -27,7 +30,7 @@ struct ForcesArgs {
 
 void run_forces(const ForcesArgs& a, Provenance prov) {
   io::check_output_location(a.output, "-o");
-  DemState d = load_dem_state(a.input, a.frame, a.case_file);
+  sim::DemState d = sim::load_dem_state(a.input, a.frame, a.case_file);
   prov.set_input(a.input, d.snapshot.reader_notes);
   const Snapshot& s = d.snapshot;
   const Particles& p = s.particles;
@@ -38,8 +41,8 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   engine->set_per_particle_virial(a.stress);
   ContactForces f;
   engine->compute(s.box, s.particles, d.mass, d.scene.dt, false, f);
-  check_forces_finite(s, f, a.input);
-  const Eigen::Matrix3d P = pressure_tensor(s, d.mass, f.virial);
+  sim::check_forces_finite(s, f, a.input);
+  const Eigen::Matrix3d P = sim::pressure_tensor(s, d.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
                                    engine->description(), f.n_contacts));

@@ -12,7 +12,10 @@
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/exit_codes.hpp"
-#include "app/dem_state.hpp"
+#include "app/kernel_options.hpp"
+#include "sim/dem_state.hpp"
+#include "sim/kinetic.hpp"
+#include "sim/run_checks.hpp"
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
@@ -32,7 +35,7 @@ struct NveArgs {
 void run_nve(const NveArgs& a, Provenance prov) {
   const io::Format out_format = io::format_from_path(a.output);
   io::check_output_location(a.output, "-o");
-  DemState d = load_dem_state(a.input, a.frame, a.case_file);
+  sim::DemState d = sim::load_dem_state(a.input, a.frame, a.case_file);
   // Springs survive only in H5MD: a scene that has them is refused a text output before the run.
   if (out_format != io::Format::h5md && sim::SceneLaw(d.scene).has_springs())
     throw UsageError(fmt::format(
@@ -62,7 +65,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   // an uninterrupted one bit for bit.
   const bool have_forces = restart && state.snapshot.particles.force.size() == 3 * n;
   if (!have_forces) run.setup();
-  check_forces_finite(state.snapshot, state.forces, a.input);
+  sim::check_forces_finite(state.snapshot, state.forces, a.input);
   const auto t0 = std::chrono::steady_clock::now();
   for (long step = 1; step <= a.steps; ++step) {
     run.step();
@@ -81,7 +84,7 @@ void run_nve(const NveArgs& a, Provenance prov) {
   const ContactForces& f = state.forces;
   if ((!out.contact_history.empty() || !out.wall_history.empty()) && out_format != io::Format::h5md)
     throw std::logic_error(fmt::format("{}: springs of a scene without springs", a.output));
-  const Eigen::Matrix3d P = pressure_tensor(out, state.mass, f.virial);
+  const Eigen::Matrix3d P = sim::pressure_tensor(out, state.mass, f.virial);
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
                                    out.step - a.steps, engine_description));

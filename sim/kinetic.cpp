@@ -100,4 +100,9 @@ NonRattlerKinetic non_rattler_kinetic(const Particles& p, const std::vector<doub
   return k;
 }
 
+Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,
+                                const Eigen::Matrix3d& virial) {
+  return stress_tensor(s.box, kinetic_sums(s.particles, mass, true).tensor, virial);
+}
+
 }  // namespace jampack::sim

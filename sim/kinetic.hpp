@@ -88,4 +88,9 @@ double relative_stress_deviation(const Eigen::Matrix3d& sigma, double target_pre
 // Total sphere volume over the box volume (4/3 pi R^3 summed in particle order).
 double packing_fraction(const Particles& p, const Box& box);
 
+// Stress of a DEM state as LAMMPS `compute pressure` with `temp/sphere`: (K + W) / V with
+// K_ab = sum m v_a v_b + I w_a w_b (I = 2/5 m R^2) and W the pair virial.
+Eigen::Matrix3d pressure_tensor(const Snapshot& s, const std::vector<double>& mass,
+                                const Eigen::Matrix3d& virial);
+
 }  // namespace jampack::sim

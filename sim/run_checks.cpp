@@ -1,6 +1,7 @@
 #include "sim/run_checks.hpp"
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -108,6 +109,45 @@ void check_run_feasible(const Protocol& protocol, const Snapshot& first, const s
           case_file, p_max, overlap, law.kn, max_overlap,
           max_overlap * r_min * law.kn * 6 * 0.74 / (M_PI * d_mean * d_mean)));
   }
+}
+
+void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::string& input) {
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  double poison = 0;  // x - x is 0 for every finite x, NaN otherwise
+  for (std::size_t k = 0; k < f.force.size(); ++k) poison += f.force[k] - f.force[k];
+  for (std::size_t k = 0; k < f.torque.size(); ++k) poison += f.torque[k] - f.torque[k];
+  if (poison == 0 && f.virial.allFinite()) return;
+  // The usual cause: two centres at the same point. Found by sorting the wrapped positions (this
+  // path only runs when something is already wrong), each candidate pair confirmed by its minimum
+  // image.
+  std::vector<Eigen::Vector3d> wrapped(n);
+  for (std::size_t i = 0; i < n; ++i)
+    wrapped[i] = s.box.wrap(Eigen::Vector3d(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]));
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  const auto key = [&](std::size_t i) { return std::tuple(wrapped[i](0), wrapped[i](1), wrapped[i](2)); };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const std::size_t i = order[k], j = order[k + 1];
+    if (key(i) != key(j)) continue;
+    const Eigen::Vector3d d(p.position[3 * i] - p.position[3 * j], p.position[3 * i + 1] - p.position[3 * j + 1],
+                            p.position[3 * i + 2] - p.position[3 * j + 2]);
+    if (s.box.minimum_image(d, s.periodic[2]).squaredNorm() != 0) continue;
+    throw InputError(fmt::format(
+        "{}: particles id {} and id {} have the same centre ({}, {}, {}, periodic images "
+        "included); their contact normal is undefined. Expected distinct centres",
+        input, std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]), p.position[3 * i],
+        p.position[3 * i + 1], p.position[3 * i + 2]));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(f.force[3 * i + c]) || (!f.torque.empty() && !std::isfinite(f.torque[3 * i + c])))
+        throw NumericalError(fmt::format(
+            "{}: the contact force or torque on particle id {} is not finite; nothing written "
+            "(check the case's parameters and the radii near it)",
+            input, p.id[i]));
+  throw NumericalError(fmt::format("{}: the pair virial is not finite; nothing written", input));
 }
 
 }  // namespace jampack::sim

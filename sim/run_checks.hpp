@@ -2,6 +2,7 @@
 // its directory changes): each refuses a case that would certainly fail later, with the case
 // file, the key and the value that would work.
 #pragma once
+#include "core/contact_forces.hpp"
 #include <string>
 #include <vector>
 
@@ -36,5 +37,10 @@ void check_list_fits(std::size_t n, double sphere_volume, double r_max, double w
 // InputError naming the case file (or `skin_option` / `overlap_option`) and what would work.
 void check_run_feasible(const Protocol& protocol, const Snapshot& first, const std::vector<double>& mass,
                         double skin, bool fast_kernel, double max_overlap, const std::string& case_file);
+
+// Refuses forces that are not finite before they are used or written: two centres at the same
+// point (the contact normal r_ij / |r_ij| is 0/0) are an InputError naming both ids and `input`;
+// any other non-finite force, torque or virial a NumericalError naming the particle.
+void check_forces_finite(const Snapshot& s, const ContactForces& f, const std::string& input);
 
 }  // namespace jampack::sim
