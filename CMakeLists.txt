@@ -118,7 +118,8 @@ if(JAMPACK_PYTHON)
   set(PYBIND11_FINDPYTHON ON)
   set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Debian's python3 (numpy, h5py)")
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(jampack_python MODULE python/module.cpp python/convert.cpp python/analysis_bindings.cpp)
+  pybind11_add_module(jampack_python MODULE python/module.cpp python/convert.cpp python/analysis_bindings.cpp
+    python/run_bindings.cpp)
   set_target_properties(jampack_python PROPERTIES OUTPUT_NAME jampack
     LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_link_libraries(jampack_python PRIVATE jampack_analysis)

@@ -36,16 +36,12 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   const Particles& p = s.particles;
   const std::size_t n = p.size();
   // Zero springs: the forces of a first contact step (LAMMPS setup).
-  auto engine = sim::make_scene_forces(a.kernel, sim::SceneLaw(d.scene),
-                                       a.skin > 0 ? a.skin : 0.1 * d.scene.particles.diameter, a.threads);
-  engine->set_per_particle_virial(a.stress);
-  ContactForces f;
-  engine->compute(s.box, s.particles, d.mass, d.scene.dt, false, f);
-  sim::check_forces_finite(s, f, a.input);
-  const Eigen::Matrix3d P = sim::pressure_tensor(s, d.mass, f.virial);
+  const sim::StateForces sf = sim::forces_of_state(d, a.kernel, a.skin, a.threads, a.stress, a.input);
+  const ContactForces& f = sf.forces;
+  const Eigen::Matrix3d& P = sf.pressure;
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
-                                   engine->description(), f.n_contacts));
+                                   sf.kernel_description, f.n_contacts));
   if (d.scene.walls.any() || d.scene.has_gravity())
     prov.extra.push_back(fmt::format(
         "forces include the walls ({} wall contacts, total wall force {:.17g} {:.17g} {:.17g}) and "

@@ -186,5 +186,6 @@ PYBIND11_MODULE(jampack, m) {
   jampack::python::bind_box(m);
   jampack::python::bind_snapshot(m);
   jampack::python::bind_analysis(m);
+  jampack::python::bind_run(m);
   m.def("_raise_for_test", &raise_for_test, "for the module's tests only");
 }

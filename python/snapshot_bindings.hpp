@@ -14,6 +14,7 @@ void bind_errors(py::module_& m);
 void bind_box(py::module_& m);
 void bind_snapshot(py::module_& m);
 void bind_analysis(py::module_& m);  // python/analysis_bindings.cpp
+void bind_run(py::module_& m);       // python/run_bindings.cpp
 
 // What a compute(...) was given: a jampack.Snapshot, or (box, positions[, radii]) arrays from
 // another tool. The snapshot is validated as a file's would be (io::validate_snapshot).

@@ -113,7 +113,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
   // A fresh run into a directory holding an earlier run: refused, or (--overwrite) that run is
   // removed once every check below has passed.
   const std::vector<std::string> earlier = restart ? std::vector<std::string>{} : io::existing_run_files(a.output_dir);
-  if (!a.overwrite) io::refuse_occupied_directory(a.output_dir, earlier);
+  if (!a.overwrite) io::refuse_occupied_directory(a.output_dir, earlier, {a.output_name, a.restart_name, a.overwrite_name});
   const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
   omp_set_num_threads(threads);
   const Scene& scene = protocol.scene;

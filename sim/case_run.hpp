@@ -34,7 +34,7 @@ struct CaseRunOptions {
   long audit_contacts = 0;       // recount all pairs every N steps of a stage (0: off)
   // How messages name the output directory and the restart file (the CLI's options, or Python's
   // arguments).
-  std::string output_name = "-o", restart_name = "--restart";
+  std::string output_name = "-o", restart_name = "--restart", overwrite_name = "--overwrite";
 };
 
 // The gate and the audit (compare/case_run_checks.hpp).

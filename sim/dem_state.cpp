@@ -9,7 +9,9 @@
 #include "core/io/snapshot_io.hpp"
 #include "sim/pour.hpp"
 #include "sim/random_start.hpp"
+#include "sim/kinetic.hpp"
 #include "sim/run_checks.hpp"
+#include "sim/scene_forces.hpp"
 
 namespace jampack::sim {
 
@@ -18,11 +20,15 @@ DemState load_dem_state(const std::string& input, long frame, const std::string&
 }
 
 DemState load_dem_state(const std::string& input, long frame, const Scene& scene, const std::string& case_file) {
-  DemState d;
-  d.scene = scene;
   io::ReadOptions ro;
   ro.frame = frame;
-  d.snapshot = io::read_snapshot(input, ro);
+  return dem_state_of(io::read_snapshot(input, ro), scene, case_file, input);
+}
+
+DemState dem_state_of(Snapshot snapshot, const Scene& scene, const std::string& case_file, const std::string& input) {
+  DemState d;
+  d.scene = scene;
+  d.snapshot = std::move(snapshot);
   Particles& p = d.snapshot.particles;
   const std::size_t n = p.size();
   const std::string scene_now = describe_scene(d.scene);
@@ -103,6 +109,18 @@ RunState make_initial_state(const Protocol& protocol, const std::string& case_fi
   state.snapshot.triclinic_box = has_triclinic_stage(protocol);
   state.snapshot.scene_parameters = describe_scene(scene);
   return state;
+}
+
+StateForces forces_of_state(const DemState& d, const std::string& kernel, double skin, int threads,
+                            bool per_particle_virial, const std::string& input) {
+  StateForces out;
+  auto engine = make_scene_forces(kernel, SceneLaw(d.scene), skin > 0 ? skin : 0.1 * d.scene.particles.diameter, threads);
+  engine->set_per_particle_virial(per_particle_virial);
+  engine->compute(d.snapshot.box, d.snapshot.particles, d.mass, d.scene.dt, false, out.forces);
+  check_forces_finite(d.snapshot, out.forces, input);
+  out.pressure = pressure_tensor(d.snapshot, d.mass, out.forces.virial);
+  out.kernel_description = engine->description();
+  return out;
 }
 
 }  // namespace jampack::sim

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/contact_forces.hpp"
 #include "core/contact_params.hpp"
 #include "core/particles.hpp"
 #include "core/protocol.hpp"
@@ -37,5 +38,19 @@ sim::RunState make_initial_state(const Protocol& protocol, const std::string& ca
 
 // The same from a scene already read (the case file named `case_file` in messages).
 DemState load_dem_state(const std::string& input, long frame, const Scene& scene, const std::string& case_file);
+// The same on a snapshot already in memory (named `input` in messages).
+DemState dem_state_of(Snapshot snapshot, const Scene& scene, const std::string& case_file, const std::string& input);
+
+// The forces of a state with its springs at zero (LAMMPS's setup: the first contact step), under
+// the `kernel` ("fast" or "reference") with the list skin (0: 0.1 diameter): forces, torques, the
+// pair virial (per particle when `per_particle_virial`), and the pressure tensor (K + W) / V.
+// Non-finite forces are refused (check_forces_finite, naming `input`).
+struct StateForces {
+  ContactForces forces;
+  Eigen::Matrix3d pressure = Eigen::Matrix3d::Zero();
+  std::string kernel_description;
+};
+StateForces forces_of_state(const DemState& state, const std::string& kernel, double skin, int threads,
+                            bool per_particle_virial, const std::string& input);
 
 }  // namespace jampack::sim

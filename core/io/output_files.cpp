@@ -82,6 +82,7 @@ extern "C" void defer_first_signal(int sig) {
 }  // namespace
 
 void install_deferred_signals() {
+  deferred.store(0);  // a fresh run (a library caller may run several in one process)
   struct sigaction action {};
   action.sa_handler = defer_first_signal;
   sigemptyset(&action.sa_mask);

@@ -65,6 +65,7 @@ void install_signal_cleanup();
 // records itself (deferred_signal() returns it; 0 if none came), so that the run can write its
 // checkpoint and then end_by_signal(); a second one ends the process at once, as
 // install_signal_cleanup() does. Either way the exit status is 128 + the signal number.
+// Installing clears a signal deferred earlier.
 void install_deferred_signals();
 int deferred_signal();
 // A line (with its newline) that a signal ending the process writes to stderr first, e.g. what an

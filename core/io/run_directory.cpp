@@ -30,13 +30,14 @@ std::vector<std::string> existing_run_files(const std::string& dir) {
   return present;
 }
 
-void refuse_occupied_directory(const std::string& dir, const std::vector<std::string>& present) {
+void refuse_occupied_directory(const std::string& dir, const std::vector<std::string>& present, const RunOptionNames& names) {
   if (present.empty()) return;
   throw OutputError(fmt::format(
-      "-o {}: holds an earlier run ({}); a fresh run would mix its files with that run's. Choose "
-      "another -o directory, continue that run with --restart {}, or replace it with --overwrite "
+      "{} {}: holds an earlier run ({}); a fresh run would mix its files with that run's. Choose "
+      "another {} directory, continue that run with {} {}, or replace it with {} "
       "(its files are removed once the new run has passed its checks)",
-      dir, fmt::join(present, ", "), (fs::path(dir) / "checkpoint.h5").string()));
+      names.output, dir, fmt::join(present, ", "), names.output, names.restart, (fs::path(dir) / "checkpoint.h5").string(),
+      names.overwrite));
 }
 
 void remove_run_files(const std::string& dir) {

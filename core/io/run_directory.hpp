@@ -26,7 +26,12 @@ std::vector<std::string> existing_run_files(const std::string& dir);
 
 // Refuses a fresh run into a directory that holds an earlier run: OutputError naming the files
 // and the ways out (another -o, --restart DIR/checkpoint.h5, --overwrite). No-op if none is there.
-void refuse_occupied_directory(const std::string& dir, const std::vector<std::string>& present);
+// How the messages name the caller's options (the CLI's, or the Python module's arguments).
+struct RunOptionNames {
+  std::string output = "-o", restart = "--restart", overwrite = "--overwrite";
+};
+void refuse_occupied_directory(const std::string& dir, const std::vector<std::string>& present,
+                               const RunOptionNames& names = {});
 
 // Removes every run file of `dir` (and its temporary), the final files first and run.log last;
 // OutputError naming a file that cannot be removed.

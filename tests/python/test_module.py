@@ -228,3 +228,90 @@ def test_arrays_of_an_mdanalysis_loaded_h5md(snap, tmp_path):
     co_theirs = jampack.Coordination(W=[8], sigma=1.0, phi=float(np.pi / 6 * len(snap) / snap.box.volume)).compute(
         box, ts.positions).n[:, 0]
     assert np.mean(co_ours == co_theirs) > 0.99
+
+
+def test_forces_equal_the_cli_bit_for_bit(snap, tmp_path):
+    case = os.path.join(SOURCE, "cases", "jam_mus0.3.toml")
+    for kernel in ("reference", "fast"):
+        out = tmp_path / "f.csv"
+        cli("forces", PACKING, "--case", case, "--kernel", kernel, "--stress", "-o", out)
+        f = jampack.Forces(case, kernel=kernel).compute(snap)
+        assert np.array_equal(snap.ids, column(out, "id", int))
+        for k, c in enumerate("xyz"):
+            assert np.array_equal(f.force[:, k], column(out, "f" + c)), (kernel, c)
+            assert np.array_equal(f.torque[:, k], column(out, "t" + c)), (kernel, c)
+        assert np.array_equal(f.contacts, column(out, "z", int))
+        assert np.array_equal(f.particle_virial[:, 0, 1], column(out, "wxy"))
+        text = open(out).read()
+        P = float(text.split("; P = ")[1].split("\n")[0])
+        assert np.trace(f.stress) / 3 == pytest.approx(P, rel=1e-15)
+        # Newton's third law: the pair forces of a periodic packing sum to zero.
+        assert np.max(np.abs(f.force.sum(axis=0))) < 1e-12 * np.max(np.abs(f.force)) * len(snap)
+    with pytest.raises(jampack.InputError, match="kernel 'exact'"):
+        jampack.Forces(case, kernel="exact")
+
+
+def h5_arrays(path):
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(path, "r") as f:
+        return {k: f["particles/all/" + k + "/value"][()] for k in ("position", "velocity")
+                if "particles/all/" + k in f}
+
+
+def test_run_writes_the_files_of_the_cli(tmp_path):
+    case = tmp_path / "short.toml"
+    text = open(os.path.join(SOURCE, "cases", "small", "jam_mus0.3_N1000.toml")).read()
+    text = text.replace("max_steps = 2000000", "max_steps = 3000").replace("snapshots = [100000, 200000]",
+                                                                           "snapshots = [1000, 3000]")
+    assert "max_steps = 3000" in text and "snapshots = [1000, 3000]" in text
+    case.write_text(text)
+    cli("run", case, "-o", tmp_path / "cli", "--threads", 2)
+    r = jampack.run(str(case), str(tmp_path / "py"), threads=2)
+    assert r["particles"] == 1000 and r["stages"] == 2 and r["steps"] == 5000
+    rows = lambda d: [l for l in open(d / "thermo.csv") if not l.startswith("#")]
+    assert rows(tmp_path / "cli") == rows(tmp_path / "py")  # every thermo row, bit for bit
+    a, b = h5_arrays(tmp_path / "cli" / "final.h5"), h5_arrays(tmp_path / "py" / "final.h5")
+    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    strip = lambda p: [l for l in open(p) if not l.startswith("#")]
+    assert strip(tmp_path / "cli" / "final.data") == strip(tmp_path / "py" / "final.data")
+    with pytest.raises(jampack.OutputError, match="out_dir"):  # a fresh run into a finished run's directory
+        jampack.run(str(case), str(tmp_path / "py"))
+    with pytest.raises(jampack.InputError, match="restart .*its run is complete"):
+        jampack.run(str(case), str(tmp_path / "py"), restart=str(tmp_path / "py" / "checkpoint.h5"))
+
+
+def test_sigint_during_run_writes_the_checkpoint_and_raises_keyboard_interrupt(tmp_path):
+    import signal
+    import sys
+    import time
+    case = tmp_path / "long.toml"
+    text = open(os.path.join(SOURCE, "cases", "small", "jam_mus0.3_N1000.toml")).read()
+    text = text.replace("max_steps = 2000000", "max_steps = 60000").replace("thermo_every = 10000", "thermo_every = 2000")
+    case.write_text(text.replace("snapshots = [100000, 200000]", "snapshots = [20000]"))
+    script = tmp_path / "run.py"
+    script.write_text(f"""
+import sys, jampack
+try:
+    jampack.run({str(case)!r}, {str(tmp_path / 'out')!r}, threads=1)
+    print('completed')
+except KeyboardInterrupt as e:
+    print('interrupted:', e)
+    r = jampack.run({str(case)!r}, {str(tmp_path / 'out')!r}, threads=1, restart={str(tmp_path / 'out' / 'checkpoint.h5')!r})
+    print('continued', r['steps'] > 0)
+""")
+    env = dict(os.environ)
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    log = tmp_path / "out" / "thermo.csv"
+    deadline = time.time() + 60
+    rows = lambda: len([l for l in open(log) if not l.startswith("#")]) if log.exists() else 0
+    while time.time() < deadline and rows() < 4 and p.poll() is None:
+        time.sleep(0.2)  # the gate has passed and the run is stepping
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=600)
+    assert "interrupted: jampack.run stopped by signal 2; checkpoint" in out, out + err
+    assert "continued True" in out, out + err
+    assert "stopped by signal 2" in open(tmp_path / "out" / "run.log").read()
+    # The interrupted and continued run ends where the uninterrupted one does, bit for bit.
+    cli("run", case, "-o", tmp_path / "ref", "--threads", 1)
+    a, b = h5_arrays(tmp_path / "ref" / "final.h5"), h5_arrays(tmp_path / "out" / "final.h5")
+    assert all(np.array_equal(a[k], b[k]) for k in a)
