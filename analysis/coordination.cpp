@@ -10,6 +10,7 @@
 
 #include "compare/coord_compare.hpp"
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "fast/window_counts.hpp"
 #include "reference/window_counts.hpp"
 
@@ -38,7 +39,7 @@ Coordination::Coordination(CoordinationParams p) : params_(std::move(p)) {
 
 CoordinationResult Coordination::compute(const Snapshot& s, const std::string& source) const {
   const CoordinationParams& a = params_;
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = threads_or_all(a.threads);
   const Particles& p = s.particles;
   const std::size_t n = p.size();
   if (n < 2) throw InputError(fmt::format("{}: {} particle(s); window counts need at least 2", source, n));

@@ -9,6 +9,7 @@
 
 #include "compare/coord_compare.hpp"
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/window_counts.hpp"
 #include "fast/rdf.hpp"
 #include "reference/rdf.hpp"
@@ -26,7 +27,7 @@ RDF::RDF(RdfParams p) : params_(p) {
 
 RdfResult RDF::compute(const Snapshot& s, const std::string& source) const {
   const RdfParams& a = params_;
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = threads_or_all(a.threads);
   RdfResult res;
   res.n = s.particles.size();
   if (res.n < 2) throw InputError(fmt::format("{}: {} particle(s); g(r) needs at least 2", source, res.n));

@@ -156,7 +156,7 @@ void run_contacts_gate(const CompareContactsArgs& a) {
   };
   if (!a.case_file.empty()) {
     const Scene scene = read_scene(a.case_file);
-    const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, 300,
+    const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, compare::gate_spheres,
                                                  a.steps, a.threads, false, a.tolerances);
     fmt::print("{}: 300 spheres, contacts {} (same set), |dF| {:.2g} |dT| {:.2g} |dW| {:.2g}; "
                "{} steps: |dx| {:.2g} |dv| {:.2g} |dw| {:.2g}; time ref {:.3f} s, fast {:.3f} s\n",

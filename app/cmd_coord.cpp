@@ -19,6 +19,7 @@
 #include "app/output.hpp"
 #include "analysis/coordination.hpp"
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/io/h5md_frames.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
@@ -104,7 +105,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     rows_file = std::make_unique<io::TemporaryOutput>(a.output + ".rows");
     rows_out = std::make_unique<io::TextFileWriter>(rows_file->temporary(), a.output, false);
   }
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = threads_or_all(a.threads);
 
   // The frames: one (--frame K), or every frame of the file (--frame all).
   const bool all = a.frame.all;
@@ -212,13 +213,11 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     w.close();
     out.commit();
   }
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
   fmt::print("jampack coord: N = {}, W = {}, {} frame{} -> {}\n", n, a.W, frames.size(), frames.size() == 1 ? "" : "s",
              a.output);
   fmt::print("  time: count {:.3f} s ({}, {} threads), check {:.3f} s, total {:.3f} s; peak memory {:.3f} GB\n",
              t_count, a.method, threads, t_check,
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), ru.ru_maxrss * 1024e-9);
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), peak_memory_gb());
 }
 
 }  // namespace

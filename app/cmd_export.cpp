@@ -40,7 +40,7 @@ void run_export(const ExportArgs& a, Provenance prov) {
   io::check_output_location(deck_path, "DIR");
   if (!a.create_atoms) io::check_output_location(data_path, "DIR");
   io::DeckOptions options;
-  options.skin = a.skin > 0 ? a.skin : 0.1 * protocol.scene.particles.diameter;
+  options.skin = sim::list_skin(a.skin, protocol.scene.particles);
   options.create_atoms = a.create_atoms;
   const std::string deck = io::lammps_deck(protocol, a.case_file, options, prov.version);
   // LAMMPS's fix press/berendsen refuses a triclinic box (fix_press_berendsen.cpp), which a tri

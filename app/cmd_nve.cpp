@@ -18,6 +18,7 @@
 #include "sim/run_checks.hpp"
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "sim/run.hpp"
@@ -45,13 +46,14 @@ void run_nve(const NveArgs& a, Provenance prov) {
   prov.set_input(a.input, d.snapshot.reader_notes);
   const std::size_t n = d.snapshot.particles.size();
   const double dt = d.scene.dt;
-  const int threads = a.k.threads > 0 ? a.k.threads : omp_get_max_threads();
+  const int threads = threads_or_all(a.k.threads);
   omp_set_num_threads(threads);
-  const double skin = a.k.skin > 0 ? a.k.skin : 0.1 * d.scene.particles.diameter;
+  const double skin = sim::list_skin(a.k.skin, d.scene.particles);
   if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     const auto k = compare::check_contact_kernel(sim::SceneLaw(d.scene), d.scene.particles, dt,
-                                                 300, 1000, threads, false, a.k.check_tolerances);
+                                                 compare::gate_spheres, compare::gate_steps, threads, false,
+                                                 a.k.check_tolerances);
     fmt::print(stderr,
                "contact-kernel check (300 spheres of this scene, 1000 steps): same contacts, "
                "|dF| <= {:.2g}, |dx| <= {:.2g} diameters\n",

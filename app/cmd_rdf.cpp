@@ -13,6 +13,7 @@
 #include "app/output.hpp"
 #include "analysis/rdf.hpp"
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 
@@ -36,7 +37,7 @@ void run_rdf(const RdfArgs& a, Provenance prov) {
   params.check = static_cast<std::size_t>(a.check);
   const analysis::RDF rdf(params);
   io::check_output_location(a.output, "-o");
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = threads_or_all(a.threads);
   io::ReadOptions ro;
   ro.frame = a.frame;
   ro.positions_only = true;
@@ -53,13 +54,11 @@ void run_rdf(const RdfArgs& a, Provenance prov) {
   for (std::size_t k = 0; k < res.r.size(); ++k)
     text += fmt::format("{:.17g},{:.17g},{}\n", res.r[k], res.g[k], res.histogram.pairs[k]);
   write_text_file_atomically(a.output, text);
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
   fmt::print("jampack rdf: N = {}, {} bins of {:.6g} to r = {:.6g} -> {}\n", res.n, res.r.size(), res.dr, res.r_max,
              a.output);
   fmt::print("  time: histogram {:.3f} s ({}, {} threads), total {:.3f} s; peak memory {:.3f} GB\n",
              res.seconds_histogram, a.method, threads,
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), ru.ru_maxrss * 1024e-9);
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(), peak_memory_gb());
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "analysis/structure_factor.hpp"
 #include "core/binning.hpp"
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
 
@@ -117,9 +118,6 @@ std::int64_t run_sq(const SqArgs& a, Provenance prov) {
   if (per_vector) per_vector->commit();
   if (png) png->commit();
   const double t_write = since(t0);
-
-  struct rusage ru;
-  getrusage(RUSAGE_SELF, &ru);
   const fast::SqReport& rep = r.report;
   fmt::print("jampack sq: N = {}, {} vectors (|q| <= {:.4g}), {} bins -> {}\n", r.n_points,
              2 * r.vectors.size(), r.q_max, r.bins.size(), a.output);
@@ -132,7 +130,7 @@ std::int64_t run_sq(const SqArgs& a, Provenance prov) {
              t_read, a.method, r.seconds_compute,
              r.attempts > 1 ? fmt::format(" in {} attempts, the last", r.attempts) : "",
              rep.seconds_sort, rep.seconds_spread, rep.seconds_fft, rep.seconds_deconvolve,
-             r.seconds_check, t_write, since(t_start), ru.ru_maxrss * 1024e-9);
+             r.seconds_check, t_write, since(t_start), peak_memory_gb());
   return snap.step;
 }
 

@@ -12,7 +12,8 @@ sim::CaseRunChecks case_run_checks(const ContactTolerances& tolerances) {
     const auto shear_stage = std::find_if(protocol.stages.begin(), protocol.stages.end(),
                                  [](const StageSpec& s) { return s.kind == StageKind::shear; });
     const StageSpec* shear = shear_stage == protocol.stages.end() ? nullptr : &*shear_stage;
-    const auto k = check_contact_kernel(law, protocol.scene.particles, protocol.scene.dt, 300, 1000, threads, true, tol, shear);
+    const auto k = check_contact_kernel(law, protocol.scene.particles, protocol.scene.dt, gate_spheres, gate_steps, threads,
+                                        true, tol, shear);
     std::string sheared;
     if (k.sheared_box_checked)
       sheared = fmt::format("; and 1000 steps of fix deform {} remap {} to strain {:.2g} ({} flip{}): |dx| <= "

@@ -138,6 +138,9 @@ struct KernelCheck {
   bool sheared_box_checked = false;
   MovingBoxComparison sheared_box;
 };
+// The gate's sample and length, as run.log and the README state them: 300 spheres, 1000 steps.
+inline constexpr std::size_t gate_spheres = 300;
+inline constexpr long gate_steps = 1000;
 KernelCheck check_contact_kernel(const sim::SceneLaw& law, const ParticleParams& particles,
                                  double dt, std::size_t n = 300, long steps = 1000,
                                  int threads = 0, bool moving_box = false,

@@ -1,6 +1,8 @@
 #include "core/memory.hpp"
 
+#include <omp.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 
 #include <cmath>
 #include <cstdint>
@@ -35,5 +37,13 @@ void advise_huge_pages(void* p, std::size_t bytes) {
   const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) / page * page;
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
+
+double peak_memory_gb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_maxrss) * 1024e-9;
+}
+
+int threads_or_all(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
 
 }  // namespace jampack

@@ -18,6 +18,12 @@ namespace jampack {
 // where it cannot be read. What a request may use without pushing the machine into swap.
 double available_memory_bytes();
 
+// This process's peak resident memory so far (getrusage ru_maxrss), in GB (1e9 bytes).
+double peak_memory_gb();
+
+// The OpenMP threads a command runs with: `requested` if > 0, else all (omp_get_max_threads()).
+int threads_or_all(int requested);
+
 // Throws ResourceError "WHAT would need X GB, more than the Y GB available[; SUGGESTION]" if
 // `bytes` exceed available_memory_bytes() (or are not finite). Called before an allocation whose
 // size comes from an input (a header's atom count, a dataset's shape, a q range), so that a

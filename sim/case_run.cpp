@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/errors.hpp"
+#include "core/memory.hpp"
 #include "core/io/h5md_frames.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/run_directory.hpp"
@@ -114,10 +115,10 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
   // removed once every check below has passed.
   const std::vector<std::string> earlier = restart ? std::vector<std::string>{} : io::existing_run_files(a.output_dir);
   if (!a.overwrite) io::refuse_occupied_directory(a.output_dir, earlier, {a.output_name, a.restart_name, a.overwrite_name});
-  const int threads = a.threads > 0 ? a.threads : omp_get_max_threads();
+  const int threads = threads_or_all(a.threads);
   omp_set_num_threads(threads);
   const Scene& scene = protocol.scene;
-  const double skin = a.skin > 0 ? a.skin : 0.1 * scene.particles.diameter;
+  const double skin = list_skin(a.skin, scene.particles);
   std::string initial_text, input;
   RunState state;
   ProtocolPosition position;

@@ -114,7 +114,7 @@ RunState make_initial_state(const Protocol& protocol, const std::string& case_fi
 StateForces forces_of_state(const DemState& d, const std::string& kernel, double skin, int threads,
                             bool per_particle_virial, const std::string& input) {
   StateForces out;
-  auto engine = make_scene_forces(kernel, SceneLaw(d.scene), skin > 0 ? skin : 0.1 * d.scene.particles.diameter, threads);
+  auto engine = make_scene_forces(kernel, SceneLaw(d.scene), list_skin(skin, d.scene.particles), threads);
   engine->set_per_particle_virial(per_particle_virial);
   engine->compute(d.snapshot.box, d.snapshot.particles, d.mass, d.scene.dt, false, out.forces);
   check_forces_finite(d.snapshot, out.forces, input);

@@ -22,6 +22,11 @@
 
 namespace jampack::sim {
 
+// The neighbour-list skin a run uses: `requested` if > 0, else 0.1 of the scene's diameter.
+inline double list_skin(double requested, const ParticleParams& particles) {
+  return requested > 0 ? requested : 0.1 * particles.diameter;
+}
+
 struct SceneLaw {
   InteractionParams pair;
   WallParams walls;
