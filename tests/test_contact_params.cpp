@@ -205,8 +205,11 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
         BOOST_TEST(p.initial.phi0 == (variant.rfind("_phi0_", 0) == 0 ? std::stod(variant.substr(6)) : 0.01));
         BOOST_REQUIRE(p.stages.size() >= 2u);
         BOOST_TEST((p.stages[0].kind == StageKind::relax));
+        // _shear: the jam's stages, then a shear stage (its keys: tests/test_shear.cpp)
+        const bool sheared = variant == "_shear";
+        if (sheared) BOOST_TEST((p.stages.back().kind == StageKind::shear));
         std::vector<double> pressures;
-        for (std::size_t k = 1; k < p.stages.size(); ++k) {
+        for (std::size_t k = 1; k < p.stages.size() - (sheared ? 1 : 0); ++k) {
           const StageSpec& s = p.stages[k];
           BOOST_TEST((s.kind == StageKind::compress));
           pressures.push_back(s.pressure);
@@ -248,8 +251,9 @@ BOOST_AUTO_TEST_CASE(every_shipped_case_file_loads_and_holds_what_its_name_says)
   }
   // The paper's 24 isotropic cases (mu_s = 0, 0.03, 0.1, 0.2, 0.3, 1.0 at 1e6 and 1e7, ...); 23 small
   // variants (all three frictions at N = 1e7 and 8e7 share jam_all0.3_N4000), the P = 1e-7 case and
-  // the two time sequences; the three N = 3e5 packings of cases/iro.
-  BOOST_TEST(checked == 24 + 23 + 1 + 2 + 3);
+  // the two time sequences; the three N = 3e5 packings of cases/iro; the sheared all-friction
+  // packing (jam_all0.3_shear_N1e7) and its small variant.
+  BOOST_TEST(checked == 24 + 23 + 1 + 2 + 3 + 2);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -259,6 +259,22 @@ BOOST_AUTO_TEST_CASE(the_shipped_shear_case_loads_as_it_says) {
   BOOST_TEST(s.pressure == 1e-5);
   BOOST_TEST(p.output.snapshots.back() == s.steps);
   BOOST_TEST((p.initial.kind == InitialSpec::Kind::file));
+  // The jam-then-shear cases (tools/make_cases.py): relax, compress to P = 1e-5, shear at the same
+  // pressure to strain 1 at rate 2.3e-6 (I = 1e-3), frames entering each stage, at half and at the end.
+  for (const char* name : {"/cases/shear/jam_mus0.3_shear_N1000.toml", "/cases/shear/jam_all0.3_shear_N1000.toml",
+                           "/cases/paper/jam_all0.3_shear_N1e7.toml"}) {
+    BOOST_TEST_CONTEXT(name) {
+      const Protocol q = read_protocol(std::string(JAMPACK_SOURCE_DIR) + name);
+      BOOST_REQUIRE_EQUAL(q.stages.size(), 3u);
+      BOOST_TEST((q.stages[1].kind == StageKind::compress));
+      const StageSpec& sh = q.stages[2];
+      BOOST_TEST((sh.kind == StageKind::shear));
+      BOOST_TEST(sh.steps == 14492754);
+      BOOST_TEST((sh.normal == ShearNormal::pressure));
+      BOOST_TEST(sh.pressure == q.stages[1].pressure);
+      BOOST_TEST(q.output.snapshots.back() == sh.steps);
+    }
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

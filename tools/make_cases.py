@@ -48,7 +48,7 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
          pressures=(1e-5,), pdamp=PDAMP, drag=DRAG, gn=GN, max_steps=100_000_000, seed=12345,
          thermo_every=10000, snapshots=(100000, 200000), ptemp=PTEMP, ke_tol=1e-12, ke_of='all',
          pchain=0, ploop=1, damping='mass_velocity', xgt=XGT, dt=0.03, relax_gamma=1.0, relax_steps=2000,
-         zero_velocities=True, scale_ptemp=True):
+         zero_velocities=True, scale_ptemp=True, shear_rate=None):
     out = [f'# {comment}', '# Written by tools/make_cases.py; edit that script, not this file.', '',
            interaction(mus, mur, mut, gn, damping, xgt), '',
            '[particles]', 'diameter = 1.0', 'density = 1.909859317102744   # unit mass', '',
@@ -74,6 +74,14 @@ def case(name, comment, n, mus=0.3, mur=0.0, mut=0.0, phi0=0.01, barostat='nose_
         if ke_of != 'all':
             out += [f'ke_of = "{ke_of}"']
         out += ['p_tol = 1e-3', 'check_every = 1000', f'max_steps = {max_steps}']
+    if shear_rate:
+        # The paper's shear of the jammed packing: strain 1 in xz at the inertial number
+        # I = rate d / sqrt(P / rho) ~ 1e-3 (rate 2.3e-6 at P = 1e-5, rho = 6/pi), the height held at
+        # the last stage's pressure by fix nph/sphere z beside fix deform (sim/shear.hpp).
+        p = pressures[-1]
+        out += ['', '[[stage]]', 'kind = "shear"', 'plane = "xz"', f'rate = {shear_rate}', 'strain = 1.0',
+                'remap = "x"', 'normal = "pressure"', f'pressure = {p}', f'pdamp = {pdamp}',
+                f'ptemp = {float(f"{ptemp * p / 1e-5:.6g}")}', f'drag = {drag}']
     snaps = ', '.join(str(s) for s in snapshots)
     out += ['', '[output]', f'thermo_every = {thermo_every}', f'snapshots = [{snaps}]',
             'checkpoint_every_minutes = 30', '']
@@ -88,6 +96,10 @@ def paper_cases():
     for n, tag in ((1_000_000, '1e6'), (10_000_000, '1e7'), (80_000_000, '8e7')):
         c.append(case(f'jam_all0.3_N{tag}', f'mu_s = mu_r = mu_t = 0.3, N = {tag}', n, 0.3, 0.3, 0.3))
     c.append(case('jam_mus0_N8e7', 'frictionless, N = 8e7', 80_000_000, 0.0))
+    # The paper's shear: the jammed all-friction packing sheared to strain 1 (phi drops by ~0.01);
+    # frames entering each stage, at half the strain and at its end (14 492 754 shear steps).
+    c.append(case('jam_all0.3_shear_N1e7', 'jam, then simple shear to strain 1 at I = 1e-3, mu_s = mu_r = mu_t = 0.3, '
+                  'N = 1e7', 10_000_000, 0.3, 0.3, 0.3, shear_rate=2.3e-6, snapshots=(0, 7246377, 14492754)))
     for phi0 in (0.001, 0.1, 0.3):
         c.append(case(f'jam_mus0.3_phi0_{phi0}_N1e6', f'initial packing fraction phi0 = {phi0}', 1_000_000, phi0=phi0))
     c.append(case('jam_mus0.3_berendsen_N1e6', 'Berendsen barostat (suppresses the IRO in the paper)',
@@ -140,6 +152,16 @@ def iro_cases():
             for tag, label, mus, mur, mut in (('mus0.3', 'mu_s = 0.3', 0.3, 0.0, 0.0),
                                               ('all0.3', 'mu_s = mu_r = mu_t = 0.3', 0.3, 0.3, 0.3),
                                               ('mus0.0', 'frictionless', 0.0, 0.0, 0.0))]
+
+
+def shear_cases():
+    # Issue 34's shear validation at N = 1000 (cases/shear): jam from the dilute start, then shear
+    # to strain 1 at I = 1e-3 with the height barostatted: ~15-25 minutes on one core each.
+    return [case(f'jam_{tag}_shear_N1000', f'jam, then simple shear to strain 1 at I = 1e-3, {label}, N = 1000', 1000,
+                 mus, mur, mut, max_steps=2_000_000, shear_rate=2.3e-6, snapshots=(0, 7246377, 14492754),
+                 thermo_every=100000)
+            for tag, label, mus, mur, mut in (('mus0.3', 'mu_s = 0.3', 0.3, 0.0, 0.0),
+                                              ('all0.3', 'mu_s = mu_r = mu_t = 0.3', 0.3, 0.3, 0.3))]
 
 
 def pour_case(name, comment, n, mus, box, batch, layer=None, g=1e-7, drop=10.0, settle_ke=1e-18,
@@ -202,6 +224,9 @@ def main():
     os.makedirs('cases/pour', exist_ok=True)
     for name, text in pour_cases():
         with open(f'cases/pour/{name}.toml', 'w') as f:
+            f.write(text)
+    for name, text in shear_cases():
+        with open(f'cases/shear/{name}.toml', 'w') as f:
             f.write(text)
     os.makedirs('cases/timeline', exist_ok=True)
     for name, text in timeline_cases():
