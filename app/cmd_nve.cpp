@@ -21,7 +21,7 @@
 #include "core/memory.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "sim/run.hpp"
+#include "sim/nve.hpp"
 #include "sim/spatial_sort.hpp"
 
 namespace jampack::app {
@@ -48,7 +48,6 @@ void run_nve(const NveArgs& a, Provenance prov) {
   const double dt = d.scene.dt;
   const int threads = threads_or_all(a.k.threads);
   omp_set_num_threads(threads);
-  const double skin = sim::list_skin(a.k.skin, d.scene.particles);
   if (a.k.kernel == "fast" && !a.k.no_check) {
     // The gate, on a sample of this scene, before the fast kernel touches the real packing.
     const auto k = compare::check_contact_kernel(sim::SceneLaw(d.scene), d.scene.particles, dt,
@@ -59,34 +58,22 @@ void run_nve(const NveArgs& a, Provenance prov) {
                "|dF| <= {:.2g}, |dx| <= {:.2g} diameters\n",
                k.forces.force_error, k.trajectory.position_error);
   }
-  const bool restart = !d.snapshot.contact_history.empty() || !d.snapshot.wall_history.empty();
   sim::RunState state{std::move(d.snapshot), std::move(d.mass), {}};
-  sim::Run run(sim::SceneLaw(d.scene), dt, a.k.kernel, skin, threads, state);
-  // LAMMPS's setup: forces of the current state, springs not advanced. A state written by jampack
-  // nve carries its forces and springs: then the setup is skipped so that a continued run equals
-  // an uninterrupted one bit for bit.
-  const bool have_forces = restart && state.snapshot.particles.force.size() == 3 * n;
-  if (!have_forces) run.setup();
-  sim::check_forces_finite(state.snapshot, state.forces, a.input);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (long step = 1; step <= a.steps; ++step) {
-    run.step();
-    sim::check_blow_up(state.snapshot, state.forces, a.k.max_overlap, step, dt, "--max-overlap");
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  state.snapshot.time += a.steps * dt;
-  run.store_springs();
-  // The kernel's list is not needed for writing: free it first (the write is the peak otherwise).
-  const std::string engine_description = run.kernel_description();
-  run.release_kernel();
-  // Written in id order, as `jampack run`'s files; a run continued from the file re-derives the
-  // particle order of this one from the list reference (sim::Run), so the order is not needed.
-  sim::permute(state.snapshot, state.mass, sim::id_order(state.snapshot.particles));
+  sim::NveOptions o;
+  o.steps = a.steps;
+  o.kernel = a.k.kernel;
+  o.threads = threads;
+  o.skin = a.k.skin;
+  o.max_overlap = a.k.max_overlap;
+  o.input = a.input;
+  const sim::NveResult r = sim::run_nve(state, d.scene, o);
+  const double seconds = r.seconds;
+  const std::string& engine_description = r.kernel;
   Snapshot& out = state.snapshot;
   const ContactForces& f = state.forces;
   if ((!out.contact_history.empty() || !out.wall_history.empty()) && out_format != io::Format::h5md)
     throw std::logic_error(fmt::format("{}: springs of a scene without springs", a.output));
-  const Eigen::Matrix3d P = sim::pressure_tensor(out, state.mass, f.virial);
+  const Eigen::Matrix3d& P = r.pressure;
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
   prov.extra.push_back(fmt::format("nve: {} steps of dt {} from step {}, kernel {}", a.steps, dt,
                                    out.step - a.steps, engine_description));
