@@ -100,7 +100,7 @@ RunState make_initial_state(const Protocol& protocol, const std::string& case_fi
     description = fmt::format("empty: box_xy = [{}, {}] above the floor at z = {}", protocol.initial.box_xy[0],
                               protocol.initial.box_xy[1], scene.walls.z_lower);
   } else {
-    DemState d = load_dem_state(protocol.initial.file, protocol.initial.frame, case_file);
+    DemState d = load_dem_state(protocol.initial.file, protocol.initial.frame, scene, case_file);  // the scene read once
     state.snapshot = std::move(d.snapshot);
     state.mass = std::move(d.mass);
     input = protocol.initial.file;
