@@ -56,7 +56,8 @@ CoordinationResult Coordination::compute(const Snapshot& s, const std::string& s
   for (std::size_t i = 0; i < n; ++i)
     if (!a.slab || (p.position[3 * i + 2] >= a.slab->first && p.position[3 * i + 2] < a.slab->second)) r.rows.push_back(i);
   if (r.rows.empty())
-    throw InputError(fmt::format("{}: no particle centre in the slab {:g}:{:g}", source, a.slab->first, a.slab->second));
+    throw InputError(fmt::format("{}: no particle centre in the slab {}", source,
+                                 a.slab_label.empty() ? fmt::format("{}:{}", a.slab->first, a.slab->second) : a.slab_label));
   r.open_z = !s.periodic[2];
   if (r.open_z && !a.slab && a.phi == 0)
     throw ParameterError(fmt::format("{}: the box is open in z (a bed): its volume is not the packing's; give the slab "

@@ -28,6 +28,7 @@ struct CoordinationParams {
   double phi = 0;                    // the normalisation's packing fraction in (0, 1]; 0: measured
   bool count_self = false;           // count the centre itself in n_W
   std::optional<std::pair<double, double>> slab;  // rows: centres with z0 <= z < z1 only
+  std::string slab_label;            // how messages write the slab (empty: "z0:z1" in full)
   Method method = Method::fast;
   int threads = 0;                   // OpenMP threads; 0: all
   std::size_t check = 256;           // fast: particles the reference recounts (0: no gate)

@@ -15,7 +15,8 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::string slab_text(const StructureFactorParams& p) {
-  return p.slab ? fmt::format("{:g}:{:g}", p.slab->first, p.slab->second) : std::string();
+  if (!p.slab) return std::string();
+  return p.slab_label.empty() ? fmt::format("{}:{}", p.slab->first, p.slab->second) : p.slab_label;
 }
 
 }  // namespace
@@ -143,7 +144,7 @@ StructureFactorResult StructureFactor::compute(const Box& box, const FractionalP
           r.attempts > 1 ? fmt::format(", after {} repeat(s) with a larger image bound", r.attempts - 1) : ""));
   }
   for (const double v : r.S)
-    if (!std::isfinite(v)) throw NumericalError("S(q) has a non-finite value (please report the input)");
+    if (!std::isfinite(v)) throw NumericalError("S(q) has a non-finite value; nothing written (please report the input)");
   r.bins = bin_by_q(set, r.S, r.dq);
   return r;
 }

@@ -34,6 +34,7 @@ struct StructureFactorParams {
   int fold = 1;                 // >= 1
   int dims = 3;                 // 3, or 2 (q_z = 0)
   std::optional<std::pair<double, double>> slab;  // 2D only: particles with z0 <= z < z1
+  std::string slab_label;       // how provenance and messages write the slab (empty: "z0:z1" in full)
   int threads = 0;              // OpenMP threads; 0: all
   double upsampling = 0;        // fast: fine grid / modes; 0 automatic, else > 1
   double memory_limit_gb = 0;   // fast: refuse above this (0: 90 % of MemAvailable)

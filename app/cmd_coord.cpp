@@ -65,6 +65,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   params.phi = a.phi;
   params.count_self = a.count_self;
   if (!a.slab.empty()) params.slab = parse_slab(a.slab);
+  params.slab_label = a.slab;
   params.method = analysis::parse_method(a.method, "--method");
   params.threads = a.threads;
   params.check = static_cast<std::size_t>(a.check);

@@ -68,6 +68,7 @@ std::int64_t run_sq(const SqArgs& a, Provenance prov) {
   if (!a.slab.empty() && !a.two_d)
     throw UsageError("--slab selects the particles of a bed for the 2D (q_z = 0) S(q); add --2d");
   if (!a.slab.empty()) params.slab = parse_slab(a.slab);
+  params.slab_label = a.slab;  // the provenance line keeps the text as given
   params.q_max = a.q_max;
   params.dq = a.dq;
   params.tol = a.tol;

@@ -7,6 +7,7 @@
 #include <pybind11/stl.h>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <memory>
 #include <optional>
@@ -20,6 +21,30 @@
 
 namespace jampack::python {
 namespace {
+
+// OpenMP's thread count for one compute: `threads` if > 0 (all the passes of the computation, as the
+// CLI's --threads), the default restored after.
+class ThreadScope {
+ public:
+  explicit ThreadScope(int threads) : saved_(omp_get_max_threads()), set_(threads > 0) {
+    if (set_) omp_set_num_threads(threads);
+  }
+  ~ThreadScope() {
+    if (set_) omp_set_num_threads(saved_);
+  }
+  ThreadScope(const ThreadScope&) = delete;
+  ThreadScope& operator=(const ThreadScope&) = delete;
+
+ private:
+  int saved_;
+  bool set_;
+};
+
+std::pair<double, double> required_range(const py::object& r, const std::string& what) {
+  if (r.is_none()) throw InputError(fmt::format("{}: expected (q_min, q_max), got None", what));
+  const auto a = as_float_array(r, what, 2, 0);
+  return {a.at(0), a.at(1)};
+}
 
 std::optional<std::pair<double, double>> range_argument(const py::object& r, const std::string& what) {
   if (r.is_none()) return std::nullopt;
@@ -119,7 +144,8 @@ void bind_analysis(py::module_& m) {
       "S(q) = |sum_j exp(-i q.r_j)|^2 / N on the box's reciprocal lattice, 0 < |q| <= qmax, binned by |q| "
       "(dq; None: 2 pi / longest edge). method 'fast' (NUFFT, |error| <= tol per S, gated on `check` vectors) or "
       "'reference' (direct sum). fold M: every vector up to qmax / M, the sub-lattice M (h,k,l) above. "
-      "dims 2: q_z = 0 (a bed), optionally the particles of slab (z0, z1). qmax None: the CLI's default.")
+      "dims 2: q_z = 0 (a bed), optionally the particles of slab (z0, z1). qmax 1 by default (the low-q range); "
+      "None: the CLI's default (past the primary peak).")
       .def(py::init([](const py::object& qmax, const py::object& dq, double tol, const std::string& method, int fold,
                        int threads, int dims, const py::object& slab, std::size_t check) {
              analysis::StructureFactorParams p;
@@ -145,6 +171,7 @@ void bind_analysis(py::module_& m) {
              std::shared_ptr<analysis::StructureFactorResult> r;
              {
                py::gil_scoped_release release;
+               const ThreadScope scope(sq.params().threads);
                r = std::make_shared<analysis::StructureFactorResult>(sq.compute(snap->box, snap->particles, "the snapshot"));
              }
              return r;
@@ -221,6 +248,7 @@ void bind_analysis(py::module_& m) {
              std::shared_ptr<analysis::CoordinationResult> r;
              {
                py::gil_scoped_release release;
+               const ThreadScope scope(co.params().threads);
                r = std::make_shared<analysis::CoordinationResult>(co.compute(*snap, "the snapshot"));
              }
              return r;
@@ -249,12 +277,14 @@ void bind_analysis(py::module_& m) {
   py::class_<analysis::RDF>(m, "RDF",
                             "g(r) of a periodic packing: the pair-distance histogram (minimum image) over its ideal-gas "
                             "expectation, bins of dr up to rmax (below half the smallest perpendicular width).")
-      .def(py::init([](double rmax, double dr, const std::string& method, int threads, std::size_t check) {
-             if (!(rmax > 0) || !(dr > 0))
-               throw InputError(fmt::format("RDF: rmax and dr must be > 0, got {} and {}", rmax, dr));
+      .def(py::init([](const py::object& rmax, const py::object& dr, const std::string& method, int threads,
+                       std::size_t check) {
              analysis::RdfParams p;
-             p.r_max = rmax;
-             p.dr = dr;
+             p.r_max = rmax.is_none() ? 0.0 : rmax.cast<double>();
+             p.dr = dr.is_none() ? 0.0 : dr.cast<double>();
+             if ((!rmax.is_none() && !(p.r_max > 0)) || (!dr.is_none() && !(p.dr > 0)))
+               throw InputError(fmt::format("RDF: rmax and dr must be > 0 (or None: the CLI's defaults), got {} and {}",
+                                            py::str(rmax).cast<std::string>(), py::str(dr).cast<std::string>()));
              p.method = method_argument(method, "RDF method");
              p.threads = threads;
              p.check = check;
@@ -267,6 +297,7 @@ void bind_analysis(py::module_& m) {
              std::shared_ptr<analysis::RdfResult> r;
              {
                py::gil_scoped_release release;
+               const ThreadScope scope(rdf.params().threads);
                r = std::make_shared<analysis::RdfResult>(rdf.compute(*snap, "the snapshot"));
              }
              return r;
@@ -276,11 +307,11 @@ void bind_analysis(py::module_& m) {
   // ---- low-q fit and prepeak (core/sq_fit.hpp): the dicts are the JSON of `jampack fit` / `prepeak` ----
   m.def("fit_low_q", [](const py::object& q, const py::object& S, const py::object& S_sem, const py::object& q_range,
                         const py::object& n_vectors) {
-          const auto range = range_argument(q_range, "fit_low_q q_range (q_min, q_max)");
-          if (!(range->first >= 0 && range->first < range->second))
-            throw InputError(fmt::format("fit_low_q: q_range ({}, {}): expected 0 <= q_min < q_max", range->first, range->second));
+          const auto range = required_range(q_range, "fit_low_q q_range");
+          if (!(range.first >= 0 && range.first < range.second))
+            throw InputError(fmt::format("fit_low_q: q_range ({}, {}): expected 0 <= q_min < q_max", range.first, range.second));
           const std::vector<SqBin> bins = bins_argument(q, S, S_sem, n_vectors);
-          const LinearFit f = fit_linear(bins, range->first, range->second, "fit_low_q");
+          const LinearFit f = fit_linear(bins, range.first, range.second, "fit_low_q");
           return json_loads(fit_json(f, python_provenance("jampack.fit_low_q (Python)")));
         },
         py::arg("q"), py::arg("S"), py::arg("S_sem"), py::arg("q_range") = py::make_tuple(1.0, 4.0),
@@ -289,13 +320,13 @@ void bind_analysis(py::module_& m) {
         "S_sem 0 left out): the keys of `jampack fit`'s JSON (A, A_err, B, B_err, cov_AB, chi2_dof, ...).");
   m.def("prepeak", [](const py::object& q, const py::object& S, const py::object& S_sem, const py::object& q_range,
                       const py::object& baseline, const py::object& n_vectors) {
-          const auto range = range_argument(q_range, "prepeak q_range (q_min, q_max)");
-          if (!(range->first >= 0 && range->first < range->second))
-            throw InputError(fmt::format("prepeak: q_range ({}, {}): expected 0 <= q_min < q_max", range->first, range->second));
+          const auto range = required_range(q_range, "prepeak q_range");
+          if (!(range.first >= 0 && range.first < range.second))
+            throw InputError(fmt::format("prepeak: q_range ({}, {}): expected 0 <= q_min < q_max", range.first, range.second));
           const std::vector<SqBin> bins = bins_argument(q, S, S_sem, n_vectors);
           Baseline base;
           if (baseline.is_none()) {  // the line A + B q through the same S(q) just above the range
-            const double q1 = range->second, q2 = 3 * range->second;
+            const double q1 = range.second, q2 = 3 * range.second;
             base.is_fit = true;
             base.fit = fit_linear(bins, q1, q2, "prepeak (baseline None: the fit A + B q over [q_max, 3 q_max])");
             base.description = fmt::format("fit A + B q of the S(q) itself over q = [{}, {}]", q1, q2);
@@ -317,7 +348,7 @@ void bind_analysis(py::module_& m) {
             base.reference = bins_argument(t[0], t[1], t[2], py::none());
             base.description = "S(q) given, interpolated linearly";
           }
-          const Prepeak p = find_prepeak(bins, base, range->first, range->second, "prepeak");
+          const Prepeak p = find_prepeak(bins, base, range.first, range.second, "prepeak");
           return json_loads(prepeak_json(p, base, python_provenance("jampack.prepeak (Python)")));
         },
         py::arg("q"), py::arg("S"), py::arg("S_sem"), py::arg("q_range") = py::make_tuple(0.0, 1.5),

@@ -143,12 +143,8 @@ void bind_snapshot(py::module_& m) {
   m.def("read", [](const std::string& path, long frame) {
           io::ReadOptions o;
           o.frame = frame;
-          Snapshot s;
-          {
-            py::gil_scoped_release release;
-            s = io::read_snapshot(path, o);
-          }
-          return std::make_shared<Snapshot>(std::move(s));
+          // The GIL is kept: Debian's HDF5 is not thread-safe, and h5py in another thread uses the same library.
+          return std::make_shared<Snapshot>(io::read_snapshot(path, o));
         },
         py::arg("path"), py::arg("frame") = -1,
         "A frame of a LAMMPS dump or data file, H5MD or extended XYZ (the format from the extension; "
@@ -156,8 +152,7 @@ void bind_snapshot(py::module_& m) {
   m.def("write", [](const std::string& path, const Snapshot& s) {
           Provenance p;
           p.command_line = "jampack.write (Python)";
-          py::gil_scoped_release release;
-          io::write_snapshot(path, s, p);
+          io::write_snapshot(path, s, p);  // the GIL kept, as in read
         },
         py::arg("path"), py::arg("snapshot"),
         "Writes the snapshot in the format of the extension (.data, .dump/.lammpstrj, .h5/.h5md, .xyz; .gz for "

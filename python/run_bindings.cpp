@@ -6,12 +6,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <omp.h>
+
 #include <csignal>
+#include <mutex>
 #include <fmt/format.h>
 #include <memory>
 
 #include "compare/case_run_checks.hpp"
 #include "core/errors.hpp"
+#include "core/io/output_files.hpp"
 #include "sim/case_run.hpp"
 #include "sim/dem_state.hpp"
 #include "python/convert.hpp"
@@ -24,6 +28,14 @@ struct ForcesResult {
   sim::StateForces f;
   std::vector<std::int64_t> ids;
 };
+
+// A view of a per-particle array of `per` values each, checked against the particle count.
+template <typename T>
+py::array per_particle(const std::vector<T>& v, std::size_t n, std::vector<py::ssize_t> shape, std::size_t per,
+                       const py::handle& owner, const char* what) {
+  if (v.size() != n * per) throw std::logic_error(fmt::format("Forces: {} holds {} values for {} particles", what, v.size(), n));
+  return view(v.data(), std::move(shape), owner);
+}
 
 class Forces {
  public:
@@ -51,20 +63,28 @@ class Forces {
   int threads_;
 };
 
-// The signal handlers of the Python process, kept across a run (which installs its own).
-class SavedSignalHandlers {
+// The signal handlers of the Python process, kept across a run (which installs its own), and
+// the OpenMP thread default (a run sets it to its threads).
+class SavedProcessState {
  public:
-  SavedSignalHandlers() {
-    for (int k = 0; k < 3; ++k) ::sigaction(signals_[k], nullptr, &saved_[k]);
+  SavedProcessState() : omp_threads_(omp_get_max_threads()) {
+    for (int k = 0; k < 4; ++k) ::sigaction(signals_[k], nullptr, &saved_[k]);
   }
-  ~SavedSignalHandlers() {
-    for (int k = 0; k < 3; ++k) ::sigaction(signals_[k], &saved_[k], nullptr);
+  ~SavedProcessState() {
+    for (int k = 0; k < 4; ++k) ::sigaction(signals_[k], &saved_[k], nullptr);
+    omp_set_num_threads(omp_threads_);
   }
+  SavedProcessState(const SavedProcessState&) = delete;
+  SavedProcessState& operator=(const SavedProcessState&) = delete;
 
  private:
-  const int signals_[3] = {SIGINT, SIGTERM, SIGHUP};
-  struct sigaction saved_[3] {};
+  const int signals_[4] = {SIGINT, SIGTERM, SIGHUP, SIGXFSZ};
+  struct sigaction saved_[4] {};
+  int omp_threads_;
 };
+
+// One jampack.run at a time per process: the signal handlers and the deferred signal are the process's.
+std::mutex run_mutex;
 
 }  // namespace
 
@@ -73,19 +93,20 @@ void bind_run(py::module_& m) {
                                                           "Forces of a state with zero springs, in the snapshot's order.")
       .def_property_readonly("force", [](const py::object& self) {
         const auto& r = self.cast<const ForcesResult&>();
-        return view(r.f.forces.force.data(), {static_cast<py::ssize_t>(r.ids.size()), 3}, self);
+        return per_particle(r.f.forces.force, r.ids.size(), {static_cast<py::ssize_t>(r.ids.size()), 3}, 3, self, "force");
       }, "(N, 3): pair, wall and gravity forces")
       .def_property_readonly("torque", [](const py::object& self) {
         const auto& r = self.cast<const ForcesResult&>();
-        return view(r.f.forces.torque.data(), {static_cast<py::ssize_t>(r.ids.size()), 3}, self);
+        return per_particle(r.f.forces.torque, r.ids.size(), {static_cast<py::ssize_t>(r.ids.size()), 3}, 3, self, "torque");
       })
       .def_property_readonly("contacts", [](const py::object& self) {
         const auto& r = self.cast<const ForcesResult&>();
-        return view(r.f.forces.contacts.data(), {static_cast<py::ssize_t>(r.ids.size())}, self);
+        return per_particle(r.f.forces.contacts, r.ids.size(), {static_cast<py::ssize_t>(r.ids.size())}, 1, self, "contacts");
       }, "(N,): contacts per particle")
       .def_property_readonly("particle_virial", [](const py::object& self) {
         const auto& r = self.cast<const ForcesResult&>();
-        return view(r.f.forces.particle_virial.data(), {static_cast<py::ssize_t>(r.ids.size()), 3, 3}, self);
+        return per_particle(r.f.forces.particle_virial, r.ids.size(), {static_cast<py::ssize_t>(r.ids.size()), 3, 3}, 9, self,
+                            "particle_virial");
       }, "(N, 3, 3): each particle's share of the pair virial, W_ab = sum r_a F_b")
       .def_property_readonly("stress", [](const ForcesResult& r) { return r.f.pressure; },
                              "(3, 3): the pressure tensor (K + W) / V, K with rotation (LAMMPS temp/sphere)")
@@ -124,9 +145,15 @@ void bind_run(py::module_& m) {
           Provenance prov;
           prov.command_line = fmt::format("jampack.run('{}', '{}', threads={}{}) (Python)", case_file, out_dir, threads,
                                           o.restart.empty() ? "" : ", restart='" + o.restart + "'");
+          std::unique_lock<std::mutex> one(run_mutex, std::try_to_lock);
+          if (!one.owns_lock()) throw CheckFailed("jampack.run: another jampack.run is running in this process; run one at a time");
           sim::CaseRunResult r;
           {
-            const SavedSignalHandlers keep;
+            const SavedProcessState keep;
+            // From here a SIGINT is the run's (deferred: the run checkpoints at its first step and stops),
+            // not Python's, which would only be seen after the run.
+            io::clear_deferred_signal();
+            io::install_deferred_signals();
             py::gil_scoped_release release;
             r = sim::run_case(o, compare::case_run_checks(), prov);
           }

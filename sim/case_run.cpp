@@ -111,6 +111,9 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
     io::check_output_location((dir / (name + ".tmp")).string(), a.output_name);
   }
   const bool restart = !a.restart.empty();
+  if (restart && a.overwrite)
+    throw InputError(fmt::format("{} and {}: a continued run keeps its directory's files; give one of them",
+                                 a.restart_name, a.overwrite_name));
   // A fresh run into a directory holding an earlier run: refused, or (--overwrite) that run is
   // removed once every check below has passed.
   const std::vector<std::string> earlier = restart ? std::vector<std::string>{} : io::existing_run_files(a.output_dir);

@@ -82,7 +82,6 @@ extern "C" void defer_first_signal(int sig) {
 }  // namespace
 
 void install_deferred_signals() {
-  deferred.store(0);  // a fresh run (a library caller may run several in one process)
   struct sigaction action {};
   action.sa_handler = defer_first_signal;
   sigemptyset(&action.sa_mask);
@@ -92,6 +91,8 @@ void install_deferred_signals() {
 }
 
 int deferred_signal() { return deferred.load(); }
+
+void clear_deferred_signal() { deferred.store(0); }
 
 void set_signal_message(const std::string& line) {
   signal_message_size.store(0);

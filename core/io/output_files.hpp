@@ -65,9 +65,11 @@ void install_signal_cleanup();
 // records itself (deferred_signal() returns it; 0 if none came), so that the run can write its
 // checkpoint and then end_by_signal(); a second one ends the process at once, as
 // install_signal_cleanup() does. Either way the exit status is 128 + the signal number.
-// Installing clears a signal deferred earlier.
 void install_deferred_signals();
 int deferred_signal();
+// Forgets a signal deferred earlier (a library caller that runs several runs in one process clears
+// it, then installs the handlers, before each).
+void clear_deferred_signal();
 // A line (with its newline) that a signal ending the process writes to stderr first, e.g. what an
 // interrupted stage of a command leaves behind; "" for none. At most 1023 bytes are kept.
 void set_signal_message(const std::string& line);

@@ -80,7 +80,7 @@ def test_structure_factor_equals_the_cli_bit_for_bit(snap, tmp_path):
     for args, kw in cases:
         out, pv = tmp_path / "sq.csv", tmp_path / "pv.csv"
         cli("sq", PACKING, "-o", out, "--per-vector", pv, "--threads", 2, *args)
-        sq = jampack.StructureFactor(**kw).compute(snap)
+        sq = jampack.StructureFactor(threads=2, **kw).compute(snap)
         assert np.array_equal(sq.q, column(out, "q_mean")), args
         assert np.array_equal(sq.S, column(out, "S_mean")), args
         assert np.array_equal(sq.S_sem, column(out, "S_sem")), args
@@ -133,6 +133,10 @@ def test_coordination_equals_the_cli_bit_for_bit(snap, tmp_path):
             assert np.array_equal(co.c[:, k], column(out, f"c_W{w}")), args
         text = open(out).read()
         assert float(text.split("phi = ")[1].split(" ")[0]) == co.phi
+        for k, w in enumerate(kw["W"]):  # the per-W summary lines
+            line = text.split(f"# W = {w}: ")[1].split("\n")[0]
+            assert f"mean c {co.mean[k]:.8f}, standard deviation {co.std[k]:.6g}" in line, line
+            assert line.endswith(f"fraction outside 1 +- 0.01: {co.fraction_outside[k]:.6g}"), line
 
 
 def test_rdf_equals_the_cli_bit_for_bit(snap, tmp_path):
@@ -161,6 +165,8 @@ def test_fit_and_prepeak_equal_the_cli(snap, tmp_path):
     p_theirs = json.load(open(peak))
     for key in ("q_peak", "q_peak_err", "height", "height_err", "fwhm", "fwhm_err", "excess", "excess_err"):
         assert p_ours[key] == p_theirs[key], key
+    with pytest.raises(jampack.InputError, match="q_range: expected \\(q_min, q_max\\), got None"):
+        jampack.fit_low_q(q, S, e, q_range=None)
 
 
 def test_inputs_are_checked_with_clear_errors(snap):
@@ -244,7 +250,7 @@ def test_forces_equal_the_cli_bit_for_bit(snap, tmp_path):
         assert np.array_equal(f.particle_virial[:, 0, 1], column(out, "wxy"))
         text = open(out).read()
         P = float(text.split("; P = ")[1].split("\n")[0])
-        assert np.trace(f.stress) / 3 == pytest.approx(P, rel=1e-15)
+        assert (f.stress[0, 0] + f.stress[1, 1] + f.stress[2, 2]) / 3 == P  # the CLI's trace / 3, 17 digits
         # Newton's third law: the pair forces of a periodic packing sum to zero.
         assert np.max(np.abs(f.force.sum(axis=0))) < 1e-12 * np.max(np.abs(f.force)) * len(snap)
     with pytest.raises(jampack.InputError, match="kernel 'exact'"):
@@ -252,10 +258,22 @@ def test_forces_equal_the_cli_bit_for_bit(snap, tmp_path):
 
 
 def h5_arrays(path):
+    """Every dataset of a jampack H5MD file but the provenance: particles, box, observables, springs."""
     h5py = pytest.importorskip("h5py")
+    out = {}
     with h5py.File(path, "r") as f:
-        return {k: f["particles/all/" + k + "/value"][()] for k in ("position", "velocity")
-                if "particles/all/" + k in f}
+        def take(name, obj):
+            if isinstance(obj, h5py.Dataset) and not name.startswith("h5md"):
+                out[name] = obj[()]
+        f.visititems(take)
+    assert any(k.startswith("particles/all/position") for k in out), list(out)
+    return out
+
+
+def same_arrays(a, b):
+    assert a.keys() == b.keys() and a, (sorted(a), sorted(b))
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
 
 
 def test_run_writes_the_files_of_the_cli(tmp_path):
@@ -270,14 +288,24 @@ def test_run_writes_the_files_of_the_cli(tmp_path):
     assert r["particles"] == 1000 and r["stages"] == 2 and r["steps"] == 5000
     rows = lambda d: [l for l in open(d / "thermo.csv") if not l.startswith("#")]
     assert rows(tmp_path / "cli") == rows(tmp_path / "py")  # every thermo row, bit for bit
-    a, b = h5_arrays(tmp_path / "cli" / "final.h5"), h5_arrays(tmp_path / "py" / "final.h5")
-    assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+    same_arrays(h5_arrays(tmp_path / "cli" / "final.h5"), h5_arrays(tmp_path / "py" / "final.h5"))
+    same_arrays(h5_arrays(tmp_path / "cli" / "snapshots.h5"), h5_arrays(tmp_path / "py" / "snapshots.h5"))
+    same_arrays(h5_arrays(tmp_path / "cli" / "checkpoint.h5"), h5_arrays(tmp_path / "py" / "checkpoint.h5"))
     strip = lambda p: [l for l in open(p) if not l.startswith("#")]
     assert strip(tmp_path / "cli" / "final.data") == strip(tmp_path / "py" / "final.data")
     with pytest.raises(jampack.OutputError, match="out_dir"):  # a fresh run into a finished run's directory
         jampack.run(str(case), str(tmp_path / "py"))
     with pytest.raises(jampack.InputError, match="restart .*its run is complete"):
         jampack.run(str(case), str(tmp_path / "py"), restart=str(tmp_path / "py" / "checkpoint.h5"))
+    with pytest.raises(jampack.InputError, match="restart and overwrite"):
+        jampack.run(str(case), str(tmp_path / "py"), restart=str(tmp_path / "py" / "checkpoint.h5"), overwrite=True)
+    # Python's own SIGINT handling is back after a run, and the OpenMP default is as before.
+    import signal
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    with pytest.raises(KeyboardInterrupt):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # the handler runs between bytecodes
+            pass
 
 
 def test_sigint_during_run_writes_the_checkpoint_and_raises_keyboard_interrupt(tmp_path):
@@ -306,6 +334,7 @@ except KeyboardInterrupt as e:
     rows = lambda: len([l for l in open(log) if not l.startswith("#")]) if log.exists() else 0
     while time.time() < deadline and rows() < 4 and p.poll() is None:
         time.sleep(0.2)  # the gate has passed and the run is stepping
+    assert rows() >= 4 and p.poll() is None, "the run did not start stepping in time"
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=600)
     assert "interrupted: jampack.run stopped by signal 2; checkpoint" in out, out + err
@@ -313,5 +342,6 @@ except KeyboardInterrupt as e:
     assert "stopped by signal 2" in open(tmp_path / "out" / "run.log").read()
     # The interrupted and continued run ends where the uninterrupted one does, bit for bit.
     cli("run", case, "-o", tmp_path / "ref", "--threads", 1)
-    a, b = h5_arrays(tmp_path / "ref" / "final.h5"), h5_arrays(tmp_path / "out" / "final.h5")
-    assert all(np.array_equal(a[k], b[k]) for k in a)
+    same_arrays(h5_arrays(tmp_path / "ref" / "final.h5"), h5_arrays(tmp_path / "out" / "final.h5"))
+    rows_of = lambda d: [l for l in open(d / "thermo.csv") if not l.startswith("#")]
+    assert rows_of(tmp_path / "ref") == rows_of(tmp_path / "out")
