@@ -80,32 +80,24 @@ Provenance python_provenance(const std::string& call) {
   return p;
 }
 
+// One member of every element of `items` as a new numpy array (the results store structs, not columns).
+template <typename Item, typename T>
+py::array_t<T> column(const std::vector<Item>& items, T Item::*member) {
+  py::array_t<T> a(static_cast<py::ssize_t>(items.size()));
+  for (std::size_t k = 0; k < items.size(); ++k) a.mutable_at(k) = items[k].*member;
+  return a;
+}
+
 }  // namespace
 
 void bind_analysis(py::module_& m) {
   // ---- structure factor ----
   py::class_<analysis::StructureFactorResult, std::shared_ptr<analysis::StructureFactorResult>>(
       m, "StructureFactorResult", "Binned S(q) (the rows of `jampack sq`'s CSV) and every vector's S.")
-      .def_property_readonly("q", [](const analysis::StructureFactorResult& r) {
-        std::vector<double> v;
-        for (const SqBin& b : r.bins) v.push_back(b.q_mean);
-        return copy_of(v);
-      }, "mean |q| of each bin's vectors")
-      .def_property_readonly("S", [](const analysis::StructureFactorResult& r) {
-        std::vector<double> v;
-        for (const SqBin& b : r.bins) v.push_back(b.S_mean);
-        return copy_of(v);
-      })
-      .def_property_readonly("S_sem", [](const analysis::StructureFactorResult& r) {
-        std::vector<double> v;
-        for (const SqBin& b : r.bins) v.push_back(b.S_sem);
-        return copy_of(v);
-      }, "standard error over the bin's independent vectors (0 for one vector)")
-      .def_property_readonly("n_vectors", [](const analysis::StructureFactorResult& r) {
-        py::array_t<std::int64_t> a(static_cast<py::ssize_t>(r.bins.size()));
-        for (std::size_t k = 0; k < r.bins.size(); ++k) a.mutable_at(k) = r.bins[k].n_vectors;
-        return a;
-      }, "vectors per bin, q and -q counted")
+      .def_property_readonly("q", [](const analysis::StructureFactorResult& r) { return column(r.bins, &SqBin::q_mean); }, "mean |q| of each bin's vectors")
+      .def_property_readonly("S", [](const analysis::StructureFactorResult& r) { return column(r.bins, &SqBin::S_mean); })
+      .def_property_readonly("S_sem", [](const analysis::StructureFactorResult& r) { return column(r.bins, &SqBin::S_sem); }, "standard error over the bin's independent vectors (0 for one vector)")
+      .def_property_readonly("n_vectors", [](const analysis::StructureFactorResult& r) { return column(r.bins, &SqBin::n_vectors); }, "vectors per bin, q and -q counted")
       .def_property_readonly("q_max", [](const analysis::StructureFactorResult& r) { return r.q_max; })
       .def_property_readonly("dq", [](const analysis::StructureFactorResult& r) { return r.dq; })
       .def_property_readonly("n_points", [](const analysis::StructureFactorResult& r) { return r.n_points; })
@@ -198,24 +190,18 @@ void bind_analysis(py::module_& m) {
       })
       .def_property_readonly("rows", [](const py::object& self) {
         const auto& r = self.cast<const analysis::CoordinationResult&>();
-        return view(reinterpret_cast<const std::uint64_t*>(r.rows.data()), {static_cast<py::ssize_t>(r.rows.size())}, self);
+        return view(r.rows.data(), {static_cast<py::ssize_t>(r.rows.size())}, self);
       }, "indices of the particles the rows are for (all, or the slab's)")
       .def_property_readonly("phi", [](const analysis::CoordinationResult& r) { return r.phi; })
       .def_property_readonly("sigma", [](const analysis::CoordinationResult& r) { return r.sigma; })
       .def_property_readonly("mean", [](const analysis::CoordinationResult& r) {
-        std::vector<double> v;
-        for (const auto& s : r.statistics) v.push_back(s.mean);
-        return copy_of(v);
+        return column(r.statistics, &analysis::WindowStatistics::mean);
       }, "per W: mean c over the rows")
       .def_property_readonly("std", [](const analysis::CoordinationResult& r) {
-        std::vector<double> v;
-        for (const auto& s : r.statistics) v.push_back(s.standard_deviation);
-        return copy_of(v);
+        return column(r.statistics, &analysis::WindowStatistics::standard_deviation);
       }, "per W: standard deviation of c over the rows")
       .def_property_readonly("fraction_outside", [](const analysis::CoordinationResult& r) {
-        std::vector<double> v;
-        for (const auto& s : r.statistics) v.push_back(s.fraction_outside);
-        return copy_of(v);
+        return column(r.statistics, &analysis::WindowStatistics::fraction_outside);
       }, "per W: fraction of rows with |c - 1| > 0.01")
       .def_property_readonly("gate", [](const analysis::CoordinationResult& r) { return r.gate; });
 
