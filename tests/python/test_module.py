@@ -345,3 +345,24 @@ except KeyboardInterrupt as e:
     same_arrays(h5_arrays(tmp_path / "ref" / "final.h5"), h5_arrays(tmp_path / "out" / "final.h5"))
     rows_of = lambda d: [l for l in open(d / "thermo.csv") if not l.startswith("#")]
     assert rows_of(tmp_path / "ref") == rows_of(tmp_path / "out")
+
+
+def test_a_second_run_in_the_same_process_is_refused_while_one_runs(tmp_path):
+    import threading
+    import time
+    case = tmp_path / "c.toml"
+    text = open(os.path.join(SOURCE, "cases", "small", "jam_mus0.3_N1000.toml")).read()
+    text = text.replace("max_steps = 2000000", "max_steps = 40000").replace("thermo_every = 10000", "thermo_every = 2000")
+    case.write_text(text.replace("snapshots = [100000, 200000]", "snapshots = [20000]"))
+    done = {}
+    worker = threading.Thread(target=lambda: done.setdefault("r", jampack.run(str(case), str(tmp_path / "a"), threads=1)))
+    worker.start()
+    log = tmp_path / "a" / "thermo.csv"
+    deadline = time.time() + 60
+    while time.time() < deadline and not log.exists():
+        time.sleep(0.05)  # the first run holds the process's run lock from before its directory exists
+    assert log.exists() and worker.is_alive(), "the first run did not start in time"
+    with pytest.raises(jampack.CheckFailed, match="another jampack.run is running in this process"):
+        jampack.run(str(case), str(tmp_path / "b"), threads=1)
+    worker.join(timeout=600)
+    assert done["r"]["steps"] == 42000 and not (tmp_path / "b").exists()
