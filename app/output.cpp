@@ -6,21 +6,8 @@
 
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
-#include "core/io/text_writer.hpp"
 
 namespace jampack::app {
-
-void write_text_file(const std::string& path, const std::string& name, const std::string& text) {
-  io::TextFileWriter out(path, name, false);
-  out.write(text);
-  out.close();
-}
-
-void write_text_file_atomically(const std::string& path, const std::string& text) {
-  io::TemporaryOutput temporary(path);
-  write_text_file(temporary.temporary(), path, text);
-  temporary.commit();
-}
 
 std::string binned_sq_csv(const std::vector<SqBin>& bins, const Provenance& provenance) {
   std::string out = provenance.as_comment_lines();

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/binning.hpp"
+#include "core/io/output_files.hpp"
 #include "core/provenance.hpp"
 #include "core/qvectors.hpp"
 
@@ -22,10 +23,8 @@ std::string per_vector_sq_csv(const QVectorSet& set, const std::vector<double>& 
 void plot_sq(const std::string& csv, const std::string& png_path, const std::string& final_png,
              const std::string& label);
 
-// Writes `text` to `path` (a temporary, named `name` in messages); OutputError or, for a full
-// disk, ResourceError if it cannot.
-void write_text_file(const std::string& path, const std::string& name, const std::string& text);
-// Writes `text` to path via path.tmp + rename.
-void write_text_file_atomically(const std::string& path, const std::string& text);
+// The text writers of core/io/output_files.hpp, used by every command.
+using io::write_text_file;
+using io::write_text_file_atomically;
 
 }  // namespace jampack::app

@@ -17,7 +17,6 @@
 #include "core/io/output_files.hpp"
 #include "core/io/run_directory.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "core/io/text_writer.hpp"
 #include "sim/checkpoint.hpp"
 #include "sim/dem_state.hpp"
 #include "sim/kinetic.hpp"
@@ -42,15 +41,6 @@ std::string host_name() {
   return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
 }
 
-// Writes `text` to path via path.tmp + rename.
-void write_text_file_atomically(const std::string& path, const std::string& text) {
-  io::TemporaryOutput temporary(path);
-  io::TextFileWriter out(temporary.temporary(), path, false);
-  out.write(text);
-  out.close();
-  temporary.commit();
-}
-
 // The lines of an earlier run.log before its case-file copy.
 std::vector<std::string> earlier_log(const std::string& path) {
   std::vector<std::string> lines;
@@ -62,7 +52,7 @@ std::vector<std::string> earlier_log(const std::string& path) {
 void write_log(const fs::path& dir, std::vector<std::string> log, const std::string& case_file) {
   log.push_back("---- case file ----");
   log.push_back(read_text(case_file));
-  write_text_file_atomically((dir / "run.log").string(), fmt::format("{}\n", fmt::join(log, "\n")));
+  io::write_text_file_atomically((dir / "run.log").string(), fmt::format("{}\n", fmt::join(log, "\n")));
 }
 
 // A continuation must be the run its checkpoint belongs to: the same case text (and [initial]
@@ -185,7 +175,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, identity.case_checksum));
   // The files of the directory change only once every check has passed.
   if (restart) {  // the rows and frames written after the checkpoint are written again
-    write_text_file_atomically((dir / "thermo.csv").string(), thermo_kept);
+    io::write_text_file_atomically((dir / "thermo.csv").string(), thermo_kept);
     if (const fs::path frames = dir / "snapshots.h5"; fs::exists(frames))
       io::truncate_h5md_frames(frames.string(), state.snapshot.step);
   } else {

@@ -16,6 +16,7 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/io/text_writer.hpp"
 
 namespace jampack {
 
@@ -187,6 +188,18 @@ void install_signal_cleanup() {
   action.sa_flags = 0;
   for (const int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &action, nullptr);
   ::signal(SIGXFSZ, SIG_IGN);
+}
+
+void write_text_file(const std::string& path, const std::string& name, const std::string& text) {
+  TextFileWriter out(path, name, false);
+  out.write(text);
+  out.close();
+}
+
+void write_text_file_atomically(const std::string& path, const std::string& text) {
+  TemporaryOutput temporary(path);
+  write_text_file(temporary.temporary(), path, text);
+  temporary.commit();
 }
 
 }  // namespace io

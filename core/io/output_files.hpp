@@ -56,6 +56,12 @@ class TemporaryOutput {
   bool committed_ = false;
 };
 
+// Writes `text` to `path` (a temporary, named `name` in messages); OutputError or, for a full
+// disk, ResourceError if it cannot.
+void write_text_file(const std::string& path, const std::string& name, const std::string& text);
+// Writes `text` to path via path.tmp + rename.
+void write_text_file_atomically(const std::string& path, const std::string& text);
+
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove every registered temporary and then
 // end the process by the same signal (exit status 128 + signal number in a shell), and ignores
 // SIGXFSZ so that a file-size limit (ulimit -f) is a failed write (EFBIG) reported as such.
