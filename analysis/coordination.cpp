@@ -90,7 +90,7 @@ CoordinationResult Coordination::compute(const Snapshot& s, const std::string& s
     r.seconds_check = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     r.gate = fmt::format("gate: the reference recounted {} particles against all {}: identical", c.queries, n);
   } else if (a.method == Method::fast) {
-    r.gate = "gate skipped (check 0)";
+    r.gate = fmt::format("gate skipped ({} 0)", a.check_name);
   }
 
   // Per window: c over the rows, its mean, standard deviation and fraction outside +-1 %.

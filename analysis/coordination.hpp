@@ -32,6 +32,7 @@ struct CoordinationParams {
   Method method = Method::fast;
   int threads = 0;                   // OpenMP threads; 0: all
   std::size_t check = 256;           // fast: particles the reference recounts (0: no gate)
+  std::string check_name = "check";  // how the gate's line names `check` (the CLI: "--check")
 };
 
 struct WindowStatistics {

@@ -61,7 +61,7 @@ RdfResult RDF::compute(const Snapshot& s, const std::string& source) const {
     const std::size_t m = compare::check_pair_histogram(s.box, s.particles, res.dr, n_bins, a.check, threads);
     res.gate = fmt::format("gate: fast and reference histograms identical on {} of the particles", m);
   } else if (a.method == Method::fast) {
-    res.gate = "gate skipped (check 0)";
+    res.gate = fmt::format("gate skipped ({} 0)", a.check_name);
   }
   res.g = radial_distribution(res.histogram, res.n, s.box);
   res.volume = s.box.volume();

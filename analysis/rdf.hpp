@@ -22,6 +22,7 @@ struct RdfParams {
   Method method = Method::fast;
   int threads = 0;              // OpenMP threads; 0: all
   std::size_t check = 4000;     // fast: particles of the gate's sample (0: no gate)
+  std::string check_name = "check";  // how the gate's line names `check` (the CLI: "--check")
 };
 
 struct RdfResult {

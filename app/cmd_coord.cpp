@@ -69,6 +69,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   params.method = analysis::parse_method(a.method, "--method");
   params.threads = a.threads;
   params.check = static_cast<std::size_t>(a.check);
+  params.check_name = "--check";
   const analysis::Coordination coordination(params);
   const auto ends_with = [&](const char* e) {
     const std::string x(e);
@@ -137,7 +138,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   open_z_seen = open_z_seen || res.open_z;
   t_count += res.seconds_count;
   t_check += res.seconds_check;
-  const std::string gate = a.method == "fast" && a.check == 0 ? "gate skipped (--check 0)" : res.gate;
+  const std::string& gate = res.gate;  // (the CLI names --check)
   summaries += fmt::format("{}sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", where, sigma,
                       a.sigma > 0 ? "--sigma" : "mean diameter", phi,
                       a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,

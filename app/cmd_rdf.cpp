@@ -35,6 +35,7 @@ void run_rdf(const RdfArgs& a, Provenance prov) {
   params.method = analysis::parse_method(a.method, "--method");
   params.threads = a.threads;
   params.check = static_cast<std::size_t>(a.check);
+  params.check_name = "--check";
   const analysis::RDF rdf(params);
   io::check_output_location(a.output, "-o");
   const int threads = threads_or_all(a.threads);
@@ -44,12 +45,11 @@ void run_rdf(const RdfArgs& a, Provenance prov) {
   const Snapshot s = io::read_snapshot(a.input, ro);
   prov.set_input(a.input, s.reader_notes);
   const analysis::RdfResult res = rdf.compute(s, a.input);
-  const std::string gate = a.method == "fast" && a.check == 0 ? "gate skipped (--check 0)" : res.gate;
   std::string text = prov.as_comment_lines();
   text += fmt::format("# g(r): pair_count = unordered pairs with |r_ij| in [r - dr/2, r + dr/2) (minimum image); "
                       "g = pair_count / (N (N-1)/2 * shell volume / V)\n"
                       "# N = {}, V = {:.17g}, dr = {:.17g}, r_max = {:.17g}, method {}; {}\n",
-                      res.n, res.volume, res.dr, res.r_max, a.method, gate);
+                      res.n, res.volume, res.dr, res.r_max, a.method, res.gate);
   text += "r,g,pair_count\n";
   for (std::size_t k = 0; k < res.r.size(); ++k)
     text += fmt::format("{:.17g},{:.17g},{}\n", res.r[k], res.g[k], res.histogram.pairs[k]);
