@@ -48,6 +48,24 @@ StructureFactor::StructureFactor(StructureFactorParams p) : params_(std::move(p)
                                  "available memory)", params_.memory_limit_gb));
 }
 
+PerVectorRows per_vector_rows(const QVectorSet& set, const std::vector<double>& S) {
+  PerVectorRows r;
+  for (std::size_t i = 0; i < set.size(); ++i)
+    for (int sign : {1, -1}) {
+      const auto& m = set.hkl[i];
+      const auto& q = set.q[i];
+      r.h.push_back(sign * m[0]);
+      r.k.push_back(sign * m[1]);
+      r.l.push_back(sign * m[2]);
+      r.qx.push_back(sign * q(0) + 0.0);
+      r.qy.push_back(sign * q(1) + 0.0);
+      r.qz.push_back(sign * q(2) + 0.0);
+      r.q.push_back(set.q_norm[i]);
+      r.S.push_back(S[i]);
+    }
+  return r;
+}
+
 FractionalPoints structure_factor_points(const Box& box, const Particles& particles, const StructureFactorParams& p) {
   return p.slab ? fractional_points(box, particles, p.dims, p.slab->first, p.slab->second)
                 : fractional_points(box, particles, p.dims);

@@ -10,6 +10,7 @@
 // Parameters are validated by the constructor (InputError naming the quantity); compute() throws
 // ParameterError when the box has no wavevector below q_max, NumericalError for a non-finite S.
 #pragma once
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -54,6 +55,16 @@ struct StructureFactorResult {
   // What was computed and how, one line each, in the order `jampack sq` writes them as # lines.
   std::vector<std::string> provenance;
 };
+
+// Every vector of a set and its negative, in the set's order (q, then -q): Miller indices, the
+// Cartesian q (a component -0 written as 0), |q| and S. The rows of `jampack sq --per-vector`
+// and of the Python module's per_vector().
+struct PerVectorRows {
+  std::vector<std::int64_t> h, k, l;
+  std::vector<double> qx, qy, qz, q, S;
+  std::size_t size() const { return h.size(); }
+};
+PerVectorRows per_vector_rows(const QVectorSet& set, const std::vector<double>& S);
 
 // The particles S(q) is computed from: fractional coordinates of all of them (3D), or of the slab's
 // (2D). A caller may free the particles afterwards (N = 1e7: 0.3 GB less at the peak).

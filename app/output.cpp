@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 
+#include "analysis/structure_factor.hpp"
 #include "core/errors.hpp"
 #include "core/io/output_files.hpp"
 
@@ -21,14 +22,10 @@ std::string per_vector_sq_csv(const QVectorSet& set, const std::vector<double>& 
                               const Provenance& provenance) {
   std::string out = provenance.as_comment_lines();
   out += "h,k,l,qx,qy,qz,q,S\n";
-  for (std::size_t i = 0; i < set.size(); ++i)
-    for (int sign : {1, -1}) {
-      const auto& m = set.hkl[i];
-      const auto& q = set.q[i];
-      out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", sign * m[0],
-                         sign * m[1], sign * m[2], sign * q(0) + 0.0, sign * q(1) + 0.0,
-                         sign * q(2) + 0.0, set.q_norm[i], S[i]);
-    }
+  const analysis::PerVectorRows r = analysis::per_vector_rows(set, S);
+  for (std::size_t i = 0; i < r.size(); ++i)
+    out += fmt::format("{},{},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n", r.h[i], r.k[i], r.l[i], r.qx[i], r.qy[i],
+                       r.qz[i], r.q[i], r.S[i]);
   return out;
 }
 

@@ -108,24 +108,10 @@ void bind_analysis(py::module_& m) {
       .def_property_readonly("predicted_error", [](const analysis::StructureFactorResult& r) { return r.report.predicted_error; })
       .def_property_readonly("provenance", [](const analysis::StructureFactorResult& r) { return r.provenance; })
       .def("per_vector", [](const analysis::StructureFactorResult& r) {
-        // Each stored vector and its negative, as `jampack sq --per-vector`.
-        const std::size_t n = 2 * r.vectors.size();
-        py::array_t<std::int64_t> h(n), k(n), l(n);
-        py::array_t<double> qx(n), qy(n), qz(n), q(n), S(n);
-        for (std::size_t i = 0, row = 0; i < r.vectors.size(); ++i)
-          for (int sign : {1, -1}) {
-            const auto& hkl = r.vectors.hkl[i];
-            const auto& v = r.vectors.q[i];
-            h.mutable_at(row) = sign * hkl[0];
-            k.mutable_at(row) = sign * hkl[1];
-            l.mutable_at(row) = sign * hkl[2];
-            qx.mutable_at(row) = sign * v(0) + 0.0;
-            qy.mutable_at(row) = sign * v(1) + 0.0;
-            qz.mutable_at(row) = sign * v(2) + 0.0;
-            q.mutable_at(row) = r.vectors.q_norm[i];
-            S.mutable_at(row) = r.S[i];
-            ++row;
-          }
+        const analysis::PerVectorRows v = analysis::per_vector_rows(r.vectors, r.S);  // as `jampack sq --per-vector`
+        const auto array = [](const auto& x) { return py::array(static_cast<py::ssize_t>(x.size()), x.data()); };
+        const py::array h = array(v.h), k = array(v.k), l = array(v.l), qx = array(v.qx), qy = array(v.qy),
+                        qz = array(v.qz), q = array(v.q), S = array(v.S);
         py::dict d;
         d["h"] = h, d["k"] = k, d["l"] = l, d["qx"] = qx, d["qy"] = qy, d["qz"] = qz, d["q"] = q, d["S"] = S;
         return d;
