@@ -7,7 +7,6 @@
 #include <pybind11/stl.h>
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <memory>
 #include <optional>
@@ -21,24 +20,6 @@
 
 namespace jampack::python {
 namespace {
-
-// OpenMP's thread count for one compute: `threads` if > 0 (all the passes of the computation, as the
-// CLI's --threads), the default restored after.
-class ThreadScope {
- public:
-  explicit ThreadScope(int threads) : saved_(omp_get_max_threads()), set_(threads > 0) {
-    if (set_) omp_set_num_threads(threads);
-  }
-  ~ThreadScope() {
-    if (set_) omp_set_num_threads(saved_);
-  }
-  ThreadScope(const ThreadScope&) = delete;
-  ThreadScope& operator=(const ThreadScope&) = delete;
-
- private:
-  int saved_;
-  bool set_;
-};
 
 std::pair<double, double> required_range(const py::object& r, const std::string& what) {
   if (r.is_none()) throw InputError(fmt::format("{}: expected (q_min, q_max), got None", what));

@@ -3,6 +3,7 @@
 // output arrays are views of the C++ result (no copy), kept alive by the Python object that owns it.
 #pragma once
 #include <pybind11/numpy.h>
+#include <omp.h>
 #include <pybind11/pybind11.h>
 
 #include <array>
@@ -35,6 +36,24 @@ py::array view(const T* data, std::vector<py::ssize_t> shape, const py::handle& 
   a.attr("setflags")(py::arg("write") = false);
   return a;
 }
+
+// OpenMP's thread count for one call: `threads` if > 0 (every pass of a computation, as the CLI's
+// --threads), the default restored after.
+class ThreadScope {
+ public:
+  explicit ThreadScope(int threads) : saved_(omp_get_max_threads()), set_(threads > 0) {
+    if (set_) omp_set_num_threads(threads);
+  }
+  ~ThreadScope() {
+    if (set_) omp_set_num_threads(saved_);
+  }
+  ThreadScope(const ThreadScope&) = delete;
+  ThreadScope& operator=(const ThreadScope&) = delete;
+
+ private:
+  int saved_;
+  bool set_;
+};
 
 // A new float64 / int64 numpy array holding a copy of `v` (for results that are not stored contiguously).
 py::array_t<double> copy_of(const std::vector<double>& v);

@@ -6,8 +6,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <omp.h>
-
 #include <csignal>
 #include <mutex>
 #include <fmt/format.h>
@@ -63,24 +61,21 @@ class Forces {
   int threads_;
 };
 
-// The signal handlers of the Python process, kept across a run (which installs its own), and
-// the OpenMP thread default (a run sets it to its threads).
-class SavedProcessState {
+// The signal handlers of the Python process, kept across a run (which installs its own).
+class SavedSignalHandlers {
  public:
-  SavedProcessState() : omp_threads_(omp_get_max_threads()) {
+  SavedSignalHandlers() {
     for (int k = 0; k < 4; ++k) ::sigaction(signals_[k], nullptr, &saved_[k]);
   }
-  ~SavedProcessState() {
+  ~SavedSignalHandlers() {
     for (int k = 0; k < 4; ++k) ::sigaction(signals_[k], &saved_[k], nullptr);
-    omp_set_num_threads(omp_threads_);
   }
-  SavedProcessState(const SavedProcessState&) = delete;
-  SavedProcessState& operator=(const SavedProcessState&) = delete;
+  SavedSignalHandlers(const SavedSignalHandlers&) = delete;
+  SavedSignalHandlers& operator=(const SavedSignalHandlers&) = delete;
 
  private:
   const int signals_[4] = {SIGINT, SIGTERM, SIGHUP, SIGXFSZ};
   struct sigaction saved_[4] {};
-  int omp_threads_;
 };
 
 // One jampack.run at a time per process: the signal handlers and the deferred signal are the process's.
@@ -149,7 +144,8 @@ void bind_run(py::module_& m) {
           if (!one.owns_lock()) throw CheckFailed("jampack.run: another jampack.run is running in this process; run one at a time");
           sim::CaseRunResult r;
           {
-            const SavedProcessState keep;
+            const SavedSignalHandlers keep;
+            const ThreadScope scope(threads);  // the run sets OpenMP's default to its threads
             // From here a SIGINT is the run's (deferred: the run checkpoints at its first step and stops),
             // not Python's, which would only be seen after the run.
             io::clear_deferred_signal();
