@@ -50,10 +50,4 @@ py::array_t<std::int64_t, py::array::c_style> as_int_array(const py::handle& obj
   return py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(raw);
 }
 
-py::array_t<double> copy_of(const std::vector<double>& v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-
 }  // namespace jampack::python

@@ -55,7 +55,4 @@ class ThreadScope {
   bool set_;
 };
 
-// A new float64 / int64 numpy array holding a copy of `v` (for results that are not stored contiguously).
-py::array_t<double> copy_of(const std::vector<double>& v);
-
 }  // namespace jampack::python
