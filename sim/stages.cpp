@@ -193,11 +193,12 @@ std::string stop_test(const StageSpec& spec, const RunState& s, const OutputSpec
                      dev, spec.p_tol);
 }
 
-// A relax stage with ke_tol > 0 stops once KE_trans / N < ke_tol: "" if not (or no ke_tol).
+// Translational kinetic energy per particle, the relax and pour stop tests' measure.
 double ke_trans_per_particle(const RunState& s) {
   return kinetic_sums(s.snapshot.particles, s.mass, false).translational / static_cast<double>(s.snapshot.particles.size());
 }
 
+// A relax stage with ke_tol > 0 stops once KE_trans / N < ke_tol: "" if not (or no ke_tol).
 std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64_t step) {
   if (!(spec.ke_tol > 0)) return {};
   const double ke = ke_trans_per_particle(s);
