@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <fmt/format.h>
 #include <map>
 #include <numbers>
 #include <type_traits>
 #include <vector>
 
+#include "core/case_document.hpp"
 #include "core/case_table.hpp"
 #include "core/errors.hpp"
 
@@ -66,6 +69,15 @@ StabilityLimit stability_limit(const InteractionParams& p, double mass, double r
   if (p.twisting == Twisting::sds) modes.emplace_back(2 * p.k_twist / inertia, "twisting");
   const auto fastest = std::max_element(modes.begin(), modes.end());
   return {2 / std::sqrt(fastest->first), fastest->second};
+}
+
+StabilityLimit scene_stability_limit(const Scene& scene, double mass, double radius) {
+  StabilityLimit lim = stability_limit(scene.interaction, mass, radius);
+  if (scene.walls.any()) {
+    const StabilityLimit wall = wall_stability_limit(scene.walls.law, mass, radius);
+    if (wall.dt_max < lim.dt_max) lim = wall;
+  }
+  return lim;
 }
 
 StabilityLimit wall_stability_limit(const InteractionParams& p, double mass, double radius) {
@@ -131,14 +143,28 @@ InteractionParams read_interaction(CaseTable& it) {
 
 }  // namespace
 
-Scene read_scene(const std::string& path) {
-  toml::table doc;
+CaseDocument read_case_document(const std::string& path) {
+  CaseDocument c;
+  c.path = path;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot be read; expected a TOML case file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  c.text = ss.str();
   try {
-    doc = toml::parse_file(path);
+    c.doc = toml::parse(c.text, path);
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}:{}: {}", path, e.source().begin.line,
                                  e.source().begin.column, e.description()));
   }
+  return c;
+}
+
+Scene read_scene(const std::string& path) { return read_scene(read_case_document(path)); }
+
+Scene read_scene(const CaseDocument& c) {
+  const std::string& path = c.path;
+  const toml::table& doc = c.doc;
   for (const auto& [k, v] : doc)
     if (k != "interaction" && k != "particles" && k != "run" && k != "walls" && k != "gravity" &&
         k != "initial" && k != "stage" && k != "output")
@@ -200,12 +226,7 @@ Scene read_scene(const std::string& path) {
   // The smallest sphere a polydisperse random start can make has the highest frequencies.
   ParticleParams smallest = s.particles;
   smallest.diameter *= 1 - s.particles.polydispersity;
-  StabilityLimit lim = stability_limit(s.interaction, smallest.mass(), 0.5 * smallest.diameter);
-  if (s.walls.any()) {
-    const StabilityLimit wall = wall_stability_limit(s.walls.law, smallest.mass(),
-                                                     0.5 * smallest.diameter);
-    if (wall.dt_max < lim.dt_max) lim = wall;
-  }
+  const StabilityLimit lim = scene_stability_limit(s, smallest.mass(), 0.5 * smallest.diameter);
   if (s.dt > lim.dt_max)
     rt.fail("dt", fmt::format("= {} exceeds the velocity-Verlet stability limit {:.6g} of the {} "
                               "mode (2/omega); expected dt well below it",

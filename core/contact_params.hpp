@@ -121,6 +121,11 @@ struct Scene {
 };
 Scene read_scene(const std::string& path);
 
+// The smaller of stability_limit() and, with walls, wall_stability_limit() for a sphere of this
+// mass and radius: the one dt limit of a scene (read_scene checks the smallest sphere the
+// [particles] table can make, sim::check_time_step the lightest sphere of a loaded state).
+StabilityLimit scene_stability_limit(const Scene& scene, double mass, double radius);
+
 // Every parameter of a scene that enters the dynamics, one "[table] key = value" line each, values
 // with 17 significant digits: equal strings mean the same law, dt, walls and gravity. Written
 // with a DEM state's springs so that a continued run can check it runs under the same scene.

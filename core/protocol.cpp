@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <limits>
 
+#include "core/case_document.hpp"
 #include "core/case_table.hpp"
 #include "core/errors.hpp"
 
@@ -240,9 +241,11 @@ OutputSpec read_output(const toml::table* t, const std::string& path, const Scen
 }  // namespace
 
 Protocol read_protocol(const std::string& path) {
+  const CaseDocument c = read_case_document(path);
+  const toml::table& doc = c.doc;
   Protocol p;
-  p.scene = read_scene(path);  // also parses the file and refuses unknown tables
-  const toml::table doc = toml::parse_file(path);
+  p.case_text = c.text;
+  p.scene = read_scene(c);  // refuses unknown tables too
   CaseTable rt(doc["run"].as_table(), path, "run");
   p.seed = static_cast<std::uint64_t>(
       rt.integer("seed", 12345, false, 0, std::numeric_limits<std::int64_t>::max(), "an integer >= 0"));

@@ -139,9 +139,10 @@ struct Protocol {
   InitialSpec initial;
   std::vector<StageSpec> stages;
   OutputSpec output;
+  std::string case_text;  // the case file's bytes as read (run.log, a checkpoint's identity)
 };
 
-// Reads the whole case file (read_scene plus the tables above); InputError on any problem.
+// Reads the whole case file, once (read_scene plus the tables above); InputError on any problem.
 Protocol read_protocol(const std::string& path);
 
 // Whether a compress stage uses couple = "tri": the box is then triclinic from the start (its data

@@ -29,13 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string host_name() {
   char buf[256] = {0};
   return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("unknown");
@@ -49,9 +42,10 @@ std::vector<std::string> earlier_log(const std::string& path) {
   return lines;
 }
 
-void write_log(const fs::path& dir, std::vector<std::string> log, const std::string& case_file) {
+// run.log: the run's lines, then the case text it ran (as read at its start).
+void write_log(const fs::path& dir, std::vector<std::string> log, const std::string& case_text) {
   log.push_back("---- case file ----");
-  log.push_back(read_text(case_file));
+  log.push_back(case_text);
   io::write_text_file_atomically((dir / "run.log").string(), fmt::format("{}\n", fmt::join(log, "\n")));
 }
 
@@ -92,7 +86,7 @@ std::string check_continuation(const CaseRunOptions& a, const Protocol& protocol
 
 CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Provenance prov) {
   const Protocol protocol = read_protocol(a.case_file);
-  const std::string case_text = read_text(a.case_file);
+  const std::string& case_text = protocol.case_text;
   const fs::path dir(a.output_dir);
   io::make_output_directory(a.output_dir, a.output_name);
   const io::DirectoryLock lock(a.output_dir, a.output_name);  // one run per directory at a time
@@ -121,11 +115,8 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
   if (restart) {
     state.snapshot = io::read_snapshot(a.restart);
     state.snapshot.triclinic_box = has_triclinic_stage(protocol);  // an H5MD file keeps no such flag
-    const std::string scene_now = describe_scene(scene);
-    if (state.snapshot.scene_parameters != scene_now)
-      throw InputError(fmt::format("{} {}: it was written under another scene than {}'s "
-                                   "([interaction], [particles], [run] dt differ)",
-                                   a.restart_name, a.restart, a.case_file));
+    check_same_scene(state.snapshot.scene_parameters, scene, a.restart_name + " " + a.restart, a.case_file,
+                     "continue it with the case file it was run with, or start a fresh run");
     state.mass = sphere_masses(state.snapshot.particles, scene.particles.density);
     unpack_checkpoint(state.snapshot, a.restart, position, state.forces, identity);
     thermo_kept = check_continuation(a, protocol, state, position, identity, case_text);
@@ -163,7 +154,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
       // Only run.log is written (a continued run keeps its earlier lines), and only where it
       // belongs to this run: a directory holding an earlier run (--overwrite) is left as it was.
       log.push_back(fmt::format("contact-kernel check FAILED: {}", e.what()));
-      if (earlier.empty()) write_log(dir, log, a.case_file);
+      if (earlier.empty()) write_log(dir, log, case_text);
       throw;
     }
     io::set_signal_message("");
@@ -200,7 +191,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
                                   position.stage + 1, position.stage_step, state.snapshot.step));
     io::write_snapshot(checkpoint_path, io::Format::h5md, state.snapshot, p);
     state.snapshot.run_state.clear();
-    write_log(dir, log, a.case_file);
+    write_log(dir, log, case_text);
   };
   io::install_deferred_signals();
   RunFiles observer(dir.string(), prov, protocol, log, restart, write_checkpoint);
@@ -218,7 +209,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
     write_checkpoint();
     log.push_back(fmt::format("stopped at stage {}, step {} of the stage: {}; checkpoint {} written",
                               position.stage + 1, position.stage_step, e.what(), checkpoint_path));
-    write_log(dir, log, a.case_file);
+    write_log(dir, log, case_text);
     throw NumericalError(fmt::format("{}: {} (checkpoint {} written)", a.case_file, e.what(), checkpoint_path));
   }
   observer.close();
@@ -227,7 +218,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
                               "{} written: continue with --restart {}",
                               observer.signal(), position.stage + 1, position.stage_step,
                               checkpoint_path, checkpoint_path));
-    write_log(dir, log, a.case_file);
+    write_log(dir, log, case_text);
     fmt::print(stderr, "\n{}\n", log.back());
     CaseRunResult stopped;
     stopped.signal = observer.signal();
@@ -266,7 +257,7 @@ CaseRunResult run_case(const CaseRunOptions& a, const CaseRunChecks& checks, Pro
     log.push_back(fmt::format("neighbour list: {} builds in {} steps", builds, result.steps));
   log.push_back(fmt::format("wall time {:.3f} s, {} steps, {:.4g} particle-steps/s", seconds,
                             result.steps, seconds > 0 ? p.size() * static_cast<double>(result.steps) / seconds : 0.0));
-  write_log(dir, log, a.case_file);
+  write_log(dir, log, case_text);
   CaseRunResult done;
   done.completed = true;
   done.particles = p.size();

@@ -34,18 +34,10 @@ DemState dem_state_of(Snapshot snapshot, const Scene& scene, const std::string& 
   const std::string scene_now = describe_scene(d.scene);
   const bool has_state = !d.snapshot.contact_history.empty() || !d.snapshot.wall_history.empty() ||
                          p.force.size() == 3 * n;
-  if (has_state && !d.snapshot.scene_parameters.empty() && d.snapshot.scene_parameters != scene_now) {
-    // The first line that differs, as "was ..., now ...".
-    const std::vector<io::DifferingLine> lines = io::differing_lines(d.snapshot.scene_parameters, scene_now);
-    const std::string differs =
-        lines.empty() ? std::string("the parameter lists differ")
-                      : fmt::format("it was run with '{}', {} has '{}'", lines[0].then.value_or("(none)"), case_file,
-                                    lines[0].now.value_or("(none)"));
-    throw InputError(fmt::format(
-        "{}: its springs and forces were computed under another scene ({}); continue it with the "
-        "case file it was run with, or start afresh from its positions (jampack convert it to .data)",
-        input, differs));
-  }
+  if (has_state && !d.snapshot.scene_parameters.empty())
+    check_same_scene(d.snapshot.scene_parameters, d.scene, input, case_file,
+                     "continue it with the case file it was run with, or start afresh from its positions "
+                     "(jampack convert it to .data)");
   d.snapshot.scene_parameters = scene_now;
   if (!p.has_radius()) p.radius.assign(n, 0.5 * d.scene.particles.diameter);
   if (!p.has_velocity()) p.velocity.assign(3 * n, 0.0);

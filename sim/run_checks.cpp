@@ -6,19 +6,30 @@
 #include <fmt/format.h>
 
 #include "core/errors.hpp"
+#include "core/io/run_directory.hpp"
 
 namespace jampack::sim {
+
+void check_same_scene(const std::string& written, const Scene& scene, const std::string& what,
+                      const std::string& case_file, const std::string& remedy) {
+  const std::string now = describe_scene(scene);
+  if (written == now) return;
+  // The first line that differs, as "was ..., now ...".
+  const std::vector<io::DifferingLine> lines = io::differing_lines(written, now);
+  const std::string differs =
+      lines.empty() ? std::string("the parameter lists differ")
+                    : fmt::format("it was run with '{}', {} has '{}'", lines[0].then.value_or("(none)"), case_file,
+                                  lines[0].now.value_or("(none)"));
+  throw InputError(fmt::format("{}: its springs and forces were computed under another scene ({}); {}", what,
+                               differs, remedy));
+}
 
 void check_time_step(const Scene& scene, const Particles& p, const std::vector<double>& mass,
                      const std::string& case_file, const std::string& source) {
   if (mass.empty()) return;
   // The fastest mode belongs to the lightest sphere (rates ~ k/m; twisting ~ k/(m R^2)).
   const std::size_t light = static_cast<std::size_t>(std::min_element(mass.begin(), mass.end()) - mass.begin());
-  StabilityLimit lim = stability_limit(scene.interaction, mass[light], p.radius[light]);
-  if (scene.walls.any()) {
-    const StabilityLimit wall = wall_stability_limit(scene.walls.law, mass[light], p.radius[light]);
-    if (wall.dt_max < lim.dt_max) lim = wall;
-  }
+  const StabilityLimit lim = scene_stability_limit(scene, mass[light], p.radius[light]);
   if (scene.dt > lim.dt_max)
     throw InputError(fmt::format(
         "{}: [run] dt = {} exceeds the velocity-Verlet stability limit {:.6g} of the {} mode for the "

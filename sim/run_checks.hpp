@@ -15,6 +15,12 @@ namespace jampack::sim {
 // [run] dt against the velocity-Verlet stability limit of the lightest sphere of `particles`
 // (pair modes, and wall modes when the scene has walls): InputError naming `case_file`, the mode,
 // the sphere (id, mass, radius) of `source` and the limit.
+// A state written with its springs and forces must continue under the scene it was computed in:
+// `written` is its Snapshot::scene_parameters (describe_scene), `scene` the one it is continued
+// under. InputError naming `what` (the state's file) and the first line that differs.
+void check_same_scene(const std::string& written, const Scene& scene, const std::string& what,
+                      const std::string& case_file, const std::string& remedy);
+
 void check_time_step(const Scene& scene, const Particles& particles, const std::vector<double>& mass,
                      const std::string& case_file, const std::string& source);
 
