@@ -5,14 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
-#include <map>
 #include <numeric>
 #include <random>
+#include <unordered_map>
 
 #include "core/errors.hpp"
-#include "fast/contacts.hpp"
 #include "sim/spatial_sort.hpp"
-#include "sim/verlet.hpp"
+#include "sim/run.hpp"
 
 namespace jampack::compare {
 namespace {
@@ -289,63 +288,66 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
                                           double skin, int threads, long resort_every) {
   TrajectoryComparison t;
   t.steps = steps;
-  Particles pr = s.particles, pf = s.particles;
-  std::vector<double> mass_f = mass;
-  auto reference = sim::make_scene_forces("reference", law, skin, threads);
-  auto fast = sim::make_scene_forces("fast", law, skin, threads);
-  ContactForces fr, ff;
-  bool update = false;  // the first force call of a run does not advance the springs (LAMMPS setup)
-  auto ref_forces = [&](Particles& q) {
-    reference->compute(s.box, q, mass, dt, update, fr);
-    q.force = fr.force;
-    q.torque = fr.torque;
+  // Both kernels under the stepper of every run (sim::Run: `jampack nve`, the protocol stages),
+  // from the same state. The reference run keeps id order; the fast run re-sorts its particles by
+  // cell at list builds (and, with resort_every, by a random permutation), so the two are compared
+  // through the ids.
+  sim::RunState ref, fast;
+  ref.snapshot = fast.snapshot = s;
+  ref.mass = fast.mass = mass;
+  sim::Run run_ref(law, dt, "reference", skin, threads, ref);
+  sim::Run run_fast(law, dt, "fast", skin, threads, fast);
+  const std::size_t n = s.particles.size();
+  std::vector<std::size_t> where(n);  // where[i]: the fast run's index of the reference run's particle i
+  std::vector<std::int64_t> ids_ref, ids_fast;
+  auto follow_ids = [&] {
+    const Particles& pr = ref.snapshot.particles;
+    const Particles& pf = fast.snapshot.particles;
+    if (pr.id == ids_ref && pf.id == ids_fast) return;
+    ids_ref = pr.id;
+    ids_fast = pf.id;
+    std::unordered_map<std::int64_t, std::size_t> index_of_id;
+    index_of_id.reserve(n);
+    for (std::size_t k = 0; k < n; ++k) index_of_id[pf.id[k]] = k;
+    for (std::size_t i = 0; i < n; ++i) where[i] = index_of_id.at(pr.id[i]);
   };
-  auto fast_forces = [&](Particles& q) {
-    fast->compute(s.box, q, mass_f, dt, update, ff);
-    q.force = ff.force;
-    q.torque = ff.torque;
-  };
-  // pf's order differs from pr's after a re-sort: compare through the id -> index map.
-  const std::size_t n = pr.size();
-  std::vector<std::size_t> where(n);
-  std::iota(where.begin(), where.end(), 0);
   auto contacts_agree = [&] {
-    if (fr.n_wall_contacts != ff.n_wall_contacts) return false;
+    follow_ids();
+    if (ref.forces.n_wall_contacts != fast.forces.n_wall_contacts) return false;
     for (std::size_t i = 0; i < n; ++i)
-      if (fr.contacts[i] != ff.contacts[where[i]]) return false;
+      if (ref.forces.contacts[i] != fast.forces.contacts[where[i]]) return false;
     return true;
   };
   std::mt19937_64 rng(7);
-  double v_scale = max_abs(pr.velocity), w_scale = max_abs(pr.omega);  // largest during the run
+  double v_scale = max_abs(s.particles.velocity), w_scale = max_abs(s.particles.omega);  // largest during the run
   auto t0 = Clock::now();
-  ref_forces(pr);
+  run_ref.setup();  // the first force call of a run does not advance the springs (LAMMPS setup)
   t.seconds_reference += seconds_since(t0);
   t0 = Clock::now();
-  fast_forces(pf);
+  run_fast.setup();
   t.seconds_fast += seconds_since(t0);
   t.same_contact_sets = contacts_agree();
-  update = true;
   for (long step = 0; step < steps; ++step) {
     t0 = Clock::now();
-    sim::velocity_verlet_step(pr, mass, dt, ref_forces);
+    run_ref.step();
     t.seconds_reference += seconds_since(t0);
-    v_scale = std::max(v_scale, max_abs(pr.velocity));
-    w_scale = std::max(w_scale, max_abs(pr.omega));
+    v_scale = std::max(v_scale, max_abs(ref.snapshot.particles.velocity));
+    w_scale = std::max(w_scale, max_abs(ref.snapshot.particles.omega));
     if (resort_every > 0 && (step + 1) % resort_every == 0) {
-      // A random permutation stands in for a spatial sort: the kernel must follow by id.
+      // A permutation the run did not choose: the kernel must follow its springs by id.
       std::vector<std::size_t> perm(n);
       std::iota(perm.begin(), perm.end(), 0);
       std::shuffle(perm.begin(), perm.end(), rng);
-      sim::permute(pf, mass_f, perm);
-      std::map<std::int64_t, std::size_t> index_of_id;
-      for (std::size_t k = 0; k < n; ++k) index_of_id[pf.id[k]] = k;
-      for (std::size_t i = 0; i < n; ++i) where[i] = index_of_id.at(pr.id[i]);
+      sim::permute(fast.snapshot, fast.mass, perm);
     }
     t0 = Clock::now();
-    sim::velocity_verlet_step(pf, mass_f, dt, fast_forces);
+    run_fast.step();
     t.seconds_fast += seconds_since(t0);
-    t.same_contact_sets = t.same_contact_sets && contacts_agree();
+    t.same_contact_sets = contacts_agree() && t.same_contact_sets;
   }
+  follow_ids();
+  const Particles& pr = ref.snapshot.particles;
+  const Particles& pf = fast.snapshot.particles;
   double dx = 0, dv = 0, dw = 0;
   for (std::size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) {
@@ -359,12 +361,14 @@ TrajectoryComparison compare_trajectories(const Snapshot& s, const std::vector<d
   t.velocity_error = dv / std::max(v_scale, 1e-300);
   t.omega_error = dw / std::max(w_scale, 1e-300);
   // Springs, contact by contact (pairs and walls).
+  run_ref.store_springs();
+  run_fast.store_springs();
   double dh = 0, hscale = 0;
-  if (!spring_difference(reference->history(), fast->history(), dh, hscale) ||
-      !spring_difference(reference->wall_history(), fast->wall_history(), dh, hscale))
+  if (!spring_difference(ref.snapshot.contact_history, fast.snapshot.contact_history, dh, hscale) ||
+      !spring_difference(ref.snapshot.wall_history, fast.snapshot.wall_history, dh, hscale))
     t.same_contact_sets = false;
   t.history_error = hscale > 0 ? dh / hscale : dh;
-  t.list_builds = fast->list_builds();
+  t.list_builds = run_fast.list_builds();
   return t;
 }
 
@@ -388,21 +392,18 @@ std::vector<DtErrorRow> dt_error_sweep(const InteractionParams& law, double tota
   if (linear.damping == Damping::viscoelastic) linear.damping = Damping::velocity, linear.gamma_n = 0;
   const double t_c = linear_contact(law.kn, normal_gamma(linear, 0.5 * m), 0.5 * m).contact_time;
   auto run = [&](double dt, double* seconds) {
-    Particles p = s0.particles;
-    fast::ContactKernel kernel(law, 0.1 * spec.diameter, threads);
-    ContactForces f;
-    bool update = false;
-    auto forces = [&](Particles& q) {
-      kernel.compute(s0.box, q, mass, dt, update, f);
-      std::swap(q.force, f.force);
-      std::swap(q.torque, f.torque);
-    };
+    sim::RunState state;
+    state.snapshot = s0;
+    state.mass = mass;
     const auto t0 = Clock::now();
-    forces(p);
-    update = true;
+    sim::Run r(sim::SceneLaw(law), dt, "fast", 0.1 * spec.diameter, threads, state);
+    r.setup();
     const long steps = std::lround(total_time / dt);
-    for (long k = 0; k < steps; ++k) sim::velocity_verlet_step(p, mass, dt, forces);
+    for (long k = 0; k < steps; ++k) r.step();
     if (seconds) *seconds = seconds_since(t0);
+    // Back in id order (the run re-sorts by cell), so runs at different dt compare particle by particle.
+    Particles p = state.snapshot.particles;
+    sim::permute(p, state.mass, sim::id_order(p));
     return p;
   };
   const double finest = *std::max_element(tc_factors.begin(), tc_factors.end());

@@ -1,8 +1,8 @@
 // Velocity Verlet for translating and rotating spheres, as LAMMPS `fix nve/sphere`
 // (dem-model.md §3.4):
 //   v += dt/2 F/m,  w += dt/2 tau/I  (I = 2/5 m R^2),  x += dt v,  forces,  second half-kick.
-// The force computation is a parameter (reference or fast contact kernel, later with walls and
-// gravity); it must fill particles.force and particles.torque from the current state.
+// The passes of sim::Run::step (sim/run.hpp), the one stepper of every run and of the gate; a
+// barostat fuses the kick with its velocity scaling (half_kick_particle).
 // The particle loops are element-wise (OpenMP, no reductions), so any thread count gives the
 // same bits.
 #pragma once
@@ -53,15 +53,6 @@ inline void drift(Particles& p, double dt) {
   const long n3 = static_cast<long>(3 * p.size());
 #pragma omp parallel for schedule(static) if (n3 > 3 * parallel_pass_min_particles)
   for (long k = 0; k < n3; ++k) p.position[k] += dt * p.velocity[k];
-}
-
-template <class ComputeForces>
-void velocity_verlet_step(Particles& p, const std::vector<double>& mass, double dt,
-                          ComputeForces&& compute_forces, Rotation rotation = Rotation::on) {
-  half_kick(p, mass, dt, rotation);
-  drift(p, dt);
-  compute_forces(p);
-  half_kick(p, mass, dt, rotation);
 }
 
 }  // namespace jampack::sim

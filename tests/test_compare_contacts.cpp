@@ -12,6 +12,7 @@
 #include "fast/contacts.hpp"
 #include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
+#include "tests/verlet_step.hpp"
 #include <tuple>
 
 using namespace jampack;

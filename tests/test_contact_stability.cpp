@@ -13,6 +13,7 @@
 #include "fast/contacts.hpp"
 #include "reference/contacts.hpp"
 #include "sim/verlet.hpp"
+#include "tests/verlet_step.hpp"
 
 using namespace jampack;
 namespace bdata = boost::unit_test::data;

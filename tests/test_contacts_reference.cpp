@@ -11,6 +11,7 @@
 #include "reference/contacts.hpp"
 #include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
+#include "tests/verlet_step.hpp"
 
 using namespace jampack;
 namespace bdata = boost::unit_test::data;

@@ -20,6 +20,7 @@
 #include "reference/contacts.hpp"
 #include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
+#include "tests/verlet_step.hpp"
 #include "tests/fixtures.hpp"
 
 using namespace jampack;

@@ -20,6 +20,7 @@
 #include "core/contact_params.hpp"
 #include "sim/scene_forces.hpp"
 #include "sim/verlet.hpp"
+#include "tests/verlet_step.hpp"
 
 using namespace jampack;
 namespace bdata = boost::unit_test::data;
