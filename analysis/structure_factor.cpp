@@ -71,34 +71,70 @@ FractionalPoints structure_factor_points(const Box& box, const Particles& partic
                 : fractional_points(box, particles, p.dims);
 }
 
+StructureFactorPlan StructureFactor::plan() const { return StructureFactorPlan(*this); }
+
 StructureFactorResult StructureFactor::compute(const Box& box, const Particles& particles, const std::string& source,
                                                const std::function<void(const std::string&)>& progress) const {
-  return compute(box, structure_factor_points(box, particles, params_), source, progress);
+  return plan().set_points(box, particles, source).execute(progress);
 }
 
 StructureFactorResult StructureFactor::compute(const Box& box, const FractionalPoints& pts, const std::string& source,
                                                const std::function<void(const std::string&)>& progress) const {
+  return plan().set_points(box, pts, source).execute(progress);
+}
+
+StructureFactorPlan& StructureFactorPlan::set_points(const Box& box, const Particles& particles,
+                                                     const std::string& source) {
+  own_points_ = structure_factor_points(box, particles, params_);
+  return set_points(box, own_points_, source);
+}
+
+StructureFactorPlan& StructureFactorPlan::set_points(const Box& box, const FractionalPoints& pts,
+                                                     const std::string& source) {
   const StructureFactorParams& a = params_;
-  const auto say = [&](const std::string& m) { if (progress) progress(m); };
-  const int dims = a.dims;
-  if (pts.dims != dims)
-    throw InputError(fmt::format("structure factor of {}: points with {} coordinates for a {}D S(q)", source, pts.dims, dims));
+  if (pts.dims != a.dims)
+    throw InputError(fmt::format("structure factor of {}: points with {} coordinates for a {}D S(q)", source, pts.dims, a.dims));
   if (pts.size() == 0)
     throw InputError(fmt::format("{}: no particles {}", source, a.slab ? "in the slab " + slab_text(a) : "in the file"));
-  StructureFactorResult r;
-  r.n_points = pts.size();
-  r.q_max = a.q_max > 0 ? a.q_max : default_q_max(box, pts.size(), dims);
-  const QVectorSet low = half_space_vectors(box, r.q_max / a.fold, dims, 1);
-  const QVectorSet high = a.fold > 1 ? half_space_vectors(box, r.q_max, dims, a.fold) : QVectorSet{};
-  r.vectors = a.fold > 1 ? concatenate(low, high) : low;
-  const QVectorSet& set = r.vectors;
-  if (set.size() == 0)
+  source_ = source;
+  if (!set_valid_ || box.matrix() != box_.matrix() || (a.q_max == 0 && pts.size() != n_for_set_))
+    set_box(box, pts.size());
+  box_ = box;
+  points_ = &pts;
+  return *this;
+}
+
+void StructureFactorPlan::set_box(const Box& box, std::size_t n_points) {
+  const StructureFactorParams& a = params_;
+  q_max_ = a.q_max > 0 ? a.q_max : default_q_max(box, n_points, a.dims);
+  low_ = half_space_vectors(box, q_max_ / a.fold, a.dims, 1);
+  high_ = a.fold > 1 ? half_space_vectors(box, q_max_, a.dims, a.fold) : QVectorSet{};
+  set_ = a.fold > 1 ? concatenate(low_, high_) : low_;
+  set_valid_ = set_.size() > 0;  // else the next set_points builds again
+  if (!set_valid_) {
     throw ParameterError(fmt::format(
         "no wavevector of {}'s reciprocal lattice has 0 < |q| <= {:.6g}{}; the shortest reciprocal basis vector has |q| = "
         "{:.6g} (raise q_max{})",
-        source, r.q_max / a.fold, a.fold > 1 ? fmt::format(" (q_max / fold), nor a multiple of {} below q_max", a.fold) : "",
-        reciprocal_basis(box, dims).colwise().norm().head(dims).minCoeff(), a.fold > 1 ? " or lower fold" : ""));
-  r.dq = a.dq > 0 ? a.dq : default_bin_width(box, dims);
+        source_, q_max_ / a.fold, a.fold > 1 ? fmt::format(" (q_max / fold), nor a multiple of {} below q_max", a.fold) : "",
+        reciprocal_basis(box, a.dims).colwise().norm().head(a.dims).minCoeff(), a.fold > 1 ? " or lower fold" : ""));
+  }
+  dq_ = a.dq > 0 ? a.dq : default_bin_width(box, a.dims);
+  n_for_set_ = n_points;
+  ++vector_builds_;
+}
+
+StructureFactorResult StructureFactorPlan::execute(const std::function<void(const std::string&)>& progress) const {
+  if (!points_) throw std::logic_error("StructureFactorPlan::execute before set_points");
+  const StructureFactorParams& a = params_;
+  const FractionalPoints& pts = *points_;
+  const QVectorSet &low = low_, &high = high_, &set = set_;
+  const auto say = [&](const std::string& m) { if (progress) progress(m); };
+  const int dims = a.dims;
+  StructureFactorResult r;
+  r.n_points = pts.size();
+  r.q_max = q_max_;
+  r.vectors = set_;
+  r.dq = dq_;
 
   r.provenance.push_back(fmt::format("structure factor: {}D, N = {}{}, q_max = {:.17g}, dq = {:.17g}, "
                                      "fold = {}, vectors (half space) = {}",

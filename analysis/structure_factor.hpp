@@ -70,20 +70,56 @@ PerVectorRows per_vector_rows(const QVectorSet& set, const std::vector<double>& 
 // (2D). A caller may free the particles afterwards (N = 1e7: 0.3 GB less at the peak).
 FractionalPoints structure_factor_points(const Box& box, const Particles& particles, const StructureFactorParams& params);
 
+class StructureFactorPlan;
+
 class StructureFactor {
  public:
   explicit StructureFactor(StructureFactorParams params);
   const StructureFactorParams& params() const { return params_; }
-  // `source` names the input in messages (a file name, or "the points").
-  // `progress`, if set, receives a line at each stage (reading is the caller's).
+  // plan -> set points -> execute, for several point sets (StructureFactorPlan below).
+  StructureFactorPlan plan() const;
+  // One point set: plan().set_points(...).execute(...). `source` names the input in messages (a
+  // file name, or "the points"); `progress`, if set, receives a line at each stage (reading is the
+  // caller's).
   StructureFactorResult compute(const Box& box, const Particles& particles, const std::string& source,
                                 const std::function<void(const std::string&)>& progress = {}) const;
-  // The same on fractional coordinates already made (fractional_points(box, particles, dims, ...)).
+  // The same on fractional coordinates already made (structure_factor_points(box, particles, params)).
   StructureFactorResult compute(const Box& box, const FractionalPoints& points, const std::string& source,
                                 const std::function<void(const std::string&)>& progress = {}) const;
 
  private:
   StructureFactorParams params_;
+};
+
+// FINUFFT's shape: the plan holds the checked parameters; set_points takes a box and its points,
+// resolves q_max and dq (their defaults depend on the box and N) and builds the vector set (with
+// fold M, its two parts) -- kept, not rebuilt, while later point sets come in the same box with the
+// same N (a time sequence at fixed volume); execute runs the method, the fold merge and the gate on
+// the points last set. Points given as FractionalPoints are referred to, not copied (FINUFFT's
+// setpts): the caller keeps them alive until execute; from Particles the plan makes its own.
+class StructureFactorPlan {
+ public:
+  explicit StructureFactorPlan(const StructureFactor& sf) : params_(sf.params()) {}
+  StructureFactorPlan(const StructureFactorPlan&) = delete;  // it may refer to its own points
+  StructureFactorPlan& operator=(const StructureFactorPlan&) = delete;
+  StructureFactorPlan& set_points(const Box& box, const FractionalPoints& points, const std::string& source);
+  StructureFactorPlan& set_points(const Box& box, const Particles& particles, const std::string& source);
+  StructureFactorResult execute(const std::function<void(const std::string&)>& progress = {}) const;
+  const QVectorSet& vectors() const { return set_; }
+  std::size_t vector_builds() const { return vector_builds_; }  // times the vector set was built
+
+ private:
+  void set_box(const Box& box, std::size_t n_points);
+  StructureFactorParams params_;
+  Box box_;
+  std::size_t n_for_set_ = 0;         // N the set was built for (the default q_max depends on it)
+  QVectorSet low_, high_, set_;       // |q| <= q_max / fold; the sub-lattice fold above it; both
+  double q_max_ = 0, dq_ = 0;
+  std::size_t vector_builds_ = 0;
+  bool set_valid_ = false;
+  FractionalPoints own_points_;       // set_points(Particles)
+  const FractionalPoints* points_ = nullptr;
+  std::string source_;
 };
 
 }  // namespace jampack::analysis

@@ -4,6 +4,8 @@
 #include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
 
+#include "analysis/structure_factor.hpp"
+#include "compare/contacts_compare.hpp"
 #include "compare/sq_checked.hpp"
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
@@ -192,6 +194,53 @@ BOOST_AUTO_TEST_CASE(a_missed_spot_check_repeats_with_a_larger_image_bound) {
   }
   BOOST_TEST(bounds.size() == 3u);
   BOOST_TEST(bounds[2] > bounds[1]);
+}
+
+// plan -> set points -> execute: two point sets in one box share the plan's vector set (built once)
+// and each gets exactly the S of a compute of its own; a new box builds the set again; the fold
+// merge happens inside (the folded vectors follow the unfolded ones).
+BOOST_AUTO_TEST_CASE(a_structure_factor_plan_keeps_its_vectors_for_one_box_and_equals_compute) {
+  compare::DenseConfigSpec spec;
+  spec.n = 400;
+  spec.tilt = 0.3;
+  spec.seed = 11;
+  const Snapshot a = compare::dense_random_spheres(spec);
+  spec.seed = 12;
+  const Snapshot b = compare::dense_random_spheres(spec);
+  BOOST_REQUIRE(a.box.matrix() == b.box.matrix());
+  BOOST_REQUIRE(a.particles.position != b.particles.position);
+  for (const int fold : {1, 2}) {
+    analysis::StructureFactorParams p;
+    p.q_max = 6;
+    p.fold = fold;
+    p.threads = 1;
+    const analysis::StructureFactor sf(p);
+    analysis::StructureFactorPlan plan = sf.plan();
+    const analysis::StructureFactorResult ra = plan.set_points(a.box, a.particles, "a").execute();
+    const analysis::StructureFactorResult rb = plan.set_points(b.box, b.particles, "b").execute();
+    BOOST_TEST(plan.vector_builds() == 1u);
+    BOOST_TEST(ra.S == sf.compute(a.box, a.particles, "a").S);
+    BOOST_TEST(rb.S == sf.compute(b.box, b.particles, "b").S);
+    BOOST_TEST(ra.S != rb.S);
+    BOOST_TEST(ra.check.n_compared > 0u);
+    BOOST_TEST(ra.check.max_abs_error <= p.tol);
+    if (fold > 1) {  // the sub-lattice part: vectors beyond q_max / fold, each a multiple of fold
+      const QVectorSet& v = plan.vectors();
+      std::size_t beyond = 0;
+      for (std::size_t i = 0; i < v.size(); ++i)
+        if (v.q_norm[i] > p.q_max / fold) {
+          ++beyond;
+          for (int c = 0; c < 3; ++c) BOOST_TEST(v.hkl[i][c] % fold == 0);
+        }
+      BOOST_TEST(beyond > 0u);
+    }
+    Snapshot c = a;
+    c.box = Box::from_matrix(a.box.origin(), 1.1 * a.box.matrix());
+    for (std::size_t k = 0; k < c.particles.position.size(); ++k)  // x' = o + 1.1 (x - o)
+      c.particles.position[k] = a.box.origin()(k % 3) + 1.1 * (a.particles.position[k] - a.box.origin()(k % 3));
+    plan.set_points(c.box, c.particles, "c");
+    BOOST_TEST(plan.vector_builds() == 2u);
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()
