@@ -99,7 +99,7 @@ target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----
 add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp compare/test_configurations.cpp
-  compare/error_sweep.cpp compare/contacts_compare.cpp compare/sq_checked.cpp
+  compare/error_sweep.cpp compare/contacts_compare.cpp compare/contact_suite.cpp compare/sq_checked.cpp
   compare/moving_box_compare.cpp compare/coord_compare.cpp compare/case_run_checks.cpp)
 target_link_libraries(jampack_compare PUBLIC jampack_sim)
 

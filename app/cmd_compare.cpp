@@ -11,11 +11,9 @@
 #include "app/cli_checks.hpp"
 #include "app/commands.hpp"
 #include "app/kernel_options.hpp"
-#include "sim/dem_state.hpp"
-#include "sim/kinetic.hpp"
-#include "sim/run_checks.hpp"
 #include "app/exit_codes.hpp"
 #include "app/output.hpp"
+#include "compare/contact_suite.hpp"
 #include "compare/contacts_compare.hpp"
 #include "compare/coord_compare.hpp"
 #include "compare/error_sweep.hpp"
@@ -149,11 +147,6 @@ void run_dt_sweep(const CompareContactsArgs& a) {
 
 void run_contacts_gate(const CompareContactsArgs& a) {
   if (!a.dt_sweep.empty()) return run_dt_sweep(a);
-  int failures = 0;
-  auto verdict = [&](bool ok) {
-    failures += !ok;
-    return ok ? "ok" : "FAILED";
-  };
   if (!a.case_file.empty()) {
     const Scene scene = read_scene(a.case_file);
     const auto k = compare::check_contact_kernel(sim::SceneLaw(scene), scene.particles, scene.dt, compare::gate_spheres,
@@ -168,54 +161,41 @@ void run_contacts_gate(const CompareContactsArgs& a) {
                "trajectory {:.3g})\n", a.tolerances.force, a.tolerances.trajectory);
     return;
   }
+  using Part = compare::ContactSuiteRow::Part;
   const compare::ContactTolerances& tol = a.tolerances;
-  fmt::print("one evaluation from zero springs (tolerance {:.3g} of the largest value):\n", tol.force);
-  for (const auto& named : compare::standard_laws())
-    for (int k = 0; k < 2; ++k) {
-      const compare::DenseConfigSpec spec = compare::gate_config(k);
-      const Snapshot s = compare::dense_random_spheres(spec);
-      const auto mass = sphere_masses(s.particles, spec.density);
-      const auto c = compare::compare_contact_forces(s, mass, named.law, a.threads);
-      const bool ok = tol.passed(c);
+  int section = -1;
+  const int failures = compare::run_contact_suite(a.threads, a.steps, tol, [&](const compare::ContactSuiteRow& row) {
+    const char* verdict = row.passed ? "ok" : "FAILED";
+    const compare::ContactComparison& c = row.forces;
+    const char* sets = c.same_contact_set ? "same set" : "DIFFERENT SETS";
+    if (static_cast<int>(row.part) != section) {
+      section = static_cast<int>(row.part);
+      if (row.part == Part::forces)
+        fmt::print("one evaluation from zero springs (tolerance {:.3g} of the largest value):\n", tol.force);
+      else if (row.part == Part::wall_forces)
+        fmt::print("the same between a floor and a ceiling, frictional walls, gravity ({}):\n",
+                   compare::contact_suite_wall_sample);
+      else
+        fmt::print("trajectories (positions / diameter, velocities and spins / their largest value; "
+                   "tolerance {:.3g}):\n", tol.trajectory);
+    }
+    if (row.part == Part::forces)
       fmt::print("  {:<38} {:<38} contacts {:>4} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  ref "
                  "{:.2e} s fast {:.2e} s  {}\n",
-                 named.name, compare::gate_config_name(k), c.contacts_reference,
-                 c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
-                 c.virial_error, c.seconds_reference, c.seconds_fast, verdict(ok));
+                 row.name, row.configuration, c.contacts_reference, sets, c.force_error, c.torque_error,
+                 c.virial_error, c.seconds_reference, c.seconds_fast, verdict);
+    else if (row.part == Part::wall_forces)
+      fmt::print("  {:<38} contacts {:>4} wall contacts {:>3} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  {}\n",
+                 row.name, c.contacts_reference, c.wall_contacts_reference, sets, c.force_error, c.torque_error,
+                 c.virial_error, verdict);
+    else {
+      const compare::TrajectoryComparison& t = row.trajectory;
+      fmt::print("  {:<58} {:>6} steps {:>4} list builds |dx| {:8.2g} |dv| {:8.2g} |dw| {:8.2g} "
+                 "|dxi| {:8.2g}  ref {:.2f} s fast {:.2f} s  {}\n",
+                 row.name, row.steps, t.list_builds, t.position_error, t.velocity_error, t.omega_error,
+                 t.history_error, t.seconds_reference, t.seconds_fast, verdict);
     }
-  fmt::print("the same between a floor and a ceiling, frictional walls, gravity ({}):\n",
-             "200 spheres, phi 0.55, tilt 0.3, periodic in x and y only");
-  for (const auto& named : compare::standard_laws()) {
-    const compare::DenseConfigSpec spec = compare::wall_config();
-    const Snapshot s = compare::dense_random_spheres(spec);
-    const auto mass = sphere_masses(s.particles, spec.density);
-    const auto c = compare::compare_contact_forces(s, mass, compare::wall_scene(named.law, s, true), a.threads);
-    const bool ok = tol.passed(c, true);
-    fmt::print("  {:<38} contacts {:>4} wall contacts {:>3} {} |dF| {:8.2g} |dT| {:8.2g} |dW| {:8.2g}  {}\n",
-               named.name, c.contacts_reference, c.wall_contacts_reference,
-               c.same_contact_set ? "same set" : "DIFFERENT SETS", c.force_error, c.torque_error,
-               c.virial_error, verdict(ok));
-  }
-  fmt::print("trajectories (positions / diameter, velocities and spins / their largest value; "
-             "tolerance {:.3g}):\n", tol.trajectory);
-  auto trajectory = [&](const std::string& what, const compare::DenseConfigSpec& spec,
-                        const InteractionParams& law, long steps, bool walls = false) {
-    const Snapshot s = compare::dense_random_spheres(spec);
-    const auto mass = sphere_masses(s.particles, spec.density);
-    const sim::SceneLaw scene = walls ? compare::wall_scene(law, s, true) : sim::SceneLaw(law);
-    const auto t = compare::compare_trajectories(s, mass, scene, 0.02, steps, 0.1, a.threads, 0);
-    const bool ok = tol.passed(t);
-    fmt::print("  {:<58} {:>6} steps {:>4} list builds |dx| {:8.2g} |dv| {:8.2g} |dw| {:8.2g} "
-               "|dxi| {:8.2g}  ref {:.2f} s fast {:.2f} s  {}\n",
-               what, steps, t.list_builds, t.position_error, t.velocity_error, t.omega_error,
-               t.history_error, t.seconds_reference, t.seconds_fast, verdict(ok));
-  };
-  for (const auto& named : compare::standard_laws())
-    trajectory("hot flow, " + named.name, compare::hot_flow_spec(), named.law, a.steps);
-  trajectory("damped relaxation, " + compare::standard_laws().back().name, compare::relaxation_spec(),
-             compare::standard_laws().back().law, 10000);
-  trajectory("walls + gravity, " + compare::standard_laws().back().name, compare::wall_config(),
-             compare::standard_laws().back().law, a.steps, true);
+  });
   if (failures)
     throw CheckFailed(fmt::format("{} contact comparison(s) exceeded their tolerance", failures));
   fmt::print("all contact comparisons within tolerance\n");
