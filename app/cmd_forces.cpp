@@ -26,6 +26,7 @@ struct ForcesArgs {
   double skin = 0;
   int threads = 0;
   bool stress = false;
+  std::string springs = "zero";
 };
 
 void run_forces(const ForcesArgs& a, Provenance prov) {
@@ -35,13 +36,18 @@ void run_forces(const ForcesArgs& a, Provenance prov) {
   const Snapshot& s = d.snapshot;
   const Particles& p = s.particles;
   const std::size_t n = p.size();
-  // Zero springs: the forces of a first contact step (LAMMPS setup).
-  const sim::StateForces sf = sim::forces_of_state(d, a.kernel, a.skin, a.threads, a.stress, a.input);
+  // Zero springs: the forces of a first contact step (LAMMPS setup); or the state's own springs.
+  const sim::Springs springs = a.springs == "state" ? sim::Springs::of_state : sim::Springs::zero;
+  if (springs == sim::Springs::of_state && s.contact_history.empty() && s.wall_history.empty() && n > 0)
+    throw InputError(fmt::format("--springs state: {} carries no springs (a run's final.h5 or checkpoint.h5 does); "
+                                 "use --springs zero", a.input));
+  const sim::StateForces sf = sim::forces_of_state(d, a.kernel, a.skin, a.threads, a.stress, a.input, springs);
   const ContactForces& f = sf.forces;
   const Eigen::Matrix3d& P = sf.pressure;
   prov.extra.push_back(fmt::format("case: {} ({})", a.case_file, file_checksum(a.case_file)));
-  prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; springs at zero (first step)",
-                                   sf.kernel_description, f.n_contacts));
+  prov.extra.push_back(fmt::format("kernel: {}; contacts: {}; {}", sf.kernel_description, f.n_contacts,
+                                   springs == sim::Springs::zero ? "springs at zero (first step)"
+                                                                 : "the springs of the state (not advanced)"));
   if (d.scene.walls.any() || d.scene.has_gravity())
     prov.extra.push_back(fmt::format(
         "forces include the walls ({} wall contacts, total wall force {:.17g} {:.17g} {:.17g}) and "
@@ -110,6 +116,11 @@ void add_forces_command(CLI::App& app, const Provenance& provenance) {
       ->check(integer_in(1, max_threads));
   c->add_option("--frame", args->frame, "frame index (0-based; negative from the end)")
       ->check(integer_in(std::numeric_limits<long>::min(), std::numeric_limits<long>::max()));
+  c->add_option("--springs", args->springs,
+                "zero: tangential/rolling/twisting springs at zero (LAMMPS setup; a data file has none), or\n"
+                "state: the springs an H5MD state of a run carries (final.h5, checkpoint.h5), not advanced")
+      ->default_val("zero")
+      ->check(CLI::IsMember({"zero", "state"}));
   c->add_flag("--stress", args->stress,
               "add the contact number z and the per-particle pair virial W_i = 1/2 sum_j r_ij F_ij^T\n"
               "(columns wxx..wzz, force x length; sum over particles = the virial in the # lines;\n"

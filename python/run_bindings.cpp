@@ -37,9 +37,12 @@ py::array per_particle(const std::vector<T>& v, std::size_t n, std::vector<py::s
 
 class Forces {
  public:
-  Forces(std::string case_file, std::string kernel, double skin, int threads)
+  Forces(std::string case_file, std::string kernel, double skin, int threads, const std::string& springs)
       : case_file_(std::move(case_file)), scene_(read_scene(case_file_)), kernel_(std::move(kernel)), skin_(skin),
-        threads_(threads) {
+        threads_(threads), springs_(springs == "state" ? sim::Springs::of_state : sim::Springs::zero) {
+    if (springs != "zero" && springs != "state")
+      throw InputError(fmt::format("Forces: springs '{}': expected 'zero' (LAMMPS setup) or 'state' (the snapshot's own)",
+                                   springs));
     if (kernel_ != "fast" && kernel_ != "reference")
       throw InputError(fmt::format("Forces: kernel '{}': expected 'fast' or 'reference'", kernel_));
     if (!(skin_ >= 0)) throw InputError(fmt::format("Forces: skin = {}: expected a length > 0 (or 0: 0.1 diameter)", skin_));
@@ -48,7 +51,10 @@ class Forces {
   std::shared_ptr<ForcesResult> compute(const Snapshot& s) const {
     const sim::DemState d = sim::dem_state_of(s, scene_, case_file_, "the snapshot");
     auto r = std::make_shared<ForcesResult>();
-    r->f = sim::forces_of_state(d, kernel_, skin_, threads_, true, "the snapshot");
+    if (springs_ == sim::Springs::of_state && d.snapshot.contact_history.empty() && d.snapshot.wall_history.empty() &&
+        d.snapshot.particles.size() > 0)
+      throw InputError("Forces(springs='state'): the snapshot carries no springs (read a run's final.h5 or checkpoint.h5)");
+    r->f = sim::forces_of_state(d, kernel_, skin_, threads_, true, "the snapshot", springs_);
     r->ids = d.snapshot.particles.id;
     return r;
   }
@@ -59,6 +65,7 @@ class Forces {
   std::string kernel_;
   double skin_;
   int threads_;
+  sim::Springs springs_;
 };
 
 // The signal handlers of the Python process, kept across a run (which installs its own).
@@ -85,7 +92,7 @@ std::mutex run_mutex;
 
 void bind_run(py::module_& m) {
   py::class_<ForcesResult, std::shared_ptr<ForcesResult>>(m, "ForcesResult",
-                                                          "Forces of a state with zero springs, in the snapshot's order.")
+                                                          "Forces of a state (springs as the Forces object says), in the snapshot's order.")
       .def_property_readonly("force", [](const py::object& self) {
         const auto& r = self.cast<const ForcesResult&>();
         return per_particle(r.f.forces.force, r.ids.size(), {static_cast<py::ssize_t>(r.ids.size()), 3}, 3, self, "force");
@@ -111,9 +118,10 @@ void bind_run(py::module_& m) {
 
   py::class_<Forces>(m, "Forces",
                      "The contact law of a case file ([interaction], [particles], [run]; [walls], [gravity]) applied to a "
-                     "snapshot: forces, torques and stress of its first contact step (springs at zero), as `jampack forces`.")
-      .def(py::init<std::string, std::string, double, int>(), py::arg("case"), py::arg("kernel") = "reference",
-           py::arg("skin") = 0.0, py::arg("threads") = 0)
+                     "snapshot: forces, torques and stress, as `jampack forces`: of its first contact step (springs='zero'), or "
+                     "with the springs the snapshot carries (springs='state': a run's final.h5).")
+      .def(py::init<std::string, std::string, double, int, std::string>(), py::arg("case"), py::arg("kernel") = "reference",
+           py::arg("skin") = 0.0, py::arg("threads") = 0, py::arg("springs") = "zero")
       .def("compute", [](const Forces& f, const py::object& first, const py::object& positions, const py::object& radii) {
              const auto snap = snapshot_argument(first, positions, radii);
              py::gil_scoped_release release;

@@ -104,10 +104,14 @@ RunState make_initial_state(const Protocol& protocol, const std::string& case_fi
 }
 
 StateForces forces_of_state(const DemState& d, const std::string& kernel, double skin, int threads,
-                            bool per_particle_virial, const std::string& input) {
+                            bool per_particle_virial, const std::string& input, Springs springs) {
   StateForces out;
   auto engine = make_scene_forces(kernel, SceneLaw(d.scene), list_skin(skin, d.scene.particles), threads);
   engine->set_per_particle_virial(per_particle_virial);
+  if (springs == Springs::of_state) {
+    engine->set_history(d.snapshot.contact_history);
+    engine->set_wall_history(d.snapshot.wall_history);
+  }
   engine->compute(d.snapshot.box, d.snapshot.particles, d.mass, d.scene.dt, false, out.forces);
   check_forces_finite(d.snapshot, out.forces, input);
   out.pressure = pressure_tensor(d.snapshot, d.mass, out.forces.virial);

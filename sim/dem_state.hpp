@@ -41,16 +41,20 @@ DemState load_dem_state(const std::string& input, long frame, const Scene& scene
 // The same on a snapshot already in memory (named `input` in messages).
 DemState dem_state_of(Snapshot snapshot, const Scene& scene, const std::string& case_file, const std::string& input);
 
-// The forces of a state with its springs at zero (LAMMPS's setup: the first contact step), under
-// the `kernel` ("fast" or "reference") with the list skin (0: 0.1 diameter): forces, torques, the
-// pair virial (per particle when `per_particle_virial`), and the pressure tensor (K + W) / V.
+// The forces of a state under the `kernel` ("fast" or "reference") with the list skin (0: 0.1
+// diameter): forces, torques, the pair virial (per particle when `per_particle_virial`), and the
+// pressure tensor (K + W) / V. Springs::zero: tangential, rolling and twisting springs at zero
+// (LAMMPS's setup, the first contact step: what a data file without springs gives);
+// Springs::of_state: the springs the state carries (a run's final.h5 or checkpoint), not advanced
+// -- the forces the run had at that step, so a frictional bed at rest balances its weight.
 // Non-finite forces are refused (check_forces_finite, naming `input`).
+enum class Springs { zero, of_state };
 struct StateForces {
   ContactForces forces;
   Eigen::Matrix3d pressure = Eigen::Matrix3d::Zero();
   std::string kernel_description;
 };
 StateForces forces_of_state(const DemState& state, const std::string& kernel, double skin, int threads,
-                            bool per_particle_virial, const std::string& input);
+                            bool per_particle_virial, const std::string& input, Springs springs = Springs::zero);
 
 }  // namespace jampack::sim

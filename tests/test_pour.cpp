@@ -25,6 +25,7 @@
 #include "core/io/snapshot_io.hpp"
 #include "core/protocol.hpp"
 #include "sim/scene_forces.hpp"
+#include "sim/dem_state.hpp"
 #include "tests/fixtures.hpp"
 
 using namespace jampack;
@@ -61,6 +62,8 @@ std::string pour_case(double g, bool friction, const std::string& box, const std
          stage_keys + fmt::format("[output]\nthermo_every = {}\n", thermo_every) + output;
 }
 
+
+bool abs_less(double a, double b) { return std::abs(a) < std::abs(b); }
 
 }  // namespace
 
@@ -203,12 +206,21 @@ BOOST_AUTO_TEST_CASE(a_settled_bed_rests_its_weight_on_the_floor) {
   const Snapshot s = io::read_snapshot(tmp / "out/final.h5");
   BOOST_REQUIRE_EQUAL(s.particles.size(), 300u);
   const Protocol p = read_protocol(tmp / "case.toml");
-  const auto forces = sim::make_scene_forces("reference", sim::SceneLaw(p.scene), 0.1);
-  forces->set_history(s.contact_history);
-  forces->set_wall_history(s.wall_history);
-  ContactForces out;
-  const std::vector<double> mass = sphere_masses(s.particles, p.scene.particles.density);
-  forces->compute(s.box, s.particles, mass, 0.03, false, out);
+  // The forces of the bed as it rests, with its own springs (jampack forces --springs state).
+  const sim::DemState rest = sim::dem_state_of(s, p.scene, tmp / "case.toml", "final.h5");
+  const ContactForces out =
+      sim::forces_of_state(rest, "reference", 0.1, 1, false, "final.h5", sim::Springs::of_state).forces;
+  const std::vector<double>& mass = rest.mass;
+  // At rest every sphere's pairs, floor and gravity balance; without the tangential springs
+  // (LAMMPS's setup) the frictional part of the load is missing and they do not.
+  const ContactForces zero = sim::forces_of_state(rest, "reference", 0.1, 1, false, "final.h5").forces;
+  const double mg = mass.front() * g;
+  const double residual = *std::max_element(out.force.begin(), out.force.end(), abs_less);
+  const double residual_zero = *std::max_element(zero.force.begin(), zero.force.end(), abs_less);
+  BOOST_TEST_MESSAGE(fmt::format("largest net force on a sphere / m g: {:.3g} with its springs, {:.3g} without",
+                                 std::abs(residual) / mg, std::abs(residual_zero) / mg));
+  BOOST_TEST(std::abs(residual) < 1e-3 * mg);
+  BOOST_TEST(std::abs(residual_zero) > 0.05 * mg);
   double weight = 0;
   for (double m : mass) weight += m * g;
   BOOST_TEST_MESSAGE(fmt::format("floor force {:.10g}, weight {:.10g}", out.wall_force(2), weight));

@@ -24,6 +24,10 @@ def cli(*args):
     return r
 
 
+def cli_status(*args):
+    return subprocess.run([BINARY, *map(str, args)], capture_output=True, text=True).returncode
+
+
 def table(path):
     """(header, rows as lists of strings) of a jampack CSV (# lines skipped)."""
     lines = [l.rstrip("\n") for l in open(path) if not l.startswith("#")]
@@ -255,6 +259,13 @@ def test_forces_equal_the_cli_bit_for_bit(snap, tmp_path):
         assert np.max(np.abs(f.force.sum(axis=0))) < 1e-12 * np.max(np.abs(f.force)) * len(snap)
     with pytest.raises(jampack.InputError, match="kernel 'exact'"):
         jampack.Forces(case, kernel="exact")
+    # The springs of a state: a data file has none (a run's final.h5 has: tests/test_pour.cpp).
+    with pytest.raises(jampack.InputError, match="carries no springs"):
+        jampack.Forces(case, springs="state").compute(snap)
+    with pytest.raises(jampack.InputError, match="springs 'old'"):
+        jampack.Forces(case, springs="old")
+    assert cli_status("forces", PACKING, "--case", case, "--springs", "state", "-o", tmp_path / "s.csv") == 2  # an input error
+    assert not (tmp_path / "s.csv").exists()
 
 
 def h5_arrays(path):
