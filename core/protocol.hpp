@@ -37,7 +37,8 @@
 //                each placed without overlap, at rest, in a layer `layer` thick (default 4
 //                diameters) starting drop_height above the bed's top; insert_every steps apart
 //                (0: once the last batch has fallen clear of its layer); after the last,
-//                until KE_trans / N < settle_ke (every check_every steps) or max_steps.
+//                until KE_trans / N < settle_ke (every check_every steps; a sphere alone on the
+//                floor counts 1/2 m v_z^2 only: sim/stages.cpp) or max_steps.
 //   [output]   thermo_every, snapshots = [steps within compress and shear stages], stage_end_snapshots
 //              (true: also a frame at the end of every stage, relax included: e.g. the state right
 //              after overlap removal), checkpoint_every_steps, checkpoint_every_minutes,

@@ -206,13 +206,32 @@ std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64
   return fmt::format("kinetic energy vanished at step {}: KE_trans/N = {:.3e} < {:.3e}", step, ke, spec.ke_tol);
 }
 
-// A pour stage stops once every sphere is in and KE_trans / N < settle_ke: "" if not.
-std::string pour_stop_test(const StageSpec& spec, const RunState& s, const PourState& pour, std::int64_t step) {
+// A pour stage stops once every sphere is in and its settling energy per particle is below
+// settle_ke: "" if not. The settling energy is KE_trans, except that a sphere alone on the floor
+// (no pair contact, its centre less than its radius above the floor) counts only its vertical
+// motion, 1/2 m v_z^2: on a frictionless floor nothing damps its glide (it keeps its lateral
+// velocity for ever, and KE_trans/N stalled at 1e-16 with one such sphere in a 2000-sphere bed),
+// while its vertical motion is damped by the floor contact like any other.
+std::string pour_stop_test(const StageSpec& spec, const RunState& s, const PourState& pour, std::int64_t step,
+                           double floor_z) {
   if (pour.inserted < spec.pour_n) return {};
-  const double ke = ke_trans_per_particle(s);
+  const Particles& p = s.snapshot.particles;
+  const std::size_t n = p.size();
+  const bool have_contacts = s.forces.contacts.size() == n;
+  double ke = 0;
+  std::size_t gliders = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* v = &p.velocity[3 * i];
+    const bool glider = have_contacts && s.forces.contacts[i] == 0 && p.position[3 * i + 2] - floor_z < p.radius[i];
+    gliders += glider;
+    ke += 0.5 * s.mass[i] * (glider ? v[2] * v[2] : v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  }
+  ke /= static_cast<double>(n);
   if (!(ke < spec.settle_ke)) return {};
-  return fmt::format("settled at step {}: all {} spheres in, KE_trans/N = {:.3e} < {:.3e}", step, pour.inserted, ke,
-                     spec.settle_ke);
+  return fmt::format("settled at step {}: all {} spheres in, KE_trans/N = {:.3e} < {:.3e}{}", step, pour.inserted, ke,
+                     spec.settle_ke,
+                     gliders ? fmt::format(" ({} sphere(s) alone on the floor counted by their vertical motion)", gliders)
+                             : std::string());
 }
 
 }  // namespace
@@ -288,7 +307,7 @@ ProtocolResult run_protocol(const Protocol& protocol, Run& run, ProtocolPosition
     const auto test_stop = [&] {
       if (shear || pos.stage_step % spec.check_every != 0) return;  // (shear: its steps)
       const std::string reason = compress ? stop_test(spec, s, out, pos.stage_step)
-                                 : pour   ? pour_stop_test(spec, s, pos.pour, pos.stage_step)
+                                 : pour   ? pour_stop_test(spec, s, pos.pour, pos.stage_step, protocol.scene.walls.z_lower)
                                           : relax_stop_test(spec, s, pos.stage_step);
       if (!reason.empty()) {
         converged = true;
