@@ -15,6 +15,7 @@ namespace {
 struct ConvertArgs {
   std::string input, output, from, to;
   long frame = -1;
+  bool positions_only = false;
 };
 
 void run_convert(const ConvertArgs& a, Provenance provenance) {
@@ -23,7 +24,19 @@ void run_convert(const ConvertArgs& a, Provenance provenance) {
   io::check_output_location(a.output, "OUT");
   io::ReadOptions options;
   options.frame = a.frame;
-  const Snapshot snapshot = io::read_snapshot(a.input, from, options);
+  Snapshot snapshot = io::read_snapshot(a.input, from, options);
+  if (a.positions_only) {  // a configuration to ship or to start from: ids, types, radii, positions, box
+    Particles& p = snapshot.particles;
+    for (std::vector<double>* v : {&p.velocity, &p.omega, &p.force, &p.torque}) v->clear();
+    snapshot.contact_history.clear();
+    snapshot.wall_history.clear();
+    snapshot.list_reference_position.clear();
+    snapshot.list_skin = 0;
+    snapshot.run_state.clear();
+    snapshot.scene_parameters.clear();
+    snapshot.run_case.clear();
+    snapshot.run_initial.clear();
+  }
   provenance.set_input(a.input, snapshot.reader_notes);
   io::write_snapshot(a.output, to, snapshot, provenance);
   std::printf("jampack convert: %s (%s) -> %s (%s): %zu particles, step %lld\n", a.input.c_str(),
@@ -57,6 +70,10 @@ void add_convert_command(CLI::App& app, const Provenance& provenance) {
       "OUT is never left half-written; provenance (command, input file and its CRC-32) goes into\n"
       "the data file's comments, the XYZ header and H5MD's /jampack group.");
   convert->add_option("IN", args->input, "input file")->required()->check(CLI::ExistingFile);
+  convert->add_flag("--positions-only", args->positions_only,
+                    "write ids, types, radii, image flags, positions and the box only: no velocities, spins,\n"
+                    "forces, springs, neighbour list or run state (a packing to ship or to start a run from;\n"
+                    "compress an H5MD one with Debian's h5repack -f SHUF -f GZIP=9)");
   convert->add_option("OUT", args->output, "output file")->required();
   convert->add_option("--from", args->from,
                       "input format: dump, data, h5md, xyz (default: from IN's extension)");

@@ -304,6 +304,15 @@ def test_run_writes_the_files_of_the_cli(tmp_path):
     same_arrays(h5_arrays(tmp_path / "cli" / "checkpoint.h5"), h5_arrays(tmp_path / "py" / "checkpoint.h5"))
     strip = lambda p: [l for l in open(p) if not l.startswith("#")]
     assert strip(tmp_path / "cli" / "final.data") == strip(tmp_path / "py" / "final.data")
+    # A packing to ship: ids, radii, positions and the box as the state had them, nothing of its dynamics.
+    cli("convert", tmp_path / "py" / "final.h5", tmp_path / "ship.h5", "--positions-only")
+    full, ship = h5_arrays(tmp_path / "py" / "final.h5"), h5_arrays(tmp_path / "ship.h5")
+    assert any(k.startswith("jampack/contact_history") for k in full) and "particles/all/velocity/value" in full
+    assert not any(k.startswith("jampack/") for k in ship) and "particles/all/velocity/value" not in ship
+    assert "particles/all/force/value" not in ship
+    for k in ("particles/all/position/value", "particles/all/id/value", "particles/all/radius/value",
+              "particles/all/box/edges/value"):
+        assert np.array_equal(full[k], ship[k]), k
     with pytest.raises(jampack.OutputError, match="out_dir"):  # a fresh run into a finished run's directory
         jampack.run(str(case), str(tmp_path / "py"))
     with pytest.raises(jampack.InputError, match="restart .*its run is complete"):
