@@ -288,11 +288,12 @@ BOOST_AUTO_TEST_CASE(every_shipped_pour_loads_and_holds_what_its_name_says) {
       BOOST_REQUIRE_EQUAL(p.stages.size(), 1u);
       BOOST_TEST(static_cast<double>(p.stages[0].pour_n) == std::stod(m[2].str()));
       BOOST_TEST(p.stages[0].drop_height == 10.0);
-      BOOST_TEST(p.initial.box_xy[0] == (p.stages[0].pour_n == 2000000 ? 160.0 : 10.0));
+      const std::int64_t n = p.stages[0].pour_n;
+      BOOST_TEST(p.initial.box_xy[0] == (n == 2000000 ? 160.0 : n == 32000 ? 20.0 : 10.0));
       ++checked;
     }
   }
-  BOOST_TEST(checked == 8);  // mu_s = 0, 0.03, 0.1, 0.3, full size and small
+  BOOST_TEST(checked == 12);  // mu_s = 0, 0.03, 0.1, 0.3: full size, small and deep
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -186,13 +186,17 @@ def pour_case(name, comment, n, mus, box, batch, layer=None, g=1e-7, drop=10.0, 
 def pour_cases():
     # The four beds of the End Matter (phi_s in 48 <= z <= 52 sigma: 0.641, 0.637, 0.630, 0.616)
     # and a small variant of each that runs here in minutes (10 x 10 sigma, 2000 spheres, a bed
-    # ~17 sigma deep: too shallow for the 48-52 sigma slab, a check of the protocol only).
+    # ~17 sigma deep: too shallow for the 48-52 sigma slab, a check of the protocol only), and a deep
+    # one (20 x 20 sigma, 32000 spheres, ~67 sigma) whose 48-52 sigma slab is the paper's.
     c = []
     for mus in (0.0, 0.03, 0.1, 0.3):
         c.append(pour_case(f'pour_mus{mus}_N2e6', f'End Matter pour, mu_s = {mus}, 160 x 160 sigma, N = 2e6',
                            2_000_000, mus, 160.0, 20000))
         c.append(pour_case(f'pour_mus{mus}_N2000', f'Small variant of pour_mus{mus}_N2e6 (10 x 10 sigma, N = 2000)',
                            2000, mus, 10.0, 500, layer=12.0, max_steps=20_000_000, thermo_every=20000))
+        c.append(pour_case(f'pour_mus{mus}_N3.2e4', f'Deep variant of pour_mus{mus}_N2e6 (20 x 20 sigma, N = 32000: a bed '
+                           '~67 sigma deep, for phi_s in 48-52 sigma; ~6 core-hours here)',
+                           32000, mus, 20.0, 2000, layer=12.0, max_steps=50_000_000, thermo_every=50000))
     return c
 
 
