@@ -198,9 +198,11 @@ void plan_packing(Report& r, ReportPacking& k, const std::string& jampack, const
     k.coord = add({"coordination", with_threads(coord), log("coord"), {d + "coord.csv"}, false, {}});
     for (double w : k.windows) {
       const std::string png = fmt::format("{}coord_W{:g}.png", d, w);
-      add({fmt::format("coordination slice W = {:g}", w),
-           {py, tools + "/plot_coord.py", d + "coord.csv", "--W", fmt::format("{:g}", w), "--thickness",
-            number(4 * k.sigma), "-o", png},
+      std::vector<std::string> plot = {py, tools + "/plot_coord.py", d + "coord.csv", "--W", fmt::format("{:g}", w),
+                                       "--thickness", number(4 * k.sigma), "-o", png};
+      // A bed's slab lies in the middle of its centres, not of its box (whose top is the pour's last layer).
+      if (k.bed) plot.insert(plot.end(), {"--center", number(k.z_mid)});
+      add({fmt::format("coordination slice W = {:g}", w), plot,
            log(fmt::format("plot_coord_W{:g}", w)), {png}, false, {static_cast<std::size_t>(k.coord)}});
       k.figures.push_back({fmt::format("c(W = {:g}) in a slab 4 sigma thick, +-1 %", w), png});
     }
@@ -288,10 +290,10 @@ std::string last_line_of(const std::string& path) {
   return summary.empty() ? last : summary;
 }
 
-void run_report(const ReportArgs& a, const Provenance& prov) {
-  if (!fs::is_directory(a.dir)) throw InputError(fmt::format("{}: not a folder (report DIR)", a.dir));
-  const std::string source = absolute(a.dir);
+// The folder reported on and the report's folder, checked before any step: returns OUT (absolute).
+std::string checked_report_folders(const ReportArgs& a) {
   const std::string out = absolute(a.output.empty() ? (fs::path(a.dir) / "report").string() : a.output);
+  if (!fs::is_directory(a.dir)) throw InputError(fmt::format("{}: not a folder (report DIR)", a.dir));
   if (fs::exists(out) && !(fs::is_directory(out) && (fs::is_empty(out) || fs::exists(fs::path(out) / "index.html"))))
     throw OutputError(fmt::format("-o {}: exists and is not an earlier report (no index.html); give another folder", out));
   if (!fs::is_directory(fs::path(out).parent_path()))
@@ -310,86 +312,90 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
   }
   if (const fs::path thermo = fs::path(a.dir) / "thermo.csv"; fs::is_regular_file(thermo))
     check_thermo_file(thermo.string());
+  return out;
+}
+
+// --W as window diameters.
+std::vector<double> report_windows(const ReportArgs& a) {
   std::vector<double> W;
-  {
-    std::string rest = a.windows;
-    while (!rest.empty()) {
-      const auto comma = rest.find(',');
-      double w = 0;
-      if (!io::parse_double(rest.substr(0, comma), w) || !std::isfinite(w) || w <= 0)
-        throw UsageError(fmt::format("--W {}: expected positive window diameters (units of sigma), comma-separated", a.windows));
-      W.push_back(w);
-      rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
-    }
+  std::string rest = a.windows;
+  while (!rest.empty()) {
+    const auto comma = rest.find(',');
+    double w = 0;
+    if (!io::parse_double(rest.substr(0, comma), w) || !std::isfinite(w) || w <= 0)
+      throw UsageError(fmt::format("--W {}: expected positive window diameters (units of sigma), comma-separated", a.windows));
+    W.push_back(w);
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
   }
+  return W;
+}
 
-  Report r;
-  r.source = source;
-  r.command_line = prov.command_line;
-  r.run_output = fs::is_regular_file(fs::path(source) / "thermo.csv");
-  const std::string jampack = self_executable();
-  std::vector<std::string> taken = {"logs"};
-  for (const std::string& path : packings_in(source, r.run_output, out)) {
-    ReportPacking k = describe(path, packing_name(path, taken), W, a);
-    fmt::print("jampack report: {} (N = {}, sigma = {:.6g}, phi = {:.6g})\n", k.name, k.n, k.sigma, k.phi);
-    r.packings.push_back(std::move(k));
-  }
-  for (ReportPacking& k : r.packings) plan_packing(r, k, jampack, a);
-
+// With more than one packing: S(q) (full and low q) and g(r) of all of them on one figure each.
+void plan_overlays(Report& r) {
   const std::string py = "/usr/bin/python3", tools = JAMPACK_TOOLS_DIR;
-  if (r.packings.size() > 1) {  // all packings on one figure
-    std::vector<std::string> overlay = {py, tools + "/plot_sq.py"}, labels, rdfs = {py, tools + "/plot_rdf.py"}, rdf_labels;
-    std::vector<std::size_t> needs, rdf_needs;
-    for (const ReportPacking& k : r.packings) {
-      overlay.push_back(k.name + "/sq.csv");
-      labels.insert(labels.end(), {"--label", k.name});
-      needs.push_back(static_cast<std::size_t>(k.sq));
-      if (k.rdf >= 0) {
-        rdfs.push_back(k.name + "/rdf.csv");
-        rdf_labels.insert(rdf_labels.end(), {"--label", k.name});
-        rdf_needs.push_back(static_cast<std::size_t>(k.rdf));
-      }
-    }
-    std::vector<std::string> full = overlay, low = overlay;
-    full.insert(full.end(), {"-o", "sq_all.png"});
-    full.insert(full.end(), labels.begin(), labels.end());
-    low.insert(low.end(), {"-o", "sq_all_lowq.png", "--logx", "--logy", "--qmax", number(2 * std::numbers::pi / r.packings[0].sigma)});
-    low.insert(low.end(), labels.begin(), labels.end());
-    r.steps.push_back({"S(q) of every packing", full, "logs/sq_all.log", {"sq_all.png"}, false, needs});
-    r.figures.push_back({"S(q) of every packing", "sq_all.png"});
-    r.steps.push_back({"S(q) of every packing, low q", low, "logs/sq_all_lowq.log", {"sq_all_lowq.png"}, false, needs});
-    r.figures.push_back({"S(q) of every packing, q sigma < 2 pi, log axes", "sq_all_lowq.png"});
-    if (rdf_needs.size() > 1) {
-      rdfs.insert(rdfs.end(), {"-o", "rdf_all.png"});
-      rdfs.insert(rdfs.end(), rdf_labels.begin(), rdf_labels.end());
-      r.steps.push_back({"g(r) of every packing", rdfs, "logs/rdf_all.log", {"rdf_all.png"}, false, rdf_needs});
-      r.figures.push_back({"g(r) of every packing", "rdf_all.png"});
+  if (r.packings.size() <= 1) return;
+  std::vector<std::string> overlay = {py, tools + "/plot_sq.py"}, labels, rdfs = {py, tools + "/plot_rdf.py"}, rdf_labels;
+  std::vector<std::size_t> needs, rdf_needs;
+  for (const ReportPacking& k : r.packings) {
+    overlay.push_back(k.name + "/sq.csv");
+    labels.insert(labels.end(), {"--label", k.name});
+    needs.push_back(static_cast<std::size_t>(k.sq));
+    if (k.rdf >= 0) {
+      rdfs.push_back(k.name + "/rdf.csv");
+      rdf_labels.insert(rdf_labels.end(), {"--label", k.name});
+      rdf_needs.push_back(static_cast<std::size_t>(k.rdf));
     }
   }
-  if (r.run_output) {  // the run's time line, and its trajectory
-    r.steps.push_back({"thermo figure", {py, tools + "/plot_thermo.py", source + "/thermo.csv", "-o", "thermo.png"},
-                       "logs/thermo.log", {"thermo.png"}, false, {}});
-    r.figures.push_back({"phi, P, KE per particle and Z against the step", "thermo.png"});
-    const std::string snapshots = source + "/snapshots.h5";
-    if (fs::is_regular_file(snapshots)) {
-      std::vector<std::string> sq = {jampack, "sq", snapshots, "--frame", "all", "-o", "sq_snapshots.csv"};
-      if (!r.packings[0].periodic) sq.push_back("--2d");
-      if (a.threads > 0) sq.insert(sq.end(), {"--threads", std::to_string(a.threads)});
-      r.steps.push_back({"S(q) of every snapshot", sq, "logs/sq_snapshots.log", {"sq_snapshots.csv"}, false, {}});
-      const std::size_t frames = r.steps.size() - 1;
-      r.trajectory_table = "sq_snapshots.csv";
-      r.steps.push_back({"S(q) of every snapshot, figure",
-                         {py, tools + "/plot_sq.py", "sq_snapshots.csv", r.packings[0].name + "/sq.csv", "--label", "snapshot",
-                          "--label", "final", "--logx", "--logy", "--qmax",
-                          number(2 * std::numbers::pi / r.packings[0].sigma), "-o", "sq_snapshots.png"},
-                         "logs/sq_snapshots_plot.log", {"sq_snapshots.png"}, false,
-                         {frames, static_cast<std::size_t>(r.packings[0].sq)}});
-      r.figures.push_back({"S(q) of the snapshots and of the final packing, low q", "sq_snapshots.png"});
-    }
+  std::vector<std::string> full = overlay, low = overlay;
+  full.insert(full.end(), {"-o", "sq_all.png"});
+  full.insert(full.end(), labels.begin(), labels.end());
+  low.insert(low.end(), {"-o", "sq_all_lowq.png", "--logx", "--logy", "--qmax", number(2 * std::numbers::pi / r.packings[0].sigma)});
+  low.insert(low.end(), labels.begin(), labels.end());
+  r.steps.push_back({"S(q) of every packing", full, "logs/sq_all.log", {"sq_all.png"}, false, needs});
+  r.figures.push_back({"S(q) of every packing", "sq_all.png"});
+  r.steps.push_back({"S(q) of every packing, low q", low, "logs/sq_all_lowq.log", {"sq_all_lowq.png"}, false, needs});
+  r.figures.push_back({"S(q) of every packing, q sigma < 2 pi, log axes", "sq_all_lowq.png"});
+  if (rdf_needs.size() > 1) {
+    rdfs.insert(rdfs.end(), {"-o", "rdf_all.png"});
+    rdfs.insert(rdfs.end(), rdf_labels.begin(), rdf_labels.end());
+    r.steps.push_back({"g(r) of every packing", rdfs, "logs/rdf_all.log", {"rdf_all.png"}, false, rdf_needs});
+    r.figures.push_back({"g(r) of every packing", "rdf_all.png"});
   }
+}
 
-  // Build in a fresh temporary folder beside OUT; rename into place at the end.
-  const std::string work = fmt::format("{}.tmp-{}", out, ::getpid());
+// A `jampack run` folder: the thermo figure, and S(q) of every snapshot beside the final packing's.
+void plan_run_output(Report& r, const std::string& jampack, const ReportArgs& a) {
+  if (!r.run_output) return;
+  const std::string py = "/usr/bin/python3", tools = JAMPACK_TOOLS_DIR, source = r.source;
+  r.steps.push_back({"thermo figure", {py, tools + "/plot_thermo.py", source + "/thermo.csv", "-o", "thermo.png"},
+                     "logs/thermo.log", {"thermo.png"}, false, {}});
+  r.figures.push_back({"phi, P, KE per particle and Z against the step", "thermo.png"});
+  const std::string snapshots = source + "/snapshots.h5";
+  if (fs::is_regular_file(snapshots)) {
+    std::vector<std::string> sq = {jampack, "sq", snapshots, "--frame", "all", "-o", "sq_snapshots.csv"};
+    if (!r.packings[0].periodic) sq.push_back("--2d");
+    if (a.threads > 0) sq.insert(sq.end(), {"--threads", std::to_string(a.threads)});
+    r.steps.push_back({"S(q) of every snapshot", sq, "logs/sq_snapshots.log", {"sq_snapshots.csv"}, false, {}});
+    const std::size_t frames = r.steps.size() - 1;
+    r.trajectory_table = "sq_snapshots.csv";
+    r.steps.push_back({"S(q) of every snapshot, figure",
+                       {py, tools + "/plot_sq.py", "sq_snapshots.csv", r.packings[0].name + "/sq.csv", "--label", "snapshot",
+                        "--label", "final", "--logx", "--logy", "--qmax",
+                        number(2 * std::numbers::pi / r.packings[0].sigma), "-o", "sq_snapshots.png"},
+                       "logs/sq_snapshots_plot.log", {"sq_snapshots.png"}, false,
+                       {frames, static_cast<std::size_t>(r.packings[0].sq)}});
+    r.figures.push_back({"S(q) of the snapshots and of the final packing, low q", "sq_snapshots.png"});
+  }
+}
+
+struct StepCounts {
+  std::size_t failed = 0, findings = 0;
+  int first_failure = 0;  // exit status of the first failed step (0: none)
+};
+
+// Runs every step whose inputs exist in the working folder `work`, then writes commands.sh and
+// index.html there. A signal between steps removes the folder and ends the report by it.
+StepCounts run_steps(Report& r, const std::string& work, const std::string& out) {
   std::error_code ec;
   fs::remove_all(work, ec);
   fs::create_directories(fs::path(work) / "logs", ec);
@@ -405,8 +411,7 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
       io::end_by_signal(sig);
     }
   };
-  std::size_t failed = 0, findings = 0;
-  int first_failure = 0;
+  StepCounts c;
   for (std::size_t i = 0; i < r.steps.size(); ++i) {
     ReportStep& s = r.steps[i];
     const bool ready = std::all_of(s.needs.begin(), s.needs.end(), [&](std::size_t j) { return r.steps[j].status == 0; });
@@ -419,26 +424,32 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
     stop_if_signalled();
     s.last_line = last_line_of((fs::path(work) / s.log).string());
     if (s.status != 0) {
-      (s.optional ? findings : failed) += 1;
-      if (!s.optional && first_failure == 0) first_failure = s.status;
+      (s.optional ? c.findings : c.failed) += 1;
+      if (!s.optional && c.first_failure == 0) c.first_failure = s.status;
       fmt::print("jampack report:   {} {}: {}\n", s.optional ? "not found" : "FAILED", s.status, s.last_line);
     }
   }
   stop_if_signalled();
   write_text_file((fs::path(work) / "commands.sh").string(), "commands.sh", report_commands_script(r));
   write_text_file((fs::path(work) / "index.html").string(), "index.html", report_index_html(r, work));
+  return c;
+}
+
+// Puts the finished working folder in place of OUT (an earlier report is replaced).
+void put_in_place(const std::string& work, const std::string& out) {
+  std::error_code ec;
   const std::string previous = out + ".old-" + std::to_string(::getpid());
   if (fs::exists(out)) fs::rename(out, previous, ec);
   if (!ec) fs::rename(work, out, ec);
   if (ec) throw OutputError(fmt::format("-o {}: cannot put the report in place ({}); it is in {}", out, ec.message(), work));
   fs::remove_all(previous, ec);
-  fmt::print("jampack report: {} packing{}, {} steps ({} failed, {} without a finding) -> {}/index.html\n", r.packings.size(),
-             r.packings.size() == 1 ? "" : "s", r.steps.size(), failed, findings, out);
-  if (failed == 0) return;
-  // The report ends with the status of its first failed step (app/exit_codes.hpp).
+}
+
+// The report ends with the status of its first failed step (app/exit_codes.hpp).
+[[noreturn]] void throw_first_failure(const std::string& out, const StepCounts& c) {
   const std::string what = fmt::format("report {}: {} step(s) failed (index.html and logs/ say which); the first exited {}",
-                                       out, failed, first_failure);
-  switch (first_failure) {
+                                       out, c.failed, c.first_failure);
+  switch (c.first_failure) {
     case exit_input_error: throw InputError(what);
     case exit_numerical_error: throw NumericalError(what);
     case exit_resource_error: throw ResourceError(what);
@@ -447,6 +458,32 @@ void run_report(const ReportArgs& a, const Provenance& prov) {
     case exit_usage: throw UsageError(what);
     default: throw std::runtime_error(what);
   }
+}
+
+void run_report(const ReportArgs& a, const Provenance& prov) {
+  const std::string out = checked_report_folders(a);
+  const std::vector<double> W = report_windows(a);
+  Report r;
+  r.source = absolute(a.dir);
+  r.command_line = prov.command_line;
+  r.run_output = fs::is_regular_file(fs::path(r.source) / "thermo.csv");
+  const std::string jampack = self_executable();
+  std::vector<std::string> taken = {"logs"};
+  for (const std::string& path : packings_in(r.source, r.run_output, out)) {
+    ReportPacking k = describe(path, packing_name(path, taken), W, a);
+    fmt::print("jampack report: {} (N = {}, sigma = {:.6g}, phi = {:.6g})\n", k.name, k.n, k.sigma, k.phi);
+    r.packings.push_back(std::move(k));
+  }
+  for (ReportPacking& k : r.packings) plan_packing(r, k, jampack, a);
+  plan_overlays(r);
+  plan_run_output(r, jampack, a);
+  // Built in a fresh temporary folder beside OUT, renamed into place at the end.
+  const std::string work = fmt::format("{}.tmp-{}", out, ::getpid());
+  const StepCounts c = run_steps(r, work, out);
+  put_in_place(work, out);
+  fmt::print("jampack report: {} packing{}, {} steps ({} failed, {} without a finding) -> {}/index.html\n", r.packings.size(),
+             r.packings.size() == 1 ? "" : "s", r.steps.size(), c.failed, c.findings, out);
+  if (c.failed > 0) throw_first_failure(out, c);
 }
 
 }  // namespace

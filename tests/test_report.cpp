@@ -9,6 +9,7 @@
 #include <regex>
 #include <string>
 
+#include "core/io/snapshot_io.hpp"
 #include "tests/fixtures.hpp"
 
 using namespace jampack::testing;
@@ -167,6 +168,44 @@ snapshots = [1000, 2000]
   BOOST_TEST(contains(page, "(a jampack run output)"), page);
   BOOST_TEST(contains(page, "<img src=\"thermo.png\""), page);
   BOOST_TEST(contains(page, "/final.h5</code>"), page);
+}
+
+// A poured bed (periodic in x and y, open above): its coordination slice lies in the middle of its
+// centres, not of its box, whose top is the pour's highest layer (the slice found no centre there).
+BOOST_AUTO_TEST_CASE(report_of_a_poured_bed_slices_the_bed) {
+  TempDir tmp("jampack_report_bed");
+  write_bytes(tmp / "case.toml", frictional_scene() + R"([walls]
+zlo = 0.0
+tangential = "none"
+[gravity]
+acceleration = [0.0, 0.0, -1e-3]
+[initial]
+kind = "empty"
+box_xy = [8.0, 8.0]
+[[stage]]
+kind = "pour"
+n = 200
+batch = 100
+drop_height = 10.0
+settle_ke = 1e-10
+max_steps = 200000
+[output]
+thermo_every = 1000
+)");
+  const auto run = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "run") + " --no-check --threads 2");
+  BOOST_REQUIRE_MESSAGE(run.status == 0, run.output);
+  const jampack::Snapshot bed = jampack::io::read_snapshot(tmp / "run/final.h5");
+  double z_top = 0;
+  for (std::size_t i = 0; i < bed.particles.size(); ++i) z_top = std::max(z_top, bed.particles.position[3 * i + 2]);
+  // The box's middle lies more than the slice's half thickness (2 sigma) above every centre.
+  BOOST_REQUIRE_MESSAGE(0.5 * (bed.box.zlo() + bed.box.zhi()) > z_top + 2,
+                        "box z " << bed.box.zlo() << ".." << bed.box.zhi() << ", highest centre " << z_top);
+  const auto r = run_jampack("report " + (tmp / "run") + " --W 4 --threads 2");
+  BOOST_TEST_MESSAGE(r.output);
+  BOOST_TEST(r.status == 0);
+  const std::string rep = tmp / "run/report";
+  BOOST_TEST(fs::exists(rep + "/final/coord_W4.png"));
+  BOOST_TEST(contains(read_bytes(rep + "/commands.sh"), "--center"));
 }
 
 // Refusals before any work: not a folder, no packing in it, a corrupt packing named, a missing
