@@ -112,4 +112,30 @@ CoordinationResult Coordination::compute(const Snapshot& s, const std::string& s
   return r;
 }
 
+Snapshot coordination_snapshot(const Snapshot& s, const CoordinationResult& res, const std::vector<double>& W) {
+  const Particles& p = s.particles;
+  const std::vector<std::size_t>& rows = res.rows;
+  Snapshot out;
+  out.box = s.box;
+  out.periodic = s.periodic;
+  out.step = s.step;
+  out.time = s.time;
+  Particles& q = out.particles;
+  q.resize(rows.size());
+  if (p.has_radius()) q.radius.resize(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    q.id[r] = p.id[rows[r]];
+    q.type[r] = p.type[rows[r]];
+    for (int c = 0; c < 3; ++c) q.position[3 * r + c] = p.position[3 * rows[r] + c];
+    if (p.has_radius()) q.radius[r] = p.radius[rows[r]];
+  }
+  for (std::size_t k = 0; k < W.size(); ++k) {
+    ParticleProperty nk{fmt::format("n_W{}", W[k]), true, {}}, ck{fmt::format("c_W{}", W[k]), false, res.c[k]};
+    for (std::size_t r = 0; r < rows.size(); ++r) nk.values.push_back(res.n(k, r));
+    out.properties.push_back(std::move(nk));
+    out.properties.push_back(std::move(ck));
+  }
+  return out;
+}
+
 }  // namespace jampack::analysis

@@ -64,4 +64,9 @@ class Coordination {
   CoordinationParams params_;
 };
 
+// The rows' particles of `snapshot` (ids, types, positions, radii, its box and step) with per W the
+// properties n_W<W> (integer) and c_W<W>, W written as its shortest exact text ("8", "16.5"): what
+// `jampack coord -o OUT.xyz / OUT.h5` writes for OVITO.
+Snapshot coordination_snapshot(const Snapshot& snapshot, const CoordinationResult& result, const std::vector<double>& W);
+
 }  // namespace jampack::analysis

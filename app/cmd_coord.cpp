@@ -162,26 +162,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
     rows_out->write("\n");
   }
   if (xyz || h5md) {  // the rows' particles, with their counts and fields as properties
-    Snapshot rows_snapshot;
-    rows_snapshot.box = s.box;
-    rows_snapshot.periodic = s.periodic;
-    rows_snapshot.step = s.step;
-    rows_snapshot.time = s.time;
-    Particles& q = rows_snapshot.particles;
-    q.resize(rows.size());
-    if (p.has_radius()) q.radius.resize(rows.size());
-    for (std::size_t r = 0; r < rows.size(); ++r) {
-      q.id[r] = p.id[rows[r]];
-      q.type[r] = p.type[rows[r]];
-      for (int c3 = 0; c3 < 3; ++c3) q.position[3 * r + c3] = p.position[3 * rows[r] + c3];
-      if (p.has_radius()) q.radius[r] = p.radius[rows[r]];
-    }
-    for (std::size_t k = 0; k < W.size(); ++k) {
-      ParticleProperty nk{fmt::format("n_W{}", label(W[k])), true, {}}, ck{fmt::format("c_W{}", label(W[k])), false, c[k]};
-      for (std::size_t r = 0; r < rows.size(); ++r) nk.values.push_back(res.n(k, r));
-      rows_snapshot.properties.push_back(std::move(nk));
-      rows_snapshot.properties.push_back(std::move(ck));
-    }
+    const Snapshot rows_snapshot = analysis::coordination_snapshot(s, res, W);
     if (xyz) io::write_xyz(*xyz_out, rows_snapshot, prov, rows_snapshot.properties);
     if (h5md) {
       Provenance with_convention = prov;
