@@ -104,7 +104,7 @@ add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp c
 target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
 # ---- analysis: the compute objects (structure factor, coordination, g(r)) the CLI and Python share ----
-add_library(jampack_analysis STATIC analysis/structure_factor.cpp analysis/coordination.cpp analysis/rdf.cpp)
+add_library(jampack_analysis STATIC analysis/structure_factor.cpp analysis/coordination.cpp analysis/coordination_output.cpp analysis/rdf.cpp)
 target_link_libraries(jampack_analysis PUBLIC jampack_compare)
 
 # ---- app: the jampack command line ----

@@ -8,7 +8,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <fmt/format.h>
 #include <memory>
 #include <numbers>
@@ -18,13 +17,11 @@
 #include "app/commands.hpp"
 #include "app/output.hpp"
 #include "analysis/coordination.hpp"
+#include "analysis/coordination_output.hpp"
 #include "core/errors.hpp"
 #include "core/memory.hpp"
-#include "core/io/h5md_frames.hpp"
 #include "core/io/output_files.hpp"
 #include "core/io/snapshot_io.hpp"
-#include "core/io/text_writer.hpp"
-#include "core/io/xyz.hpp"
 
 namespace jampack::app {
 namespace {
@@ -71,42 +68,15 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   params.check = static_cast<std::size_t>(a.check);
   params.check_name = "--check";
   const analysis::Coordination coordination(params);
-  const auto ends_with = [&](const char* e) {
-    const std::string x(e);
-    return a.output.size() > x.size() && a.output.compare(a.output.size() - x.size(), x.size(), x) == 0;
-  };
-  const bool xyz = ends_with(".xyz") || ends_with(".extxyz");
-  const bool h5md = ends_with(".h5") || ends_with(".h5md");
-  if (!ends_with(".csv") && !xyz && !h5md)
+  analysis::CoordinationOutput::Format format;
+  if (!analysis::CoordinationOutput::format_of(a.output, format))
     throw UsageError(fmt::format("-o {}: coord writes CSV (OUT.csv), extended XYZ (OUT.xyz, one frame per input frame, "
                                  "the rows' particles with properties n_W<W>:I:1 and c_W<W>:R:1 for OVITO) or H5MD "
                                  "(OUT.h5: the rows' particles with elements /particles/all/n_W<W>, c_W<W>)", a.output));
-  if (h5md && a.frame.all && !a.slab.empty())
+  if (format == analysis::CoordinationOutput::Format::h5md && a.frame.all && !a.slab.empty())
     throw UsageError(fmt::format("-o {}: an H5MD trajectory holds the same particles in every frame, and a slab's change "
                                  "from frame to frame; write --slab with --frame all as CSV or extended XYZ", a.output));
-  io::check_output_location(a.output, "-o");
-  // H5MD: the frames appended to a temporary (each append itself complete), renamed when all are in.
-  std::unique_ptr<io::TemporaryOutput> h5md_file;
-  if (h5md) {
-    h5md_file = std::make_unique<io::TemporaryOutput>(a.output);
-    std::filesystem::remove(h5md_file->temporary());  // a stale one would be appended to
-  }
-  // Extended XYZ: written frame by frame to its temporary, renamed when complete.
-  std::unique_ptr<io::TemporaryOutput> xyz_file;
-  std::unique_ptr<io::TextFileWriter> xyz_out;
-  if (xyz) {
-    xyz_file = std::make_unique<io::TemporaryOutput>(a.output);
-    xyz_out = std::make_unique<io::TextFileWriter>(xyz_file->temporary(), a.output, false);
-  }
-  // CSV: the rows streamed frame by frame to a temporary of their own (the per-W summaries that
-  // head the file are known only after the last frame), then the header and the rows copied into
-  // the output's temporary: memory holds no table (1.2 GB of text at N = 1e7).
-  std::unique_ptr<io::TemporaryOutput> rows_file;
-  std::unique_ptr<io::TextFileWriter> rows_out;
-  if (!xyz && !h5md) {
-    rows_file = std::make_unique<io::TemporaryOutput>(a.output + ".rows");
-    rows_out = std::make_unique<io::TextFileWriter>(rows_file->temporary(), a.output, false);
-  }
+  analysis::CoordinationOutput output(a.output, format, "-o");
   const int threads = threads_or_all(a.threads);
 
   // The frames: one (--frame K), or every frame of the file (--frame all).
@@ -123,55 +93,38 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   std::size_t n = 0;
   bool open_z_seen = false;
   for (const long frame : frames) {
-  io::ReadOptions ro;
-  ro.frame = frame;
-  const Snapshot s = io::read_snapshot(a.input, ro);
-  prov.add_notes(s.reader_notes);
-  const std::string prefix = all ? fmt::format("{},{},", frame, s.step) : std::string();
-  const std::string where = all ? fmt::format("# frame {} (step {}): ", frame, s.step) : std::string("# ");
-  const Particles& p = s.particles;
-  n = p.size();
-  const analysis::CoordinationResult res = coordination.compute(s, a.input);
-  const std::vector<std::size_t>& rows = res.rows;
-  const double sigma = res.sigma, phi = res.phi;
-  const auto& c = res.c;
-  open_z_seen = open_z_seen || res.open_z;
-  t_count += res.seconds_count;
-  t_check += res.seconds_check;
-  const std::string& gate = res.gate;  // (the CLI names --check)
-  summaries += fmt::format("{}sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", where, sigma,
-                      a.sigma > 0 ? "--sigma" : "mean diameter", phi,
-                      a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,
-                      rows.size(), a.slab.empty() ? "" : " (centres with " + a.slab + " in z)", a.method, gate);
-  // The periodic cell (LAMMPS bounds and tilts), for figures that draw its outline.
-  summaries += fmt::format("{}box: xlo xhi ylo yhi zlo zhi xy xz yz = {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} "
-                           "{:.17g} {:.17g}\n",
-                           where, s.box.xlo(), s.box.xhi(), s.box.ylo(), s.box.yhi(), s.box.zlo(), s.box.zhi(), s.box.xy(),
-                           s.box.xz(), s.box.yz());
-  for (std::size_t k = 0; k < W.size(); ++k) {
-    const analysis::WindowStatistics& st = res.statistics[k];
-    summaries += fmt::format("{}W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
-                        where, label(W[k]), st.mean, st.standard_deviation, st.fraction_outside);
-  }
-  for (std::size_t r = 0; rows_out && r < rows.size(); ++r) {
-    const std::size_t i = rows[r];
-    rows_out->print("{}{},{:.17g},{:.17g},{:.17g},{:.17g}", prefix, p.id[i], p.position[3 * i], p.position[3 * i + 1],
-                    p.position[3 * i + 2], p.has_radius() ? p.radius[i] : 0.5 * sigma);
-    for (std::size_t k = 0; k < W.size(); ++k)
-      rows_out->print(",{},{:.17g}", res.n(k, r), c[k][r]);
-    rows_out->write("\n");
-  }
-  if (xyz || h5md) {  // the rows' particles, with their counts and fields as properties
-    const Snapshot rows_snapshot = analysis::coordination_snapshot(s, res, W);
-    if (xyz) io::write_xyz(*xyz_out, rows_snapshot, prov, rows_snapshot.properties);
-    if (h5md) {
-      Provenance with_convention = prov;
-      with_convention.extra.push_back(
-          fmt::format("n_W = number of {}particle centres j with |r_ij| < W sigma / 2 (minimum image); c_W = n_W / (phi W^3); "
-                      "sigma = {:.17g}, phi = {:.17g}", a.count_self ? "" : "other ", sigma, phi));
-      io::append_h5md_frame(h5md_file->temporary(), rows_snapshot, with_convention, {});
+    io::ReadOptions ro;
+    ro.frame = frame;
+    const Snapshot s = io::read_snapshot(a.input, ro);
+    prov.add_notes(s.reader_notes);
+    const std::string prefix = all ? fmt::format("{},{},", frame, s.step) : std::string();
+    const std::string where = all ? fmt::format("# frame {} (step {}): ", frame, s.step) : std::string("# ");
+    n = s.particles.size();
+    const analysis::CoordinationResult res = coordination.compute(s, a.input);
+    const std::vector<std::size_t>& rows = res.rows;
+    const double sigma = res.sigma, phi = res.phi;
+    open_z_seen = open_z_seen || res.open_z;
+    t_count += res.seconds_count;
+    t_check += res.seconds_check;
+    const std::string& gate = res.gate;  // (the CLI names --check)
+    summaries += fmt::format("{}sigma = {:.17g} ({}), phi = {:.17g} ({}), N = {}, rows = {}{}, method {}; {}\n", where, sigma,
+                        a.sigma > 0 ? "--sigma" : "mean diameter", phi,
+                        a.phi > 0 ? "--phi" : (a.slab.empty() ? "of the packing" : "of the slab's centres"), n,
+                        rows.size(), a.slab.empty() ? "" : " (centres with " + a.slab + " in z)", a.method, gate);
+    // The periodic cell (LAMMPS bounds and tilts), for figures that draw its outline.
+    summaries += fmt::format("{}box: xlo xhi ylo yhi zlo zhi xy xz yz = {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} "
+                             "{:.17g} {:.17g}\n",
+                             where, s.box.xlo(), s.box.xhi(), s.box.ylo(), s.box.yhi(), s.box.zlo(), s.box.zhi(), s.box.xy(),
+                             s.box.xz(), s.box.yz());
+    for (std::size_t k = 0; k < W.size(); ++k) {
+      const analysis::WindowStatistics& st = res.statistics[k];
+      summaries += fmt::format("{}W = {}: mean c {:.8f}, standard deviation {:.6g}, fraction outside 1 +- 0.01: {:.6g}\n",
+                          where, label(W[k]), st.mean, st.standard_deviation, st.fraction_outside);
     }
-  }
+    output.add_frame(s, res, W, prefix, prov,
+                     fmt::format("n_W = number of {}particle centres j with |r_ij| < W sigma / 2 (minimum image); "
+                                 "c_W = n_W / (phi W^3); sigma = {:.17g}, phi = {:.17g}",
+                                 a.count_self ? "" : "other ", sigma, phi));
   }  // frames
   std::string text = prov.as_comment_lines();
   text += fmt::format("# coordination in spherical windows: n_W = number of {}particle centres j with |r_ij| < W sigma / 2 "
@@ -182,20 +135,7 @@ void run_coord(const CoordArgs& a, Provenance prov) {
   text += all ? "frame,step,id,x,y,z,radius" : "id,x,y,z,radius";
   for (double w : W) text += fmt::format(",n_W{0},c_W{0}", label(w));
   text += "\n";
-  if (xyz) {
-    xyz_out->close();
-    xyz_file->commit();
-  } else if (h5md) {
-    h5md_file->commit();
-  } else {
-    rows_out->close();
-    io::TemporaryOutput out(a.output);
-    io::TextFileWriter w(out.temporary(), a.output, false);
-    w.write(text);
-    w.append_file(rows_file->temporary());
-    w.close();
-    out.commit();
-  }
+  output.finish(text);
   fmt::print("jampack coord: N = {}, W = {}, {} frame{} -> {}\n", n, a.W, frames.size(), frames.size() == 1 ? "" : "s",
              a.output);
   fmt::print("  time: count {:.3f} s ({}, {} threads), check {:.3f} s, total {:.3f} s; peak memory {:.3f} GB\n",
