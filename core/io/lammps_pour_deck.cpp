@@ -75,6 +75,9 @@ std::string lammps_pour_deck(const Protocol& protocol, const std::string& case_n
         // the layer above the highest sphere top (the floor in an empty box); centres R_max inside it
         "variable        jp_zb equal $((atoms>0)*c_jp_top+(atoms==0)*{3}+{4})\n"
         "region          jp_layer block EDGE EDGE EDGE EDGE $(v_jp_zb+{5}) $(v_jp_zb+{6}) units box\n"
+        // the box's top raised to the layer's, as jampack does (a layer above a batch still falling
+        // climbs faster than the bed, past any fixed box: fix pour refuses a region outside it)
+        "change_box      all z final {3} $((zhi>v_jp_zb+{12})*zhi+(zhi<=v_jp_zb+{12})*(v_jp_zb+{12})) units box\n"
         "variable        jp_before equal $(count(all))\n"
         "variable        jp_target equal $(v_jp_n0+(v_jp_batch*{7}<{8})*v_jp_batch*{7}+(v_jp_batch*{7}>={8})*{8})\n"
         "variable        jp_try loop 20\n"
@@ -90,7 +93,7 @@ std::string lammps_pour_deck(const Protocol& protocol, const std::string& case_n
         "group           jp_new clear\n"
         "group           jp_new id > ${{jp_before}}\n",
         s.label, batches, index, floor_z, s.drop_height, r_max, s.layer - r_max, s.batch, s.pour_n, seed, diam,
-        pp.density);
+        pp.density, s.layer);
     if (s.insert_every > 0)
       t += fmt::format("run             $(step-1+{}) upto post no\n", s.insert_every);
     else
