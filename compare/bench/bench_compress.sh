@@ -39,7 +39,7 @@ stage() {
 { scene; stage hold/final.h5 1; } > one.toml
 [ -f hold/final.h5 ] || "$jp" run hold.toml -o hold --threads 2 --no-check > /dev/null
 echo "# $(date -u +%F) $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), threads $threads, $steps steps"
-seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
+. "$src/compare/bench/timing.sh"  # seconds, median
 run_cmd="$jp run steps.toml -o r --threads $threads --no-check"
 nve_cmd="$jp nve hold/final.h5 --case steps.toml --steps $steps --threads $threads --no-check -o n.h5"
 runs=() nves=()
@@ -51,7 +51,6 @@ for r in $(seq "$reps"); do
   nves+=("$(echo "1000 * ($c - $d) / ($steps - 1)" | bc -l)")
   printf 'rep %d: run %.4f ms/step, nve %.4f ms/step\n' "$r" "${runs[-1]}" "${nves[-1]}"
 done
-median() { printf '%s\n' "$@" | sort -g | awk '{ v[NR] = $1 } END { print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 mr=$(median "${runs[@]}"); mn=$(median "${nves[@]}")
 contacts=$(grep -o 'Z = [0-9.]*' r/run.log | head -1)
 printf 'median: compress %.4f ms/step (%.3g particle-steps/s), nve %.4f ms/step (%.3g); compress / nve speed = %.1f %%  [%s]\n' \

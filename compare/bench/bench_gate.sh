@@ -18,14 +18,13 @@ jp=$(cd "$build" && pwd)/jampack
 mkdir -p "$work"
 cd "$work"
 sed -e 's/^max_steps = .*/max_steps = 1000/' -e '/^snapshots/d' "$src/cases/small/jam_mus0.3_N1000.toml" > case.toml
-seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
+. "$src/compare/bench/timing.sh"  # seconds, median
 with=(); without=()
 for ((k = 0; k < reps; k++)); do
   rm -rf A B
   with+=("$(seconds "$jp" run case.toml -o A --threads "$threads")")
   without+=("$(seconds "$jp" run case.toml -o B --threads "$threads" --no-check)")
 done
-median() { printf '%s\n' "$@" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 mw=$(median "${with[@]}"); mo=$(median "${without[@]}")
 echo "command: REPS=$reps THREADS=$threads bash compare/bench/bench_gate.sh $build $work"
 echo "machine: nproc $(nproc), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"

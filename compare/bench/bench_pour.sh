@@ -26,7 +26,7 @@ mkdir -p "$work"
 cd "$work"
 sed -e "s/^max_steps = .*/max_steps = $steps/" -e "s/^thermo_every = .*/thermo_every = 1000/" "$case_file" > pour.toml
 rm -rf lmp && "$jp" export lammps pour.toml lmp > /dev/null
-seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
+. "$src/compare/bench/timing.sh"  # seconds, median
 jp_times="" lmp_times=""
 for ((k = 0; k < reps; k++)); do
   rm -rf run
@@ -35,7 +35,6 @@ for ((k = 0; k < reps; k++)); do
     lmp_times+=" $(cd lmp && seconds mpirun --allow-run-as-root --oversubscribe -np "$ranks" lmp -in in.lammps -log log.lammps -screen none)"
   fi
 done
-median() { printf '%s\n' "$@" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 # Particle-steps: the thermo rows every 1000 steps, each standing for the 1000 steps before it.
 jp_ps=$(awk -F, '/^#/ {next} $1 == "stage" {for (i = 1; i <= NF; i++) if ($i == "n_inserted") c = i; next}
                  c && NR > 1 {s += 1000 * $c} END {print s + 0}' run/thermo.csv)

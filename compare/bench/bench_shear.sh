@@ -38,7 +38,7 @@ shear_case x "" > shear_x.toml
 shear_case v "" > shear_v.toml
 shear_case x $'normal = "pressure"\npressure = 1e-5\npdamp = 12.0\nptemp = 0.06' > shear_p.toml
 rm -rf lmp && "$jp" export lammps shear_x.toml lmp > /dev/null
-seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
+. "$src/compare/bench/timing.sh"  # seconds, median
 declare -A times
 names=(nve shear_x shear_v shear_p lmp_shear_x)
 for ((k = 0; k < reps; k++)); do
@@ -51,7 +51,6 @@ for ((k = 0; k < reps; k++)); do
     times[lmp_shear_x]+=" $(cd lmp && seconds mpirun --allow-run-as-root --oversubscribe -np "$ranks" lmp -in in.lammps -log log.lammps -screen none)"
   fi
 done
-median() { printf '%s\n' "$@" | sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 echo "command: REPS=$reps THREADS=$threads RANKS=$ranks STEPS=$steps bash compare/bench/bench_shear.sh $build $work"
 echo "machine: nproc $(nproc), $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); N = $n, $steps steps"
 nve_median=$(median ${times[nve]})
