@@ -21,18 +21,18 @@ bool CoordinationOutput::format_of(const std::string& path, Format& format) {
 }
 
 CoordinationOutput::CoordinationOutput(const std::string& path, Format format, const std::string& name)
-    : path_(path), name_(name), format_(format) {
+    : path_(path), format_(format) {
   io::check_output_location(path, name);
-  file_ = std::make_unique<io::TemporaryOutput>(path);
-  if (format == Format::h5md) {
-    std::filesystem::remove(file_->temporary());  // a stale one would be appended to
-  } else if (format == Format::xyz) {
-    text_ = std::make_unique<io::TextFileWriter>(file_->temporary(), path, false);
-  } else {
-    file_.reset();  // made at finish(), once the header is known
+  if (format == Format::csv) {
     rows_file_ = std::make_unique<io::TemporaryOutput>(path + ".rows");
     text_ = std::make_unique<io::TextFileWriter>(rows_file_->temporary(), path, false);
+    return;
   }
+  file_ = std::make_unique<io::TemporaryOutput>(path);
+  if (format == Format::h5md)
+    std::filesystem::remove(file_->temporary());  // a stale one would be appended to
+  else
+    text_ = std::make_unique<io::TextFileWriter>(file_->temporary(), path, false);
 }
 
 void CoordinationOutput::add_frame(const Snapshot& s, const CoordinationResult& res, const std::vector<double>& W,

@@ -26,7 +26,6 @@ class CoordinationOutput {
   static bool format_of(const std::string& path, Format& format);
   // `name` is how messages name the output (the CLI's "-o").
   CoordinationOutput(const std::string& path, Format format, const std::string& name);
-  Format format() const { return format_; }
   // One frame: the rows of `result` on `snapshot`, W as computed. `prefix` starts each CSV row
   // ("frame,step," for --frame all); `convention` is the H5MD frame's line on n_W and c_W.
   void add_frame(const Snapshot& snapshot, const CoordinationResult& result, const std::vector<double>& W,
@@ -35,10 +34,11 @@ class CoordinationOutput {
   void finish(const std::string& header);
 
  private:
-  std::string path_, name_;
+  std::string path_;
   Format format_;
-  std::unique_ptr<io::TemporaryOutput> file_, rows_file_;
-  std::unique_ptr<io::TextFileWriter> text_;  // xyz: the output; csv: the rows' temporary
+  std::unique_ptr<io::TemporaryOutput> file_;       // xyz, h5md: the output's temporary
+  std::unique_ptr<io::TemporaryOutput> rows_file_;  // csv: the rows' temporary (the output's is made by finish)
+  std::unique_ptr<io::TextFileWriter> text_;        // xyz: the output; csv: the rows
 };
 
 }  // namespace jampack::analysis

@@ -25,17 +25,23 @@ void run_convert(const ConvertArgs& a, Provenance provenance) {
   io::ReadOptions options;
   options.frame = a.frame;
   Snapshot snapshot = io::read_snapshot(a.input, from, options);
-  if (a.positions_only) {  // a configuration to ship or to start from: ids, types, radii, positions, box
-    Particles& p = snapshot.particles;
-    for (std::vector<double>* v : {&p.velocity, &p.omega, &p.force, &p.torque}) v->clear();
-    snapshot.contact_history.clear();
-    snapshot.wall_history.clear();
-    snapshot.list_reference_position.clear();
-    snapshot.list_skin = 0;
-    snapshot.run_state.clear();
-    snapshot.scene_parameters.clear();
-    snapshot.run_case.clear();
-    snapshot.run_initial.clear();
+  if (a.positions_only) {  // a configuration to ship or to start from: what it is, none of its dynamics
+    Snapshot configuration;  // (a field added to Snapshot later stays out unless named here)
+    configuration.box = snapshot.box;
+    configuration.periodic = snapshot.periodic;
+    configuration.step = snapshot.step;
+    configuration.time = snapshot.time;
+    configuration.frames_in_file = snapshot.frames_in_file;
+    configuration.triclinic_box = snapshot.triclinic_box;
+    configuration.reader_notes = std::move(snapshot.reader_notes);
+    Particles &from_p = snapshot.particles, &p = configuration.particles;
+    p.id = std::move(from_p.id);
+    p.type = std::move(from_p.type);
+    p.position = std::move(from_p.position);
+    p.radius = std::move(from_p.radius);
+    p.density = std::move(from_p.density);
+    p.image = std::move(from_p.image);
+    snapshot = std::move(configuration);
   }
   provenance.set_input(a.input, snapshot.reader_notes);
   io::write_snapshot(a.output, to, snapshot, provenance);

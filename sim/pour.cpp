@@ -189,9 +189,8 @@ double bed_height(const RunState& s, double floor_z) {
   const Particles& p = s.snapshot.particles;
   double top = floor_z;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double z = p.position[3 * i + 2], R = p.radius[i];
-    const bool resting = (i < s.forces.contacts.size() && s.forces.contacts[i] > 0) || z - R <= floor_z;
-    if (resting) top = std::max(top, z + R);
+    const bool resting = (i < s.forces.contacts.size() && s.forces.contacts[i] > 0) || touches_floor(p, i, floor_z);
+    if (resting) top = std::max(top, p.position[3 * i + 2] + p.radius[i]);
   }
   return top - floor_z;
 }

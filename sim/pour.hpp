@@ -47,6 +47,12 @@ Snapshot empty_pour_box(const Protocol& protocol);
 // The bed's height (see above) of the current state: particles touching the floor or another one.
 double bed_height(const RunState& s, double floor_z);
 
+// Whether sphere i touches the floor at floor_z (its bottom at or below it): part of the bed whatever
+// its pair contacts (bed_height), and, without any, a sphere alone on the floor (the settle rule).
+inline bool touches_floor(const Particles& p, std::size_t i, double floor_z) {
+  return p.position[3 * i + 2] - p.radius[i] <= floor_z;
+}
+
 // The hooks of a pour stage: plain velocity Verlet (with the scene's floor and gravity) and an
 // insertion check at the end of each step. The first batch is placed here (the stage's step 0)
 // unless the state is a continued one. `done` is the stage's step counter (the steps before this).

@@ -193,7 +193,7 @@ std::string stop_test(const StageSpec& spec, const RunState& s, const OutputSpec
                      dev, spec.p_tol);
 }
 
-// Translational kinetic energy per particle, the relax and pour stop tests' measure.
+// Translational kinetic energy per particle, the relax stop test's measure.
 double ke_trans_per_particle(const RunState& s) {
   return kinetic_sums(s.snapshot.particles, s.mass, false).translational / static_cast<double>(s.snapshot.particles.size());
 }
@@ -208,7 +208,7 @@ std::string relax_stop_test(const StageSpec& spec, const RunState& s, std::int64
 
 // A pour stage stops once every sphere is in and its settling energy per particle is below
 // settle_ke: "" if not. The settling energy is KE_trans, except that a sphere alone on the floor
-// (no pair contact, its centre less than its radius above the floor) counts only its vertical
+// (no pair contact, touching the floor: sim/pour.hpp) counts only its vertical
 // motion, 1/2 m v_z^2: on a frictionless floor nothing damps its glide (it keeps its lateral
 // velocity for ever, and KE_trans/N stalled at 1e-16 with one such sphere in a 2000-sphere bed),
 // while its vertical motion is damped by the floor contact like any other.
@@ -222,7 +222,7 @@ std::string pour_stop_test(const StageSpec& spec, const RunState& s, const PourS
   std::size_t gliders = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double* v = &p.velocity[3 * i];
-    const bool glider = have_contacts && s.forces.contacts[i] == 0 && p.position[3 * i + 2] - floor_z < p.radius[i];
+    const bool glider = have_contacts && s.forces.contacts[i] == 0 && touches_floor(p, i, floor_z);
     gliders += glider;
     ke += 0.5 * s.mass[i] * (glider ? v[2] * v[2] : v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
   }
