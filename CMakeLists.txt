@@ -103,13 +103,14 @@ add_library(jampack_compare STATIC compare/sq_compare.cpp compare/sq_suite.cpp c
   compare/moving_box_compare.cpp compare/coord_compare.cpp compare/case_run_checks.cpp)
 target_link_libraries(jampack_compare PUBLIC jampack_sim)
 
-# ---- analysis: the compute objects (structure factor, coordination, g(r)) the CLI and Python share ----
-add_library(jampack_analysis STATIC analysis/structure_factor.cpp analysis/coordination.cpp analysis/coordination_output.cpp analysis/rdf.cpp)
+# ---- analysis: the compute objects (structure factor, coordination, g(r)) the CLI and Python share, and the report ----
+add_library(jampack_analysis STATIC analysis/structure_factor.cpp analysis/coordination.cpp analysis/coordination_output.cpp analysis/rdf.cpp
+  analysis/report_plan.cpp analysis/report_steps.cpp analysis/report_index.cpp)
 target_link_libraries(jampack_analysis PUBLIC jampack_compare)
 
 # ---- app: the jampack command line ----
 add_executable(jampack app/main.cpp app/cmd_sq.cpp app/cmd_convert.cpp app/cmd_compare.cpp
-  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/report_index.cpp app/kernel_options.cpp app/output.cpp)
+  app/cmd_forces.cpp app/cmd_nve.cpp app/cmd_run.cpp app/cmd_export.cpp app/cmd_coord.cpp app/cmd_rdf.cpp app/cmd_fit.cpp app/cmd_prepeak.cpp app/cmd_report.cpp app/kernel_options.cpp app/output.cpp)
 target_compile_definitions(jampack PRIVATE JAMPACK_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tools")
 target_link_libraries(jampack PRIVATE jampack_analysis CLI11::CLI11)
 
@@ -173,6 +174,9 @@ if(JAMPACK_PYTHON)
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;JAMPACK_BINARY=$<TARGET_FILE:jampack>;JAMPACK_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
 jampack_test(test_report unit)
+# The layers include one way only (core <- reference, fast <- sim <- compare <- analysis <- app, python).
+add_test(NAME test_layers COMMAND ${SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/layers)
+set_tests_properties(test_layers PROPERTIES LABELS unit ENVIRONMENT "JAMPACK_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(test_cli jampack)
 add_dependencies(test_io jampack)
 add_dependencies(test_io_malformed jampack)

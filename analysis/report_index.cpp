@@ -1,4 +1,4 @@
-// index.html and commands.sh of jampack report (app/report.hpp): the numbers are read back from
+// index.html and commands.sh of jampack report (analysis/report.hpp): the numbers are read back from
 // the files the steps wrote (fit.json, prepeak.json with nlohmann::json; the # summary lines of
 // coord.csv; the tables of sq.csv and rdf.csv), never recomputed here.
 #include <fmt/format.h>
@@ -10,9 +10,9 @@
 #include <regex>
 #include <sstream>
 
-#include "app/report.hpp"
+#include "analysis/report.hpp"
 
-namespace jampack::app {
+namespace jampack::analysis {
 namespace fs = std::filesystem;
 namespace {
 
@@ -211,4 +211,4 @@ std::string report_index_html(const Report& r, const std::string& folder) {
   return h;
 }
 
-}  // namespace jampack::app
+}  // namespace jampack::analysis
