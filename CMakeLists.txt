@@ -94,7 +94,7 @@ target_link_libraries(jampack_fast PUBLIC jampack_core PkgConfig::FFTW3 ${FFTW3_
 # ---- sim: a scene's forces over either kernel family (pairs, walls, gravity) ----
 add_library(jampack_sim STATIC sim/scene_forces.cpp sim/kinetic.cpp sim/run.cpp sim/nose_hoover.cpp
   sim/random_start.cpp sim/stages.cpp sim/shear.cpp sim/pour.cpp sim/checkpoint.cpp sim/run_checks.cpp sim/dem_state.cpp
-  sim/run_files.cpp sim/case_run.cpp sim/nve.cpp)
+  sim/run_files.cpp sim/case_run.cpp sim/nve.cpp sim/lammps_export.cpp)
 target_link_libraries(jampack_sim PUBLIC jampack_reference jampack_fast)
 
 # ---- compare: the gate between the twins ----
