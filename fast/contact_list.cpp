@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <limits>
 
+#include "core/parallel_for.hpp"
 #include "core/errors.hpp"
 
 namespace jampack::fast {
@@ -131,20 +132,41 @@ double ContactKernel::max_displacement(const Box& box, const Particles& p, doubl
     return dx * dx + dy * dy + dz * dz;
   };
   double worst2 = 0, worst_near2 = 0;
+  // (max is exact: the same bits in any order, on any team; one thread: no OpenMP region)
+  const int team = pass_team(n, kernel_pass_min_particles, threads_);
   if (!cb.identity || !cn.identity) {
-#pragma omp parallel for simd num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
-    for (long i = 0; i < n; ++i) {
-      worst2 = std::max(worst2, squared_carried(x, xb, cb, i));
-      if (near) worst_near2 = std::max(worst_near2, squared_carried(x, xn, cn, i));
+    if (team > 1) {
+#pragma omp parallel for simd num_threads(team) reduction(max : worst2, worst_near2) schedule(static)
+      for (long i = 0; i < n; ++i) {
+        worst2 = std::max(worst2, squared_carried(x, xb, cb, i));
+        if (near) worst_near2 = std::max(worst_near2, squared_carried(x, xn, cn, i));
+      }
+    } else {
+#pragma omp simd reduction(max : worst2, worst_near2)
+      for (long i = 0; i < n; ++i) {
+        worst2 = std::max(worst2, squared_carried(x, xb, cb, i));
+        if (near) worst_near2 = std::max(worst_near2, squared_carried(x, xn, cn, i));
+      }
     }
   } else if (near) {
-#pragma omp parallel for simd num_threads(threads_) reduction(max : worst2, worst_near2) schedule(static)
-    for (long i = 0; i < n; ++i) {
-      worst2 = std::max(worst2, squared(x, xb, i));
-      worst_near2 = std::max(worst_near2, squared(x, xn, i));
+    if (team > 1) {
+#pragma omp parallel for simd num_threads(team) reduction(max : worst2, worst_near2) schedule(static)
+      for (long i = 0; i < n; ++i) {
+        worst2 = std::max(worst2, squared(x, xb, i));
+        worst_near2 = std::max(worst_near2, squared(x, xn, i));
+      }
+    } else {
+#pragma omp simd reduction(max : worst2, worst_near2)
+      for (long i = 0; i < n; ++i) {
+        worst2 = std::max(worst2, squared(x, xb, i));
+        worst_near2 = std::max(worst_near2, squared(x, xn, i));
+      }
     }
+  } else if (team > 1) {
+#pragma omp parallel for simd num_threads(team) reduction(max : worst2) schedule(static)
+    for (long i = 0; i < n; ++i) worst2 = std::max(worst2, squared(x, xb, i));
   } else {
-#pragma omp parallel for simd num_threads(threads_) reduction(max : worst2) schedule(static)
+#pragma omp simd reduction(max : worst2)
     for (long i = 0; i < n; ++i) worst2 = std::max(worst2, squared(x, xb, i));
   }
   if (moved_since_near) *moved_since_near = near ? std::sqrt(worst_near2) : INFINITY;

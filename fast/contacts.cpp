@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/parallel_for.hpp"
 #include "core/errors.hpp"
 #include "fast/contact_law.hpp"
 
@@ -31,11 +32,17 @@ struct SlabSums {
   }
 };
 
+// The slabs of one parity at a time (neighbouring slabs write to the same particles); on one
+// thread in the same order, so the sums are the same bits for any team.
 template <class Slab>
-void run_parity_phases(int K, int threads, Slab&& slab) {
+void run_parity_phases(int K, int team, Slab&& slab) {
   for (int parity = 0; parity < 2; ++parity) {
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int k = parity; k < K; k += 2) slab(k);
+    if (team > 1) {
+#pragma omp parallel for num_threads(team) schedule(static)
+      for (int k = parity; k < K; k += 2) slab(k);
+    } else {
+      for (int k = parity; k < K; k += 2) slab(k);
+    }
     if (K == 1) break;
   }
 }
@@ -233,7 +240,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     sums.contacts[k] = slab_contacts;
     sums.overlap[k] = overlap;
   };
-  run_parity_phases(K, threads_, slab);
+  run_parity_phases(K, pass_team(static_cast<long>(p.size()), kernel_pass_min_particles, threads_), slab);
   if (make_near) {
     near_valid_ = true;
     near_position_ = p.position;
@@ -267,11 +274,10 @@ void ContactKernel::compute(const Box& box, const Particles& p, const std::vecto
   out.force.resize(3 * n);
   out.torque.resize(3 * n);
   out.contacts.resize(n);
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (long i = 0; i < static_cast<long>(n); ++i) {
+  parallel_for(static_cast<long>(n), pass_team(static_cast<long>(n), kernel_pass_min_particles, threads_), [&](long i) {
     for (int c = 0; c < 3; ++c) out.force[3 * i + c] = out.torque[3 * i + c] = 0.0;
     out.contacts[i] = 0;
-  }
+  });
   if (per_particle_virial_)
     out.particle_virial.assign(9 * n, 0.0);
   else

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/parallel_for.hpp"
 #include "fast/contact_law.hpp"
 
 namespace jampack::fast {
@@ -96,8 +97,7 @@ void WallKernel::forces(const Particles& p, const std::vector<double>& mass, dou
   const double* x = p.position.data();
   const double* v = p.velocity.data();
   const double* w = p.omega.data();
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (long k = 0; k < n_chunks; ++k) {
+  parallel_for(n_chunks, pass_team(n, kernel_pass_min_particles, threads_), [&](long k) {
     Vec total = Vec::Zero();
     std::size_t contacts = 0;
     double overlap = 0;
@@ -151,7 +151,7 @@ void WallKernel::forces(const Particles& p, const std::vector<double>& mass, dou
     chunk_force[k] = total;
     chunk_contacts[k] = contacts;
     chunk_overlap[k] = overlap;
-  }
+  });
   for (long k = 0; k < n_chunks; ++k) {
     out.wall_force += chunk_force[k];
     out.n_wall_contacts += chunk_contacts[k];

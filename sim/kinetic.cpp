@@ -66,10 +66,10 @@ KineticSums kinetic_sums(const Particles& p, const std::vector<double>& mass, bo
   const long n = static_cast<long>(p.size());
   const long blocks = (n + detail::kinetic_block - 1) / detail::kinetic_block;
   std::vector<detail::KineticPartial> part(blocks);
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-  for (long b = 0; b < blocks; ++b)
+  parallel_for(blocks, particle_pass_team(n), [&](long b) {
     part[b] = detail::kinetic_block_sums(p, mass, rotation, b * detail::kinetic_block,
                                          std::min(n, (b + 1) * detail::kinetic_block));
+  });
   return detail::combine(part);
 }
 

@@ -53,12 +53,11 @@ KineticSums kinetic_sums_after(Particles& p, const std::vector<double>& mass, bo
   const long n = static_cast<long>(p.size());
   const long blocks = (n + detail::kinetic_block - 1) / detail::kinetic_block;
   std::vector<detail::KineticPartial> part(blocks);
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-  for (long b = 0; b < blocks; ++b) {
+  parallel_for(blocks, particle_pass_team(n), [&](long b) {
     const long begin = b * detail::kinetic_block, end = std::min(n, begin + detail::kinetic_block);
     for (long i = begin; i < end; ++i) update(i);
     part[b] = detail::kinetic_block_sums(p, mass, rotation, begin, end);
-  }
+  });
   return detail::combine(part);
 }
 

@@ -106,8 +106,7 @@ void NoseHooverBarostat::scale_velocities(const NoseHooverState& s, Particles& p
   const VelocityScaling f = velocity_scaling(s);
   const long n = static_cast<long>(p.size());
   double* v = p.velocity.data();
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-  for (long i = 0; i < n; ++i) f.apply(v + 3 * i);
+  parallel_for(n, particle_pass_team(n), [&](long i) { f.apply(v + 3 * i); });
 }
 
 // The barostat's thermostat chain (FixNH::nhc_press_integrate), ploop sub-cycles.
@@ -178,17 +177,15 @@ void NoseHooverBarostat::first_half_and_kick(NoseHooverState& s, const Box& box,
   const long n = static_cast<long>(p.size());
   double* v = p.velocity.data();
   if (rotation == Rotation::on) {
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-    for (long i = 0; i < n; ++i) {
+    parallel_for(n, particle_pass_team(n), [&](long i) {
       f.apply(v + 3 * i);
       half_kick_particle<Rotation::on>(p, mass, kick_dt, i);
-    }
+    });
   } else {
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-    for (long i = 0; i < n; ++i) {
+    parallel_for(n, particle_pass_team(n), [&](long i) {
       f.apply(v + 3 * i);
       half_kick_particle<Rotation::off>(p, mass, kick_dt, i);
-    }
+    });
   }
 }
 
@@ -328,13 +325,12 @@ void NoseHooverBarostat::remap_drift_remap(NoseHooverState& s, Box& box, Particl
   const long n = static_cast<long>(p.size());
   double* x = p.position.data();
   const double* v = p.velocity.data();
-#pragma omp parallel for simd schedule(static) if (n > parallel_pass_min_particles)
-  for (long i = 0; i < n; ++i) {
+  parallel_for_simd(n, particle_pass_team(n), [&](long i) {
     double y[3];
     first.apply(x + 3 * i, y);                                 // remap_half
     for (int c = 0; c < 3; ++c) y[c] += dt * v[3 * i + c];     // drift
     second.apply(y, x + 3 * i);                                // remap_half
-  }
+  });
   box = next;
 }
 
@@ -342,8 +338,7 @@ void map_affinely(const Box& from, const Box& to, Particles& p) {
   const AffineMap map(from, to);
   const long n = static_cast<long>(p.size());
   double* x = p.position.data();
-#pragma omp parallel for simd schedule(static) if (n > parallel_pass_min_particles)
-  for (long i = 0; i < n; ++i) map.apply(x + 3 * i, x + 3 * i);
+  parallel_for_simd(n, particle_pass_team(n), [&](long i) { map.apply(x + 3 * i, x + 3 * i); });
 }
 
 void flip_box_if_needed(Box& box, Particles& p) {

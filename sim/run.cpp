@@ -121,8 +121,14 @@ void check_blow_up(const Snapshot& s, const ContactForces& f, double max_overlap
   const double *x = p.position.data(), *v = p.velocity.data(), *w = p.omega.data(),
                *F = p.force.data();
   double poison = 0;
-#pragma omp parallel for simd reduction(+ : poison) schedule(static)
-  for (long k = 0; k < 3 * n; ++k) poison += ((x[k] - x[k]) + (v[k] - v[k])) + ((w[k] - w[k]) + (F[k] - F[k]));
+  const int team = particle_pass_team(n);
+  if (team > 1) {
+#pragma omp parallel for simd num_threads(team) reduction(+ : poison) schedule(static)
+    for (long k = 0; k < 3 * n; ++k) poison += ((x[k] - x[k]) + (v[k] - v[k])) + ((w[k] - w[k]) + (F[k] - F[k]));
+  } else {
+#pragma omp simd reduction(+ : poison)
+    for (long k = 0; k < 3 * n; ++k) poison += ((x[k] - x[k]) + (v[k] - v[k])) + ((w[k] - w[k]) + (F[k] - F[k]));
+  }
   if (!(poison == 0))  // find the first culprit for the message
     for (std::size_t i = 0; i < p.size(); ++i)
       for (int c = 0; c < 3; ++c) {

@@ -39,9 +39,9 @@ namespace {
 // F_i += m_i g (LAMMPS fix gravity). Element-wise: the same bits for any thread count.
 void add_gravity(const Eigen::Vector3d& g, const std::vector<double>& mass, ContactForces& out) {
   const long n = static_cast<long>(mass.size());
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-  for (long i = 0; i < n; ++i)
+  parallel_for(n, particle_pass_team(n), [&](long i) {
     for (int c = 0; c < 3; ++c) out.force[3 * i + c] += mass[i] * g(c);
+  });
 }
 
 class ReferenceForces : public SceneForces {

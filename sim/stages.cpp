@@ -20,8 +20,10 @@ class ViscousHooks : public StepHooks {
     if (gamma_ == 0) return;
     Particles& p = s.snapshot.particles;
     const long n3 = static_cast<long>(3 * p.size());
-#pragma omp parallel for schedule(static) if (n3 > 3 * parallel_pass_min_particles)
-    for (long k = 0; k < n3; ++k) p.force[k] -= gamma_ * p.velocity[k];
+    double* F = p.force.data();
+    const double* v = p.velocity.data();
+    const double gamma = gamma_;
+    parallel_for(n3, particle_pass_team(n3 / 3), [=](long k) { F[k] -= gamma * v[k]; });
   }
 
  private:

@@ -40,19 +40,18 @@ inline void half_kick_particle(Particles& p, const std::vector<double>& mass, do
 inline void half_kick(Particles& p, const std::vector<double>& mass, double dt, Rotation rotation) {
   const long n = static_cast<long>(p.size());
   if (rotation == Rotation::off) {
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-    for (long i = 0; i < n; ++i) half_kick_particle<Rotation::off>(p, mass, dt, i);
+    parallel_for(n, particle_pass_team(n), [&](long i) { half_kick_particle<Rotation::off>(p, mass, dt, i); });
     return;
   }
-#pragma omp parallel for schedule(static) if (n > parallel_pass_min_particles)
-  for (long i = 0; i < n; ++i) half_kick_particle<Rotation::on>(p, mass, dt, i);
+  parallel_for(n, particle_pass_team(n), [&](long i) { half_kick_particle<Rotation::on>(p, mass, dt, i); });
 }
 
 // x += dt v.
 inline void drift(Particles& p, double dt) {
   const long n3 = static_cast<long>(3 * p.size());
-#pragma omp parallel for schedule(static) if (n3 > 3 * parallel_pass_min_particles)
-  for (long k = 0; k < n3; ++k) p.position[k] += dt * p.velocity[k];
+  double* x = p.position.data();
+  const double* v = p.velocity.data();
+  parallel_for(n3, particle_pass_team(n3 / 3), [=](long k) { x[k] += dt * v[k]; });
 }
 
 }  // namespace jampack::sim
