@@ -40,10 +40,10 @@ inline void half_kick_particle(Particles& p, const std::vector<double>& mass, do
 inline void half_kick(Particles& p, const std::vector<double>& mass, double dt, Rotation rotation) {
   const long n = static_cast<long>(p.size());
   if (rotation == Rotation::off) {
-    parallel_for(n, particle_pass_team(n), [&](long i) { half_kick_particle<Rotation::off>(p, mass, dt, i); });
+    parallel_for_simd(n, particle_pass_team(n), [&](long i) { half_kick_particle<Rotation::off>(p, mass, dt, i); });
     return;
   }
-  parallel_for(n, particle_pass_team(n), [&](long i) { half_kick_particle<Rotation::on>(p, mass, dt, i); });
+  parallel_for_simd(n, particle_pass_team(n), [&](long i) { half_kick_particle<Rotation::on>(p, mass, dt, i); });
 }
 
 // x += dt v.
@@ -51,7 +51,7 @@ inline void drift(Particles& p, double dt) {
   const long n3 = static_cast<long>(3 * p.size());
   double* x = p.position.data();
   const double* v = p.velocity.data();
-  parallel_for(n3, particle_pass_team(n3 / 3), [=](long k) { x[k] += dt * v[k]; });
+  parallel_for_simd(n3, particle_pass_team(n3 / 3), [=](long k) { x[k] += dt * v[k]; });
 }
 
 }  // namespace jampack::sim

@@ -5,9 +5,10 @@
 // radius), filled by fix pour (at rest, diameters uniform in d (1 +- p)) until the batch is
 // complete (fix pour of 29Sep2021 may place fewer than asked: it is re-issued, up to 20 times),
 // then run until the batch has fallen clear of its layer (fix halt), or insert_every steps; after
-// the last batch until KE_trans / N < settle_ke. Notes on this LAMMPS: create_atoms random has no
-// overlap keyword yet (hence fix pour); `atom_modify map array` with fix pour re-issued crashes
-// at the fifth insertion (heap corruption in the binning), `map hash` does not.
+// the last batch until KE_trans / N < settle_ke; max_steps ends the stage, between batches too.
+// Notes on this LAMMPS: create_atoms random has no overlap keyword yet (hence fix pour); `atom_modify
+// map array` with fix pour re-issued crashes at the fifth insertion (heap corruption in the
+// binning), `map hash` does not.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -103,13 +104,18 @@ std::string lammps_pour_deck(const Protocol& protocol, const std::string& case_n
           "run             {} upto post no\n"
           "unfix           jp_halt\n",
           s.max_steps);
+    // max_steps ends the stage between batches too (as jampack's stage ends at its step), else
+    // the next batch's insertion runs would pass it and its `run upto` would be refused.
     t += fmt::format(
+        "if              \"$(step) >= {3}\" then \"jump SELF jp_end{0}\"\n"
         "next            jp_batch\n"
         "jump            SELF jp_loop{0}\n"
         "variable        jp_settled equal (v_jp_keper<{1})\n"
         "fix             jp_halt all halt {2} v_jp_settled > 0.5 error continue\n"
         "run             {3} upto\n"
-        "unfix           jp_halt\n",
+        "unfix           jp_halt\n"
+        "label           jp_end{0}\n"
+        "variable        jp_batch delete\n",
         index, s.settle_ke, s.check_every, s.max_steps);
     ++index;
   }
