@@ -249,6 +249,37 @@ BOOST_AUTO_TEST_CASE(a_settled_bed_rests_its_weight_on_the_floor) {
   BOOST_TEST(std::abs(phi_lmp - phi) < 0.02);
 }
 
+// max_steps that ends the pour before its last batch ends the exported deck there too: both stop at
+// that step with whole batches in (before the deck's end-of-stage jump, LAMMPS refused the next
+// batch's `run ... upto` once its insertion runs had passed max_steps).
+BOOST_AUTO_TEST_CASE(a_pour_cut_by_max_steps_ends_at_that_step_in_jampack_and_in_lammps) {
+  TempDir tmp("jampack_pour_capped");
+  write_bytes(tmp / "case.toml", pour_case(1e-3, true, "[6.0, 6.0]",
+                                           "n = 300\nbatch = 60\ndrop_height = 3.0\nsettle_ke = 1e-14\n"
+                                           "max_steps = 7000\n", 500));
+  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check --threads 1");
+  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+  const Table t = read_csv(tmp / "out/thermo.csv");
+  const auto step = column(t, "step"), inserted = column(t, "n_inserted");
+  BOOST_TEST(step.back() == 7000);
+  BOOST_TEST(inserted.back() >= 120);  // more than one batch in, not all five
+  BOOST_TEST(inserted.back() < 300);
+  if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
+    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the capped LAMMPS pour did not run");
+    return;
+  }
+  const auto e = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck"));
+  BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
+  const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
+  const std::string log = read_bytes(tmp / "deck/log.lammps");
+  BOOST_REQUIRE_MESSAGE(l.status == 0 && !contains(log, "ERROR"), "lmp failed: " << l.output << log.substr(log.size() > 2000 ? log.size() - 2000 : 0));
+  const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
+  BOOST_TEST(lmp.step == 7000);
+  BOOST_TEST(lmp.particles.size() % 60 == 0u);
+  BOOST_TEST(lmp.particles.size() >= 120u);
+  BOOST_TEST(lmp.particles.size() < 300u);
+}
+
 // SIGTERM during a pour writes a checkpoint; --restart ends bit for bit where the whole run ends.
 BOOST_AUTO_TEST_CASE(a_pour_continues_bit_for_bit_from_its_checkpoint) {
   TempDir tmp("jampack_pour_restart");
