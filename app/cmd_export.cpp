@@ -37,7 +37,7 @@ void run_export(const ExportArgs& a, Provenance prov) {
   options.skin = sim::list_skin(a.skin, protocol.scene.particles);
   options.create_atoms = a.create_atoms;
   const sim::LammpsExport e = sim::export_lammps(protocol, a.case_file, options, prov.version);
-  if (e.poured > 0) {
+  if (e.pour) {
     write_text_file_atomically(deck_path, e.deck);
     fmt::print("jampack export lammps: {} pour stage{}, {} spheres inserted by LAMMPS (fix pour) -> {}\n",
                protocol.stages.size(), protocol.stages.size() == 1 ? "" : "s", e.poured, deck_path);

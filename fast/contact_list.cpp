@@ -197,6 +197,9 @@ void ContactKernel::build(const Box& current_box, const Particles& p) {
   if (!pending_set_) pending_ = touching_records();  // carry the old list's springs over by id
   pending_set_ = false;
   const std::size_t n = p.size();
+  // The build's passes on the kernel's team (one thread up to kernel_pass_min_particles: one cheap
+  // region a pass, once per build, not per step).
+  const int team = pass_team(static_cast<long>(n), kernel_pass_min_particles, threads_);
   if (n >= std::numeric_limits<std::uint32_t>::max())
     throw ResourceError(fmt::format("{} particles exceed the contact list's 32-bit indices", n));
   // Positions that define the list: the current ones, or those of the build a checkpoint recorded.
@@ -259,7 +262,7 @@ void ContactKernel::build(const Box& current_box, const Particles& p) {
   // A position that is not finite, or so far from the cell that its image count leaves int32
   // (a trajectory that has blown up), is refused here: its cell index would be undefined.
   long outside = -1;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : outside)
+#pragma omp parallel for num_threads(team) schedule(static) reduction(max : outside)
   for (long i = 0; i < static_cast<long>(n); ++i) {
     const Vec f = Hinv * (load3(xb.data(), i) - box.origin());
     if (!(std::abs(f(0)) < 1e9 && std::abs(f(1)) < 1e9 && std::abs(f(2)) < 1e9)) {
@@ -342,7 +345,7 @@ void ContactKernel::build(const Box& current_box, const Particles& p) {
   std::atomic<bool> shift_overflow{false};  // set by any thread that meets a too-large shift
   const double* R = p.radius.data();
   const std::int64_t* id = p.id.data();
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+#pragma omp parallel for num_threads(team) schedule(dynamic, 1)
   for (int k = 0; k < K; ++k) {
     SlabPairs& out = slab_pairs[k];
     int nz[3], ny[3], nx[3];
@@ -434,7 +437,7 @@ void ContactKernel::build(const Box& current_box, const Particles& p) {
       for (std::size_t r = 0; r < pending_.size(); ++r)
         if (rec_owner[r] >= 0) rec[cursor[rec_owner[r]]++] = r;
     }
-#pragma omp parallel for num_threads(threads_) schedule(static)
+#pragma omp parallel for num_threads(team) schedule(static)
     for (long q = 0; q < static_cast<long>(n_pairs); ++q) {
       const std::uint32_t i = pair_i_[q];
       const std::int64_t id_j = id[pair_j_[q]];

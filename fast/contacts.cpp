@@ -87,8 +87,9 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
   near_.resize(K);  // (a full scan overwrites each slab's near list in place)
   const double near_skin = near_skin_;
 
+  const int team = pass_team(static_cast<long>(p.size()), kernel_pass_min_particles, threads_);
   auto slab = [&](int k) {
-    ContactBatch& b = batches_[omp_get_thread_num()];
+    ContactBatch& b = batches_[team > 1 ? omp_get_thread_num() : 0];
     // Raw pointers in locals: the stores below (touching_ is uint8_t, which may alias anything)
     // would otherwise make the compiler reload every vector's data pointer per entry.
     const std::uint32_t *const pi = pair_i_.data(), *const pj = pair_j_.data();
@@ -240,7 +241,7 @@ void ContactKernel::pair_forces(const Box& box, const Particles& p, const std::v
     sums.contacts[k] = slab_contacts;
     sums.overlap[k] = overlap;
   };
-  run_parity_phases(K, pass_team(static_cast<long>(p.size()), kernel_pass_min_particles, threads_), slab);
+  run_parity_phases(K, team, slab);
   if (make_near) {
     near_valid_ = true;
     near_position_ = p.position;

@@ -51,7 +51,8 @@ using HistoryRecord = ContactHistoryRecord;
 
 class ContactKernel {
  public:
-  // skin: neighbour-list skin in length units (> 0); threads: 0 = OpenMP's default.
+  // skin: neighbour-list skin in length units (> 0); threads: 0 = OpenMP's default (up to
+  // kernel_pass_min_particles particles every pass runs on the calling thread: core/parallel_for.hpp).
   // Without periodic_z (a bed between z walls) pairs join through in-plane images only, and the
   // cell layers along z span the particles' current z range (so a bed open at the top, whose
   // particles leave the box's z extent, is still binned correctly).

@@ -45,6 +45,7 @@ LammpsExport export_lammps(const Protocol& protocol, const std::string& case_fil
     // A pour starts from an empty box: LAMMPS inserts every sphere itself (no initial.data).
     RunState state = make_initial_state(protocol, case_file, out.initial_description, out.initial_input);
     check_run_feasible(protocol, state.snapshot, state.mass, options.skin, true, 0.0, case_file);
+    out.pour = true;
     for (const StageSpec& s : protocol.stages) out.poured += s.pour_n;
     return out;
   }

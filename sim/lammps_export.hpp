@@ -21,7 +21,8 @@ struct LammpsExport {
   std::string initial_description;   // how the initial state was made (one line)
   std::string initial_input;         // the configuration file it was read from (empty: a random start)
   std::size_t n = 0;                 // spheres of the start
-  std::int64_t poured = 0;           // spheres the pour stages insert (0: no pour stage)
+  bool pour = false;                 // a pour protocol: LAMMPS inserts every sphere (no initial.data)
+  std::int64_t poured = 0;           // spheres the pour stages insert
 };
 
 // `case_file` names the case in the deck's header and in messages; `version` is jampack's.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <string>
 
+#include "core/parallel_for.hpp"
 #include "compare/contacts_compare.hpp"
 #include "core/errors.hpp"
 #include "fast/contacts.hpp"
@@ -104,9 +105,10 @@ BOOST_AUTO_TEST_CASE(history_follows_the_particles_when_their_arrays_are_reorder
   BOOST_TEST(t.history_error <= 1e-9);
 }
 
+// (N above kernel_pass_min_particles: below it both runs take the one-thread path)
 BOOST_AUTO_TEST_CASE(one_and_two_threads_give_bitwise_identical_trajectories) {
   compare::DenseConfigSpec spec;
-  spec.n = 2000;
+  spec.n = 2 * kernel_pass_min_particles;
   spec.phi = 0.62;
   spec.tilt = 0.3;
   spec.polydispersity = 0.2;

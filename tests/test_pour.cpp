@@ -250,34 +250,42 @@ BOOST_AUTO_TEST_CASE(a_settled_bed_rests_its_weight_on_the_floor) {
 }
 
 // max_steps that ends the pour before its last batch ends the exported deck there too: both stop at
-// that step with whole batches in (before the deck's end-of-stage jump, LAMMPS refused the next
-// batch's `run ... upto` once its insertion runs had passed max_steps).
+// that step with whole batches in, for either insertion rule (before the deck's end-of-stage jump,
+// LAMMPS refused the next batch's `run ... upto` once its insertion runs had passed max_steps, and an
+// insert_every run went past max_steps).
 BOOST_AUTO_TEST_CASE(a_pour_cut_by_max_steps_ends_at_that_step_in_jampack_and_in_lammps) {
-  TempDir tmp("jampack_pour_capped");
-  write_bytes(tmp / "case.toml", pour_case(1e-3, true, "[6.0, 6.0]",
-                                           "n = 300\nbatch = 60\ndrop_height = 3.0\nsettle_ke = 1e-14\n"
-                                           "max_steps = 7000\n", 500));
-  const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check --threads 1");
-  BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
-  const Table t = read_csv(tmp / "out/thermo.csv");
-  const auto step = column(t, "step"), inserted = column(t, "n_inserted");
-  BOOST_TEST(step.back() == 7000);
-  BOOST_TEST(inserted.back() >= 120);  // more than one batch in, not all five
-  BOOST_TEST(inserted.back() < 300);
-  if (std::system("command -v lmp > /dev/null 2>&1") != 0) {
-    BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the capped LAMMPS pour did not run");
-    return;
+  const bool have_lmp = std::system("command -v lmp > /dev/null 2>&1") == 0;
+  if (!have_lmp) BOOST_TEST_MESSAGE("SKIPPED: `lmp` is not installed; the capped LAMMPS pours did not run");
+  // (batches fall clear of their layer in ~2800 steps: about three of the five are in at 7000)
+  for (const std::string rule : {"", "insert_every = 2500\n"}) {
+    BOOST_TEST_CONTEXT((rule.empty() ? "next batch when the last is clear" : "insert_every = 2500")) {
+      TempDir tmp("jampack_pour_capped");
+      write_bytes(tmp / "case.toml", pour_case(1e-3, true, "[6.0, 6.0]",
+                                               "n = 300\nbatch = 60\ndrop_height = 3.0\nsettle_ke = 1e-14\n"
+                                               "max_steps = 7000\n" + rule, 500));
+      const auto r = run_jampack("run " + (tmp / "case.toml") + " -o " + (tmp / "out") + " --no-check --threads 1");
+      BOOST_REQUIRE_MESSAGE(r.status == 0, r.output);
+      const Table t = read_csv(tmp / "out/thermo.csv");
+      const auto step = column(t, "step"), inserted = column(t, "n_inserted");
+      BOOST_TEST(step.back() == 7000);
+      BOOST_TEST(inserted.back() >= 120);  // more than one batch in, not all five
+      BOOST_TEST(inserted.back() < 300);
+      if (!rule.empty()) BOOST_TEST(inserted.back() == 180);  // at steps 0, 2500 and 5000
+      if (!have_lmp) continue;
+      const auto e = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck"));
+      BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
+      const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
+      const std::string log = read_bytes(tmp / "deck/log.lammps");
+      BOOST_REQUIRE_MESSAGE(l.status == 0 && !contains(log, "ERROR"),
+                            "lmp failed: " << l.output << log.substr(log.size() > 2000 ? log.size() - 2000 : 0));
+      const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
+      BOOST_TEST(lmp.step == 7000);
+      BOOST_TEST(lmp.particles.size() % 60 == 0u);
+      BOOST_TEST(lmp.particles.size() >= 120u);
+      BOOST_TEST(lmp.particles.size() < 300u);
+      if (!rule.empty()) BOOST_TEST(lmp.particles.size() == 180u);
+    }
   }
-  const auto e = run_jampack("export lammps " + (tmp / "case.toml") + " " + (tmp / "deck"));
-  BOOST_REQUIRE_MESSAGE(e.status == 0, e.output);
-  const auto l = run_shell("cd '" + (tmp / "deck") + "' && lmp -in in.lammps -log log.lammps -screen none");
-  const std::string log = read_bytes(tmp / "deck/log.lammps");
-  BOOST_REQUIRE_MESSAGE(l.status == 0 && !contains(log, "ERROR"), "lmp failed: " << l.output << log.substr(log.size() > 2000 ? log.size() - 2000 : 0));
-  const Snapshot lmp = io::read_snapshot(tmp / "deck/final.data");
-  BOOST_TEST(lmp.step == 7000);
-  BOOST_TEST(lmp.particles.size() % 60 == 0u);
-  BOOST_TEST(lmp.particles.size() >= 120u);
-  BOOST_TEST(lmp.particles.size() < 300u);
 }
 
 // SIGTERM during a pour writes a checkpoint; --restart ends bit for bit where the whole run ends.

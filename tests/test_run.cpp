@@ -470,12 +470,13 @@ BOOST_AUTO_TEST_CASE(relax_removes_the_overlaps_of_a_dense_random_start) {
   }
 }
 
-// Below sim::parallel_pass_min_particles the integrator's per-particle passes run on one thread and
-// the force kernel on the team; above it every pass runs on the team.
+// Above sim::parallel_pass_min_particles every pass of a step (the integrator's and the force
+// kernel's) runs on the team; below it all of them run on the calling thread whatever --threads
+// says (core/parallel_for.hpp), so only states above it can tell one thread from two.
 BOOST_AUTO_TEST_CASE(one_and_two_threads_give_the_same_bits) {
   TempDir tmp("jampack_run_threads");
-  const long small = sim::parallel_pass_min_particles / 2, large = sim::parallel_pass_min_particles + 2000;
-  for (const auto& [n, steps] : {std::pair<long, int>{small, 2000}, {large, 1000}}) {
+  const long large = sim::parallel_pass_min_particles + 2000;
+  for (const auto& [n, steps] : {std::pair<long, int>{large, 1000}}) {
     const std::string dir = fmt::format("n{}", n);
     write_bytes(tmp / (dir + ".toml"),
                 std::string(kFrictional) +

@@ -5,7 +5,8 @@
 // radius), filled by fix pour (at rest, diameters uniform in d (1 +- p)) until the batch is
 // complete (fix pour of 29Sep2021 may place fewer than asked: it is re-issued, up to 20 times),
 // then run until the batch has fallen clear of its layer (fix halt), or insert_every steps; after
-// the last batch until KE_trans / N < settle_ke; max_steps ends the stage, between batches too.
+// the last batch until KE_trans / N < settle_ke; max_steps ends the stage, between batches too
+// (a batch whose fix pour needed k re-issues ends it up to k steps late: each is a `run 1`).
 // Notes on this LAMMPS: create_atoms random has no overlap keyword yet (hence fix pour); `atom_modify
 // map array` with fix pour re-issued crashes at the fifth insertion (heap corruption in the
 // binning), `map hash` does not.
@@ -96,12 +97,16 @@ std::string lammps_pour_deck(const Protocol& protocol, const std::string& case_n
         s.label, batches, index, floor_z, s.drop_height, r_max, s.layer - r_max, s.batch, s.pour_n, seed, diam,
         pp.density, s.layer);
     if (s.insert_every > 0)
-      t += fmt::format("run             $(step-1+{}) upto post no\n", s.insert_every);
+      // max(step, min(step - 1 + insert_every, max_steps)): never past max_steps, never behind the
+      // current step (a run `upto` an earlier step is refused); the 2021 formulas have no
+      // two-argument min or max, hence the comparisons
+      t += fmt::format("run             $((step>({0}))*step+(step<=({0}))*({0})) upto post no\n",
+                       fmt::format("((step-1+{0})<{1})*(step-1+{0})+((step-1+{0})>={1})*{1}", s.insert_every, s.max_steps));
     else
       t += fmt::format(
           "variable        jp_clear equal (c_jp_newtop<v_jp_zb)\n"
           "fix             jp_halt all halt 1 v_jp_clear > 0.5 error continue\n"
-          "run             {} upto post no\n"
+          "run             $((step>{0})*step+(step<={0})*{0}) upto post no\n"  // max(step, max_steps)
           "unfix           jp_halt\n",
           s.max_steps);
     // max_steps ends the stage between batches too (as jampack's stage ends at its step), else
