@@ -10,12 +10,15 @@
 #include "compare/sq_compare.hpp"
 #include "compare/sq_suite.hpp"
 #include "compare/test_configurations.hpp"
+#include "core/binning.hpp"
 #include "core/errors.hpp"
 #include "core/io/snapshot_io.hpp"
 #include "fast/direct_sum.hpp"
 #include "reference/structure_factor.hpp"
 
+#include <fmt/format.h>
 #include <numeric>
+#include <numbers>
 #include <omp.h>
 
 using namespace jampack;
@@ -241,6 +244,43 @@ BOOST_AUTO_TEST_CASE(a_structure_factor_plan_keeps_its_vectors_for_one_box_and_e
     plan.set_points(c.box, c.particles, "c");
     BOOST_TEST(plan.vector_builds() == 2u);
   }
+}
+
+// The shipped jammed frictional packing (cases/packings/iro_mus0.3_N3e5.h5: N = 3e5, mu_s = 0.3, the
+// default protocol jammed to P = 1e-5; RESULTS.md "The jammed prepeak at N = 3e5") holds the
+// paper's result: S(q) has an interior maximum in q sigma in [0.1, 0.63], above the lowest shell and
+// more than 4 standard errors above the flat S of q sigma in [0.65, 1.0], its neighbour more than 5.
+BOOST_AUTO_TEST_CASE(the_shipped_jammed_frictional_packing_has_a_low_q_prepeak) {
+  const Snapshot s = io::read_snapshot(std::string(JAMPACK_SOURCE_DIR) + "/cases/packings/iro_mus0.3_N3e5.h5");
+  BOOST_REQUIRE_EQUAL(s.particles.size(), 300000u);
+  double volume = 0;
+  for (double r : s.particles.radius) volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  BOOST_TEST(volume / s.box.volume() == 0.593108, boost::test_tools::tolerance(1e-5));
+  analysis::StructureFactorParams p;
+  p.q_max = 1.0;
+  p.tol = 1e-6;
+  const analysis::StructureFactorResult r = analysis::StructureFactor(p).compute(s.box, s.particles, "iro");
+  std::size_t peak = 0;
+  double flat = 0, most_sem_above = 0;
+  long flat_bins = 0;
+  for (std::size_t k = 0; k < r.bins.size(); ++k) {
+    const SqBin& b = r.bins[k];
+    if (b.q_mean >= 0.1 && b.q_mean <= 0.63 && b.S_mean > r.bins[peak].S_mean) peak = k;
+    if (b.q_mean >= 0.65 && b.q_mean <= 1.0) flat += b.S_mean, ++flat_bins;
+  }
+  BOOST_REQUIRE(flat_bins > 0);
+  flat /= static_cast<double>(flat_bins);
+  for (const SqBin& b : r.bins)
+    if (b.q_mean >= 0.1 && b.q_mean <= 0.63 && b.S_sem > 0) most_sem_above = std::max(most_sem_above, (b.S_mean - flat) / b.S_sem);
+  const SqBin& top = r.bins[peak];
+  BOOST_TEST_MESSAGE(fmt::format("prepeak bin q = {:.3f}: S = {:.4f} +- {:.4f}; lowest shell q = {:.3f}: S = {:.4f}; "
+                                 "flat S (q 0.65-1.0) = {:.4f}", top.q_mean, top.S_mean, top.S_sem, r.bins[0].q_mean,
+                                 r.bins[0].S_mean, flat));
+  BOOST_TEST(peak > 0u);  // an interior maximum: the lowest shell lies below it
+  BOOST_TEST(top.q_mean > 0.15);
+  BOOST_TEST(top.q_mean < 0.4);
+  BOOST_TEST(top.S_mean - flat > 4 * top.S_sem);
+  BOOST_TEST(most_sem_above > 5);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
